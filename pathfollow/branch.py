@@ -1,0 +1,217 @@
+"""Results of a continuation: :class:`Branch` and its :class:`SpecialPoint` records."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = ["SpecialPoint", "Branch"]
+
+_ARRAYS = ("p", "x", "s", "ds", "newton_iterations", "residual", "tangent")
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    """A located special point of a branch.
+
+    Attributes
+    ----------
+    kind : str
+        "fold", "branch_point", or the name of a user event.
+    p : float
+        Parameter value.
+    x : ndarray
+        State.
+    index : int
+        Row of this point in the branch arrays.
+    status : str
+        "located" when found to the location tolerance, else "bracketed" (the true point
+        lies between ``bracket[0]`` and ``bracket[1]``).
+    bracket : tuple of float
+        Parameter values of the two accepted points on either side.
+    tangent : ndarray
+        Unit tangent ``(dx, dp)`` there (ill-determined at a branch point).
+    """
+
+    kind: str
+    p: float
+    x: np.ndarray
+    index: int
+    status: str
+    bracket: tuple[float, float]
+    tangent: np.ndarray
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SpecialPoint):
+            return NotImplemented
+        return (
+            (self.kind, self.p, self.index, self.status, tuple(self.bracket))
+            == (other.kind, other.p, other.index, other.status, tuple(other.bracket))
+            and np.array_equal(self.x, other.x)
+            and np.array_equal(self.tangent, other.tangent)
+        )
+
+
+@dataclass(eq=False)
+class Branch:
+    """A computed solution branch of ``F(x, p) = 0``.
+
+    Attributes
+    ----------
+    p : ndarray, shape (m,)
+        Parameter values of the points, in the order computed.
+    x : ndarray, shape (m, n)
+        States.
+    s : ndarray, shape (m,)
+        Pseudo-arclength from the first point.
+    ds : ndarray, shape (m,)
+        Step that reached each point (0 for the first and for located special points).
+    newton_iterations : ndarray, shape (m,)
+        Newton iterations of the corrector at each point.
+    residual : ndarray, shape (m,)
+        ``max|F(x, p)|`` at each point.
+    tangent : ndarray, shape (m, n + 1)
+        Unit tangent ``(dx, dp)`` at each point, oriented along the direction of travel.
+    special_points : list of SpecialPoint
+    status : str
+        "completed" (reached an end of ``p_span``), "closed" (a closed curve came back to its
+        start), "stopped" (at a requested special point or terminal event), "callback",
+        "max_steps", or "failed".
+    message : str
+        Why the continuation ended, in words.
+    stats : dict
+        Counts of residual and Jacobian evaluations, factorisations, and rejected steps.
+    origin : object or None
+        What computed the branch (not saved; lets :func:`switch_branch` continue from it).
+    """
+
+    p: np.ndarray
+    x: np.ndarray
+    s: np.ndarray
+    ds: np.ndarray
+    newton_iterations: np.ndarray
+    residual: np.ndarray
+    tangent: np.ndarray
+    special_points: list[SpecialPoint] = field(default_factory=list)
+    status: str = "completed"
+    message: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+    origin: Any = field(default=None, repr=False)
+
+    @property
+    def success(self) -> bool:
+        """True unless the continuation failed."""
+        return self.status != "failed"
+
+    def __len__(self) -> int:
+        return len(self.p)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Branch):
+            return NotImplemented
+        return (
+            all(np.array_equal(getattr(self, a), getattr(other, a)) for a in _ARRAYS)
+            and self.special_points == other.special_points
+            and (self.status, self.message, self.stats) == (other.status, other.message, other.stats)
+        )
+
+    def points(self, kind: str) -> list[SpecialPoint]:
+        """The special points of one kind."""
+        return [sp for sp in self.special_points if sp.kind == kind]
+
+    def save(self, path: str | Path) -> None:
+        """Write the branch to ``path`` (``.npz`` or ``.json``); :meth:`load` reads it back exactly."""
+        path = Path(path)
+        meta = {
+            "status": self.status,
+            "message": self.message,
+            "stats": self.stats,
+            "special_points": [
+                {"kind": q.kind, "p": q.p, "index": q.index, "status": q.status, "bracket": list(q.bracket)}
+                for q in self.special_points
+            ],
+        }
+        if path.suffix == ".json":
+            meta["arrays"] = {a: _encode(getattr(self, a)) for a in _ARRAYS}
+            for entry, q in zip(meta["special_points"], self.special_points):
+                entry["x"], entry["tangent"] = _encode(q.x), _encode(q.tangent)
+            path.write_text(json.dumps(meta))
+        elif path.suffix == ".npz":
+            sp_x = np.array([q.x for q in self.special_points]).reshape(-1, self.x.shape[1])
+            sp_t = np.array([q.tangent for q in self.special_points]).reshape(-1, self.tangent.shape[1])
+            arrays = {a: getattr(self, a) for a in _ARRAYS}
+            np.savez(path, meta=np.array(json.dumps(meta)), sp_x=sp_x, sp_tangent=sp_t, **arrays)
+        else:
+            raise InvalidInputError(f"cannot save a branch as {path.suffix!r}; use a .npz or .json file name")
+
+    @classmethod
+    def load(cls, path: str | Path) -> Branch:
+        """Read a branch written by :meth:`save`."""
+        path = Path(path)
+        if path.suffix == ".json":
+            meta = json.loads(path.read_text())
+            arrays = {a: _decode(v) for a, v in meta["arrays"].items()}
+            sp_x = [_decode(e["x"]) for e in meta["special_points"]]
+            sp_t = [_decode(e["tangent"]) for e in meta["special_points"]]
+        elif path.suffix == ".npz":
+            with np.load(path) as data:
+                meta = json.loads(str(data["meta"]))
+                arrays = {a: data[a] for a in _ARRAYS}
+                sp_x, sp_t = list(data["sp_x"]), list(data["sp_tangent"])
+        else:
+            raise InvalidInputError(f"cannot load a branch from {path.suffix!r}; use a .npz or .json file")
+        special = [
+            SpecialPoint(e["kind"], e["p"], x, e["index"], e["status"], tuple(e["bracket"]), t)
+            for e, x, t in zip(meta["special_points"], sp_x, sp_t)
+        ]
+        return cls(**arrays, special_points=special, status=meta["status"], message=meta["message"], stats=meta["stats"])
+
+    def plot(self, y: int | Callable[[np.ndarray], float] | None = None, ax=None, **line_kwargs):
+        """Plot the branch against ``p`` with its special points marked.
+
+        Parameters
+        ----------
+        y : int, callable or None
+            Component of ``x`` to plot, or a function of ``x``; None plots ``x[0]`` for a
+            scalar problem and the rms of ``x`` otherwise.
+        ax : matplotlib Axes, optional
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            ax = plt.figure().add_subplot()
+        if y is None:
+            y, label = (0, "x") if self.x.shape[1] == 1 else ((lambda x: np.sqrt(np.mean(x**2))), "rms(x)")
+        else:
+            label = f"x[{y}]" if isinstance(y, int) else getattr(y, "__name__", "y(x)")
+        values = self.x[:, y] if isinstance(y, int) else np.array([y(x) for x in self.x])
+        ax.plot(self.p, values, **line_kwargs)
+        markers = {"fold": "o", "branch_point": "s"}
+        for q in self.special_points:
+            ax.plot(q.p, values[q.index], markers.get(q.kind, "^"), color="k", label=q.kind)
+        handles, labels = ax.get_legend_handles_labels()
+        unique = dict(zip(labels, handles))
+        if unique:
+            ax.legend(unique.values(), unique.keys())
+        ax.set_xlabel("p")
+        ax.set_ylabel(label)
+        return ax
+
+
+def _encode(a: np.ndarray) -> dict[str, Any]:
+    """Exact JSON form of a float or integer array (floats by ``float.hex``)."""
+    a = np.asarray(a)
+    values = [float(v).hex() for v in a.ravel()] if a.dtype.kind == "f" else a.ravel().tolist()
+    return {"dtype": a.dtype.str, "shape": list(a.shape), "values": values}
+
+
+def _decode(d: dict[str, Any]) -> np.ndarray:
+    dtype = np.dtype(d["dtype"])
+    values = [float.fromhex(v) for v in d["values"]] if dtype.kind == "f" else d["values"]
+    return np.array(values, dtype=dtype).reshape(d["shape"])

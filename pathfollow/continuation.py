@@ -1,0 +1,536 @@
+"""Pseudo-arclength continuation of ``F(x, p) = 0``: the engine, as an iterator and as a function."""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator, Sequence
+
+import numpy as np
+import scipy.optimize as so
+from tqdm.auto import tqdm
+
+from .branch import Branch, SpecialPoint
+from .errors import InvalidInputError, PathfollowError, SingularStartError
+from .corrector import Corrector, Point, StepFailure
+from .linalg import bordered, null_vector
+from .settings import ContinuationSettings
+from .system import System
+
+__all__ = ["Event", "Continuation", "continuation", "switch_branch"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Event:
+    """A user event ``fun(x, p) = 0`` located along the branch.
+
+    Parameters
+    ----------
+    fun : callable
+        ``fun(x, p) -> float``; every sign change along the branch is an event.
+    name : str
+        Kind recorded on the special point (default: the function's name).
+    terminal : bool
+        Stop the continuation at the first occurrence (default False).
+    """
+
+    fun: Callable[[np.ndarray, float], float]
+    name: str = ""
+    terminal: bool = False
+
+    def __post_init__(self) -> None:
+        if not callable(self.fun):
+            raise InvalidInputError(f"an event must be callable g(x, p) -> float, got {self.fun!r}")
+        if not self.name:
+            object.__setattr__(self, "name", getattr(self.fun, "__name__", "event"))
+
+
+@dataclass(frozen=True)
+class _Origin:
+    """What a branch was computed from, so that :func:`switch_branch` can go on from it."""
+
+    system: System
+    p_span: tuple[float, float]
+    settings: ContinuationSettings
+    events: tuple[Event, ...] = field(default=())
+
+
+class Continuation:
+    """Pseudo-arclength continuation of ``F(x, p) = 0`` from ``(x0, p0)``, one step per iteration.
+
+    Iterating yields the :class:`~pathfollow.Branch` computed so far after each accepted
+    step; :attr:`branch` holds it at any time and :meth:`run` goes to the end. The
+    arguments are those of :func:`continuation`; ``tangent`` fixes the first tangent
+    ``(dx, dp)`` instead of computing it, and ``system`` reuses an existing :class:`System`.
+    """
+
+    def __init__(
+        self,
+        F: Callable[[np.ndarray, float], np.ndarray],
+        x0,
+        p0: float,
+        p_span: tuple[float, float],
+        *,
+        jac=None,
+        jac_sparsity=None,
+        events: Sequence[Event | Callable] = (),
+        callback: Callable[[Continuation], Any] | None = None,
+        settings: ContinuationSettings | None = None,
+        tangent: np.ndarray | None = None,
+        system: System | None = None,
+        **changes: Any,
+    ) -> None:
+        self.settings = (settings or ContinuationSettings()).updated(**changes)
+        if not callable(F):
+            raise InvalidInputError(f"F must be a callable F(x, p) -> residuals, got {type(F).__name__}")
+        x0 = np.array(x0, dtype=float, ndmin=1)
+        if x0.ndim != 1 or x0.size == 0:
+            raise InvalidInputError(f"x0 must be a non-empty 1-D array, got shape {x0.shape}")
+        if not np.all(np.isfinite(x0)):
+            raise InvalidInputError(f"x0 contains NaN or inf at index {int(np.flatnonzero(~np.isfinite(x0))[0])}")
+        self.p_span = _checked_span(p_span, p0)
+        self.events = tuple(e if isinstance(e, Event) else Event(e) for e in events)
+        self.callback = callback
+        self.system = system or System(F, x0.size, jac=jac, jac_sparsity=jac_sparsity, x_check=x0, p_check=float(p0))
+        if self.system.n != x0.size:
+            raise InvalidInputError(f"x0 has {x0.size} entries but the system has {self.system.n} unknowns")
+        self.corrector = Corrector(self.system, self.settings, [e.fun for e in self.events])
+        self.status, self.message = "running", ""
+        self.n_steps = self.n_rejected = 0
+        self._points: list[Point] = []
+        self._special: list[SpecialPoint] = []
+        self._start = self._first_point(x0, float(p0), tangent)
+        self._points.append(self._start)
+        self.ds = self.settings.ds
+        self._previous: Point | None = None
+        self._bar = None
+
+    # ----------------------------------------------------------------- start
+    def _first_point(self, x0: np.ndarray, p0: float, tangent: np.ndarray | None) -> Point:
+        X0 = np.r_[x0, p0]
+        try:
+            r0 = self.system.residual(x0, p0)
+        except InvalidInputError:
+            raise
+        except Exception as exc:
+            raise InvalidInputError(f"F raised {exc!r} at the starting point; F must be defined at (x0, p0)") from exc
+        if not np.all(np.isfinite(r0)):
+            raise InvalidInputError("F(x0, p0) contains NaN or inf; start from a point where F is finite")
+        iterations = 0
+        if np.max(np.abs(r0)) > self.settings.newton_tol:
+            e_p = np.zeros_like(X0)
+            e_p[-1] = 1.0
+            try:
+                X0, iterations, _ = self.corrector.newton(X0, e_p, p0)
+            except StepFailure as exc:
+                raise InvalidInputError(
+                    f"x0 is not close enough to a solution of F(x, p0) = 0 (max|F| = {np.max(np.abs(r0)):.3g}); "
+                    f"Newton at fixed p0 failed: {exc}. Pass a better x0."
+                ) from exc
+        if tangent is None:
+            t = self._initial_tangent(X0)
+        else:
+            t = np.asarray(tangent, dtype=float)
+            if t.shape != X0.shape:
+                raise InvalidInputError(f"tangent must have {X0.size} entries (dx, dp), got shape {t.shape}")
+        try:
+            return self.corrector.point(X0, t / self.corrector.norm(t), iterations)
+        except StepFailure as exc:
+            raise SingularStartError(f"the tangent at the start could not be computed: {exc}") from exc
+
+    def _initial_tangent(self, X: np.ndarray) -> np.ndarray:
+        """Null vector of ``[F_x F_p]``, oriented by ``settings.direction``."""
+        n = self.system.n
+        try:
+            Fx, Fp = self.corrector.jacobian(X)
+        except StepFailure as exc:
+            raise InvalidInputError(f"{exc} (the start); start where F is differentiable") from exc
+        e_last = np.r_[np.zeros(n), 1.0]
+        for border in (e_last, np.r_[np.cos(np.arange(1, n + 1)) / n, 1.0]):
+            B = bordered(Fx, Fp, border)
+            lu = self.corrector.factor(B)
+            if lu.rcond(B) > 1e-13:
+                t = lu.solve(e_last)
+                break
+        else:
+            raise SingularStartError(
+                "the start is a singular point: [F_x F_p] has rank < n there (a branch point?), so the "
+                "tangent is not unique. Start a little away from it, or use switch_branch from a located point."
+            )
+        t = t / self.corrector.norm(t)
+        return _oriented(t, self.settings.direction)
+
+    # ----------------------------------------------------------------- stepping
+    def __iter__(self) -> Iterator[Branch]:
+        return self
+
+    def __next__(self) -> Branch:
+        if self.status != "running":
+            self._close_bar()
+            raise StopIteration
+        try:
+            self._step()
+        except Exception as exc:  # keep everything computed; say why it ended
+            log.exception("continuation failed")
+            self._finish("failed", f"{type(exc).__name__}: {exc} (last point at p = {self.p:.12g})")
+        if self.status == "running" and self.callback is not None and self.callback(self):
+            self._finish("callback", "stopped by the callback")
+        if self.status == "running" and self.n_steps >= self.settings.max_steps:
+            self._finish("max_steps", f"the step budget max_steps={self.settings.max_steps} is spent")
+        self._update_bar()
+        return self.branch
+
+    def run(self) -> Branch:
+        """Continue to the end and return the branch."""
+        for _ in self:
+            pass
+        return self.branch
+
+    def _step(self) -> None:
+        cfg, corr = self.settings, self.corrector
+        A = self._points[-1]
+        while True:
+            ds = self.ds
+            if cfg.predictor == "secant" and self._previous is not None:
+                d = (A.X - self._previous.X) / corr.norm(A.X - self._previous.X)
+            else:
+                d = A.t
+            row = corr.weights * d
+            try:
+                X, iterations, residual = corr.newton(A.X + ds * d, row, row @ A.X + ds, chord=A)
+                B = corr.point(X, A.t, iterations, residual)
+                reason = self._rejection(A, B)
+            except StepFailure as exc:
+                reason = str(exc)
+            if reason is None:
+                break
+            self.n_rejected += 1
+            self.ds = ds / 2
+            log.debug("step rejected (%s); ds -> %.3g", reason, self.ds)
+            if self.ds < cfg.ds_min:
+                self._finish("failed", f"step size fell below ds_min={cfg.ds_min:g} at p = {A.p:.12g}: {reason}")
+                return
+        B.s, B.ds = A.s + ds, ds
+        self.n_steps += 1
+        self._accept(A, B, d, ds)
+        A.lu = None  # only the newest point's factorisation is reused
+        if iterations < cfg.newton_target:
+            factor = cfg.max_growth
+        elif iterations == cfg.newton_target:
+            factor = math.sqrt(cfg.max_growth)
+        else:
+            factor = max(0.5, cfg.newton_target / iterations)
+        self.ds = min(cfg.ds_max, max(cfg.ds_min, ds * factor))
+
+    def _rejection(self, A: Point, B: Point) -> str | None:
+        """Why the step from A to B must be retried smaller, or None to accept it."""
+        cfg = self.settings
+        if math.acos(min(1.0, max(-1.0, self.corrector.dot(A.t, B.t)))) > cfg.max_angle:
+            return f"the tangent turned by more than max_angle={cfg.max_angle}"
+        singular = [k for k in self._sign_changes(A, B) if k in ("fold", "branch_point")]
+        if len(singular) > 1 and self.ds / 2 >= cfg.ds_min:
+            return "two singularities in one step"
+        return None
+
+    def _tests(self, P: Point, reference: Point) -> dict[str, float]:
+        """Test-function values at P; the branch-point test is scaled by ``reference``'s determinant."""
+        values: dict[str, float] = {}
+        if self.settings.detect_folds:
+            values["fold"] = float(P.t[-1])
+        if self.settings.detect_branch_points:
+            values["branch_point"] = P.det_sign * math.exp(min(700.0, P.det_log - reference.det_log))
+        for i, value in enumerate(P.events):
+            values[f"event:{i}"] = float(value)
+        values["closure"] = self.corrector.dot(self._start.t, P.X - self._start.X)
+        return values
+
+    def _sign_changes(self, A: Point, B: Point) -> list[str]:
+        a, b = self._tests(A, A), self._tests(B, A)
+        changes = [k for k in a if k != "closure" and a[k] * b[k] < 0]
+        if len(self._points) > 1 and a["closure"] < 0 <= b["closure"]:
+            changes.append("closure")
+        return changes
+
+    def _accept(self, A: Point, B: Point, d: np.ndarray, ds: float) -> None:
+        cfg = self.settings
+        lo, hi = self.p_span
+        found = [self._locate(A, B, d, ds, key) for key in self._sign_changes(A, B)]
+        if not lo <= B.p <= hi:
+            found.append(self._locate(A, B, d, ds, "end", bound=hi if B.p > hi else lo))
+        found.sort(key=lambda item: item[0])
+        B_appended = False
+        for sigma, key, P in found:
+            if key == "closure":
+                start = self._start.X
+                if P is not None and self.corrector.norm(P.X - start) <= cfg.close_tol * (1 + self.corrector.norm(start)):
+                    P.s, P.ds = A.s + sigma, sigma
+                    self._points.append(P)
+                    self._finish("closed", f"the branch closed on itself after arclength {P.s:.6g}")
+                    return
+                continue
+            if key == "end":
+                P.s, P.ds = A.s + sigma, sigma
+                self._points.append(P)
+                self._finish("completed", f"reached the end of p_span at p = {P.p:.12g}")
+                return
+            event = self.events[int(key[6:])] if key.startswith("event:") else None
+            kind = event.name if event else key
+            if P is None:  # location failed: the step's end stands in for the point it brackets
+                point = B
+                if not B_appended:
+                    self._points.append(B)
+                    B_appended = True
+            else:
+                point, point.s, point.ds = P, A.s + sigma, 0.0
+                self._points.append(point)
+            status = "located" if P is not None else "bracketed"
+            self._special.append(
+                SpecialPoint(kind, point.p, point.X[:-1].copy(), len(self._points) - 1, status, (A.p, B.p), point.t.copy())
+            )
+            log.info("%s at p = %.12g (%s)", kind, point.p, status)
+            if key in cfg.stop_at or (event is not None and event.terminal):
+                self._finish("stopped", f"stopped at the {kind} at p = {point.p:.12g}")
+                return
+        self._previous = A
+        if not B_appended:
+            self._points.append(B)
+
+    def _locate(self, A: Point, B: Point, d: np.ndarray, ds: float, key: str, bound: float = 0.0):
+        """Locate the zero of one test function between A (sigma = 0) and B (sigma = ds).
+
+        Points in between solve ``F = 0, <d, X - X_A>_w = sigma``, each Newton started from
+        the nearest point already computed. Returns ``(sigma, key, point)``, with ``point``
+        None if the location failed.
+        """
+        corr = self.corrector
+        row = corr.weights * d
+        cache: dict[float, Point] = {0.0: A, ds: B}
+
+        def point_at(sigma: float) -> Point:
+            if sigma not in cache:
+                near = min(cache, key=lambda s: abs(s - sigma))
+                P = cache[near]
+                guess = P.X + (sigma - near) / float(row @ P.t) * P.t
+                X, iterations, residual = corr.newton(guess, row, row @ A.X + sigma, 3 * self.settings.max_newton)
+                cache[sigma] = corr.point(X, P.t, iterations, residual)
+            return cache[sigma]
+
+        def value(sigma: float) -> float:
+            P = point_at(sigma)
+            return P.p - bound if key == "end" else self._tests(P, A)[key]
+
+        try:
+            sigma = so.brentq(value, 0.0, ds, xtol=self.settings.locate_tol, maxiter=200)
+            return sigma, key, point_at(sigma)
+        except (StepFailure, ValueError, RuntimeError) as exc:
+            if key == "end":
+                raise PathfollowError(f"could not locate the end of p_span between p = {A.p} and {B.p}: {exc}") from exc
+            log.warning("could not locate %s between p = %.12g and %.12g: %s", key, A.p, B.p, exc)
+            return ds, key, None
+
+    # ----------------------------------------------------------------- bookkeeping
+    def _finish(self, status: str, message: str) -> None:
+        self.status, self.message = status, message
+        log.info("continuation ended (%s): %s", status, message)
+
+    def _update_bar(self) -> None:
+        if self._bar is None:
+            disable = None if self.settings.progress is None else not self.settings.progress
+            self._bar = tqdm(desc="continuation", unit="pt", disable=disable, leave=False)
+        self._bar.update(1)
+        self._bar.set_postfix(p=f"{self.p:.6g}", ds=f"{self.ds:.2g}", refresh=False)
+        if self.status != "running":
+            self._close_bar()
+
+    def _close_bar(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+    @property
+    def x(self) -> np.ndarray:
+        """State of the latest point."""
+        return self._points[-1].X[:-1]
+
+    @property
+    def p(self) -> float:
+        """Parameter of the latest point."""
+        return self._points[-1].p
+
+    @property
+    def branch(self) -> Branch:
+        """The branch computed so far."""
+        pts = self._points
+        return Branch(
+            p=np.array([q.p for q in pts]),
+            x=np.array([q.X[:-1] for q in pts]),
+            s=np.array([q.s for q in pts]),
+            ds=np.array([q.ds for q in pts]),
+            newton_iterations=np.array([q.iterations for q in pts]),
+            residual=np.array([q.residual for q in pts]),
+            tangent=np.array([q.t for q in pts]),
+            special_points=list(self._special),
+            status=self.status,
+            message=self.message,
+            stats={
+                "residuals": self.system.n_residuals,
+                "jacobians": self.system.n_jacobians,
+                "factorizations": self.corrector.n_factorizations,
+                "rejected_steps": self.n_rejected,
+                "jacobian": self.system.jacobian_kind,
+            },
+            origin=_Origin(self.system, self.p_span, self.settings, self.events),
+        )
+
+
+def _oriented(t: np.ndarray, direction: int) -> np.ndarray:
+    """``t`` or ``-t``: ``direction * dp > 0``, or, when ``dp`` vanishes, its largest entry signed so."""
+    pivot = -1 if abs(t[-1]) > 1e-10 * np.max(np.abs(t)) else int(np.argmax(np.abs(t)))
+    return t * np.sign(t[pivot]) * direction
+
+
+def _checked_span(p_span, p0) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in p_span)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"p_span must be a pair of numbers (a, b), got {p_span!r}") from exc
+    try:
+        p0 = float(p0)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"p0 must be a real number, got {p0!r}") from exc
+    lo, hi = min(lo, hi), max(lo, hi)
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
+        raise InvalidInputError(f"p_span must be two different finite numbers, got {p_span!r}")
+    if not (math.isfinite(p0) and lo <= p0 <= hi):
+        raise InvalidInputError(f"p0 = {p0!r} lies outside p_span = ({lo}, {hi}); choose p0 inside the span")
+    return lo, hi
+
+
+def continuation(
+    F: Callable[[np.ndarray, float], np.ndarray],
+    x0,
+    p0: float,
+    p_span: tuple[float, float],
+    *,
+    jac=None,
+    jac_sparsity=None,
+    events: Sequence[Event | Callable] = (),
+    callback: Callable[[Continuation], Any] | None = None,
+    settings: ContinuationSettings | None = None,
+    **changes: Any,
+) -> Branch:
+    """Follow the solution branch of ``F(x, p) = 0`` through ``(x0, p0)`` by pseudo-arclength continuation.
+
+    Parameters
+    ----------
+    F : callable
+        ``F(x, p) -> residuals``, ``x`` a 1-D array of n unknowns, ``p`` a float.
+    x0 : array_like
+        Approximate solution at ``p0`` (corrected by Newton at fixed ``p0``).
+    p0 : float
+        Starting parameter, inside ``p_span``.
+    p_span : (float, float)
+        The branch stops where it leaves this interval (the last point lies on its end).
+    jac : callable, optional
+        ``jac(x, p) -> (F_x, F_p)``, ``F_x`` dense or ``scipy.sparse``; sparse matrices select
+        sparse LU. Without it: CasADi's exact Jacobian if ``F`` is traceable, else central
+        finite differences (sparse ones with ``jac_sparsity``).
+    jac_sparsity : array or sparse matrix, optional
+        Nonzero pattern of ``F_x`` for finite differences.
+    events : sequence of Event or callable
+        Functions ``g(x, p)`` whose zeros are located and recorded as special points.
+    callback : callable, optional
+        ``callback(cont)`` after every accepted step; a true return value stops the run.
+    settings : ContinuationSettings, optional
+        Defaults for every setting; ``**changes`` override single ones (``ds=0.05``, ...).
+
+    Returns
+    -------
+    Branch
+        Every point computed, the special points (folds, branch points, events) located to
+        ``locate_tol`` in arclength, and ``status`` / ``message`` saying why it ended.
+    """
+    return Continuation(
+        F, x0, p0, p_span, jac=jac, jac_sparsity=jac_sparsity, events=events, callback=callback,
+        settings=settings, **changes,
+    ).run()
+
+
+def switch_branch(
+    branch: Branch,
+    point: SpecialPoint | int,
+    p_span: tuple[float, float] | None = None,
+    *,
+    direction: int = 1,
+    F: Callable[[np.ndarray, float], np.ndarray] | None = None,
+    jac=None,
+    callback: Callable[[Continuation], Any] | None = None,
+    **changes: Any,
+) -> Branch:
+    """Follow the other branch through a simple branch point of ``branch``.
+
+    The new branch starts on the other branch one step ``ds`` from the branch point,
+    along the null direction of ``[[F_x, F_p], [w t]]`` there (``t`` the tangent of
+    ``branch``), as AUTO does; ``direction=+1`` takes the side of increasing ``p`` (where the
+    other branch is vertical, the side where its largest state component grows).
+
+    Parameters
+    ----------
+    branch : Branch
+        A branch computed by :func:`continuation` (or loaded from a file; then pass ``F``).
+    point : SpecialPoint or int
+        The branch point, or its index in ``branch.special_points``.
+    p_span : (float, float), optional
+        Span of the new branch; defaults to that of ``branch``.
+    direction : {+1, -1}
+        Which half of the other branch to follow.
+    F, jac : optional
+        The system, needed only for a branch read from a file.
+    callback : callable, optional
+        As in :func:`continuation`.
+    **changes
+        Continuation settings for the new branch (``ds``, ``max_steps``, ...).
+
+    Raises
+    ------
+    PathfollowError
+        When the first point found lies on ``branch`` itself (advice: a smaller ``ds``).
+    """
+    if isinstance(point, int):
+        point = branch.special_points[point]
+    if point.kind != "branch_point":
+        raise InvalidInputError(f"switch_branch needs a special point of kind 'branch_point', got {point.kind!r}")
+    if direction not in (1, -1):
+        raise InvalidInputError(f"direction must be +1 or -1, got {direction!r}")
+    if F is not None:
+        origin = _Origin(System(F, point.x.size, jac=jac), p_span, ContinuationSettings())
+    elif branch.origin is not None:
+        origin = branch.origin
+    else:
+        raise InvalidInputError("this branch was read from a file: pass F (and jac, if any) to switch_branch")
+    span = p_span or origin.p_span
+    if span is None:
+        raise InvalidInputError("pass p_span for the new branch")
+    settings = origin.settings.updated(direction=1, **changes)
+    corr = Corrector(origin.system, settings)
+    X_bp, t_old = np.r_[point.x, point.p], point.tangent
+    try:
+        Fx, Fp = corr.jacobian(X_bp)
+        phi = null_vector(bordered(Fx, Fp, corr.weights * t_old))
+        phi = phi - corr.dot(phi, t_old) * t_old
+        phi = _oriented(phi / corr.norm(phi), direction)
+        row = corr.weights * phi
+        X1, iterations, residual = corr.newton(X_bp + settings.ds * phi, row, row @ X_bp + settings.ds)
+        first = corr.point(X1, phi, iterations, residual)
+    except StepFailure as exc:
+        raise PathfollowError(f"no point of the other branch found at ds={settings.ds}: {exc}; try another ds") from exc
+    if abs(corr.dot(first.t, t_old)) > 0.99:
+        raise PathfollowError(
+            f"switch_branch came back to the original branch at p = {first.p:.12g}; try a smaller ds"
+        )
+    return Continuation(
+        origin.system.F, X1[:-1], X1[-1], span, system=origin.system, settings=settings, events=origin.events,
+        callback=callback, tangent=first.t,
+    ).run()

@@ -1,0 +1,102 @@
+"""Bordered matrices and their LU factorisations, dense or sparse."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.csgraph as csgraph
+import scipy.sparse.linalg as spla
+
+__all__ = ["Factorization", "bordered", "null_vector"]
+
+
+def bordered(Fx, Fp: np.ndarray, row: np.ndarray):
+    """The square matrix ``[[Fx, Fp], [row]]`` (sparse when ``Fx`` is sparse)."""
+    if sp.issparse(Fx):
+        return sp.bmat([[Fx, Fp[:, None]], [row[None, :-1], row[-1:, None]]], format="csc")
+    return np.block([[Fx, Fp[:, None]], [row[None, :]]])
+
+
+def _permutation_parity(perm: np.ndarray) -> int:
+    """+1 for an even permutation, -1 for an odd one."""
+    n = perm.size
+    graph = sp.csr_matrix((np.ones(n), (np.arange(n), perm)), shape=(n, n))
+    cycles = csgraph.connected_components(graph, directed=True, connection="weak")[0]
+    return -1 if (n - cycles) % 2 else 1
+
+
+class Factorization:
+    """LU factorisation of a square dense or sparse matrix.
+
+    ``singular`` is True when a pivot vanished exactly; ``sign`` and ``logabsdet`` give the
+    determinant as ``sign * exp(logabsdet)`` without overflow.
+    """
+
+    def __init__(self, A) -> None:
+        self.sparse = sp.issparse(A)
+        self.shape = A.shape
+        if self.sparse:
+            try:
+                self._lu = spla.splu(sp.csc_matrix(A), permc_spec="COLAMD")
+            except RuntimeError:  # "Factor is exactly singular"
+                self._lu, self.singular = None, True
+                self.sign, self.logabsdet = 0.0, -np.inf
+                return
+            diag = self._lu.U.diagonal()
+            parity = _permutation_parity(self._lu.perm_r) * _permutation_parity(self._lu.perm_c)
+        else:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", sla.LinAlgWarning)
+                self._lu = sla.lu_factor(A, check_finite=False)
+            diag = np.diag(self._lu[0])
+            swaps = np.count_nonzero(self._lu[1] != np.arange(len(self._lu[1])))
+            parity = -1 if swaps % 2 else 1
+        self.singular = bool(np.any(diag == 0) or not np.all(np.isfinite(diag)))
+        with np.errstate(divide="ignore"):
+            self.logabsdet = float(np.sum(np.log(np.abs(diag))))
+        self.sign = 0.0 if self.singular else float(parity * np.prod(np.sign(diag)))
+
+    def solve(self, b: np.ndarray, transpose: bool = False) -> np.ndarray:
+        """Solve ``A y = b`` (or ``A^T y = b``); non-finite entries signal a singular matrix."""
+        if self._lu is None:
+            return np.full(b.shape, np.nan)
+        if self.sparse:
+            return self._lu.solve(b, trans="T" if transpose else "N")
+        with np.errstate(all="ignore"):
+            return sla.lu_solve(self._lu, b, trans=1 if transpose else 0, check_finite=False)
+
+    def rcond(self, A) -> float:
+        """Estimate of the reciprocal 1-norm condition number of ``A`` (this matrix)."""
+        if self.singular:
+            return 0.0
+        n = self.shape[0]
+        inverse = spla.LinearOperator(
+            self.shape, matvec=self.solve, rmatvec=lambda y: self.solve(y, transpose=True), dtype=float
+        )
+        norm_a = spla.norm(A, 1) if self.sparse else np.linalg.norm(A, 1)
+        norm_inv = spla.onenormest(inverse) if n > 4 else np.linalg.norm(
+            np.column_stack([self.solve(e) for e in np.eye(n)]), 1
+        )
+        return float(1.0 / (norm_a * norm_inv)) if norm_a * norm_inv > 0 else 0.0
+
+
+def null_vector(A, transpose: bool = False, iterations: int = 3) -> np.ndarray:
+    """Unit vector spanning the (numerical) null space of a square, nearly singular matrix.
+
+    Dense matrices use the SVD; sparse ones inverse iteration on a sparse LU, shifted by a
+    tiny multiple of the identity when the matrix is exactly singular.
+    """
+    if not sp.issparse(A):
+        u, _, vt = np.linalg.svd(A)
+        return u[:, -1] if transpose else vt[-1]
+    n = A.shape[0]
+    lu = Factorization(A)
+    if lu.singular:
+        lu = Factorization(A + 1e-13 * spla.norm(A, 1) * sp.identity(n, format="csc"))
+    v = np.cos(np.arange(1, n + 1))  # deterministic start, not orthogonal to any sparse pattern
+    for _ in range(iterations):
+        v = lu.solve(v / np.linalg.norm(v), transpose=transpose)
+    return v / np.linalg.norm(v)
