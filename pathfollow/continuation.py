@@ -150,9 +150,8 @@ class Continuation:
             raise InvalidInputError(f"{exc} (the start); start where F is differentiable") from exc
         e_last = np.r_[np.zeros(n), 1.0]
         for border in (e_last, np.r_[np.cos(np.arange(1, n + 1)) / n, 1.0]):
-            B = bordered(Fx, Fp, border)
-            lu = self.corrector.factor(B)
-            if lu.rcond(B) > 1e-13:
+            lu = self.corrector.factor(Fx, Fp, border, full=True)
+            if lu.rcond(bordered(Fx, Fp, border)) > 1e-13:
                 t = lu.solve(e_last)
                 break
         else:
@@ -272,6 +271,7 @@ class Continuation:
                     return
                 continue
             if key == "end":
+                P = self._on_bound(P, hi if B.p > hi else lo)
                 P.s, P.ds = A.s + sigma, sigma
                 self._points.append(P)
                 self._finish("completed", f"reached the end of p_span at p = {P.p:.12g}")
@@ -298,6 +298,17 @@ class Continuation:
         if not B_appended:
             self._points.append(B)
 
+    def _on_bound(self, P: Point, bound: float) -> Point:
+        """P moved onto ``p = bound`` exactly (it is there to the location tolerance already)."""
+        e_p = np.zeros_like(P.X)
+        e_p[-1] = 1.0
+        try:
+            X, iterations, residual = self.corrector.newton(np.r_[P.X[:-1], bound], e_p, bound)
+            X[-1] = bound
+            return self.corrector.point(X, P.t, P.iterations + iterations, residual)
+        except StepFailure:
+            return P
+
     def _locate(self, A: Point, B: Point, d: np.ndarray, ds: float, key: str, bound: float = 0.0):
         """Locate the zero of one test function between A (sigma = 0) and B (sigma = ds).
 
@@ -309,13 +320,24 @@ class Continuation:
         row = corr.weights * d
         cache: dict[float, Point] = {0.0: A, ds: B}
 
+        def solve(sigma: float) -> Point:
+            near = min(cache, key=lambda s: abs(s - sigma))
+            P = cache[near]
+            guess = P.X + (sigma - near) / float(row @ P.t) * P.t
+            X, iterations, residual = corr.newton(guess, row, row @ A.X + sigma, 3 * self.settings.max_newton)
+            return corr.point(X, P.t, iterations, residual)
+
         def point_at(sigma: float) -> Point:
-            if sigma not in cache:
-                near = min(cache, key=lambda s: abs(s - sigma))
-                P = cache[near]
-                guess = P.X + (sigma - near) / float(row @ P.t) * P.t
-                X, iterations, residual = corr.newton(guess, row, row @ A.X + sigma, 3 * self.settings.max_newton)
-                cache[sigma] = corr.point(X, P.t, iterations, residual)
+            # a bisection can land exactly on the singular point; then step off it by a hair
+            nudge = max(self.settings.locate_tol, 1e-14 * ds)
+            for offset in (0.0, nudge, -nudge, 10 * nudge):
+                if sigma in cache:
+                    break
+                try:
+                    cache[sigma] = solve(sigma + offset)
+                except StepFailure:
+                    if offset == 10 * nudge:
+                        raise
             return cache[sigma]
 
         def value(sigma: float) -> float:
@@ -378,6 +400,7 @@ class Continuation:
                 "residuals": self.system.n_residuals,
                 "jacobians": self.system.n_jacobians,
                 "factorizations": self.corrector.n_factorizations,
+                "steps": self.n_steps,
                 "rejected_steps": self.n_rejected,
                 "jacobian": self.system.jacobian_kind,
             },

@@ -8,7 +8,7 @@ from typing import Callable, Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from .linalg import Factorization, bordered
+from .linalg import BorderedFactorization, Factorization, bordered, factor_bordered
 from .settings import ContinuationSettings
 from .system import System
 
@@ -40,7 +40,7 @@ class Point:
     events: np.ndarray
     s: float = 0.0
     ds: float = 0.0
-    lu: Factorization | None = field(default=None, repr=False)
+    lu: Factorization | BorderedFactorization | None = field(default=None, repr=False)
     border: np.ndarray | None = field(default=None, repr=False)
     tau: np.ndarray | None = field(default=None, repr=False)
 
@@ -75,9 +75,10 @@ class Corrector:
             raise StepFailure(f"the Jacobian is not finite at p = {X[-1]:.12g}")
         return Fx, Fp
 
-    def factor(self, B) -> Factorization:
+    def factor(self, Fx, Fp: np.ndarray, row: np.ndarray, full: bool = False):
+        """Factorisation of ``[[F_x, F_p], [row]]`` (counted); ``full`` factors the assembled matrix."""
         self.n_factorizations += 1
-        return Factorization(B)
+        return Factorization(bordered(Fx, Fp, row)) if full else factor_bordered(Fx, Fp, row)
 
     def newton(self, X: np.ndarray, row: np.ndarray, c: float, max_iter: int | None = None, chord: Point | None = None):
         """Solve ``F(X) = 0, row . X = c`` from ``X``; returns ``(X, iterations, max|F|)``.
@@ -98,7 +99,7 @@ class Corrector:
                 dX = _bordered_update_solve(chord, row, -r)
             else:
                 Fx, Fp = self.jacobian(X)
-                dX = self.factor(bordered(Fx, Fp, row)).solve(-r)
+                dX = self.factor(Fx, Fp, row).solve(-r)
             if not np.all(np.isfinite(dX)):
                 raise StepFailure(f"singular corrector matrix near p = {X[-1]:.12g}")
             X = X + dX
@@ -119,7 +120,7 @@ class Corrector:
         """The point at ``X`` with its tangent oriented like ``t_prev``, and its test data."""
         n = self.system.n
         Fx, Fp = self.jacobian(X)
-        lu = self.factor(bordered(Fx, Fp, self.weights * t_prev))
+        lu = self.factor(Fx, Fp, self.weights * t_prev)
         tau = lu.solve(np.r_[np.zeros(n), 1.0])
         if lu.singular or not np.all(np.isfinite(tau)):
             raise StepFailure(f"the tangent system is singular at p = {X[-1]:.12g}")

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-__all__ = ["Factorization", "bordered", "null_vector"]
+__all__ = ["Factorization", "BorderedFactorization", "factor_bordered", "bordered", "null_vector"]
 
 
 def bordered(Fx, Fp: np.ndarray, row: np.ndarray):
@@ -40,7 +40,7 @@ class Factorization:
         self.shape = A.shape
         if self.sparse:
             try:
-                self._lu = spla.splu(sp.csc_matrix(A), permc_spec="COLAMD")
+                self._lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A")
             except RuntimeError:  # "Factor is exactly singular"
                 self._lu, self.singular = None, True
                 self.sign, self.logabsdet = 0.0, -np.inf
@@ -81,6 +81,55 @@ class Factorization:
             np.column_stack([self.solve(e) for e in np.eye(n)]), 1
         )
         return float(1.0 / (norm_a * norm_inv)) if norm_a * norm_inv > 0 else 0.0
+
+
+class BorderedFactorization:
+    """Solves with ``B = [[A, b], [c^T, d]]`` through a sparse LU of ``A`` alone (block elimination).
+
+    ``det B = det A * (d - c^T A^{-1} b)``. Every solve is checked against ``B`` and refined
+    once; :func:`factor_bordered` falls back to an LU of all of ``B`` when ``A`` is singular.
+    """
+
+    def __init__(self, A, b: np.ndarray, row: np.ndarray, lu: Factorization) -> None:
+        self.A, self.b, self.c, self.d, self.lu = A, b, row[:-1], row[-1], lu
+        self.v = lu.solve(b)
+        self.schur = float(self.d - self.c @ self.v)
+        self.singular = self.schur == 0 or not np.isfinite(self.schur)
+        self.sign = 0.0 if self.singular else lu.sign * float(np.sign(self.schur))
+        with np.errstate(divide="ignore"):
+            self.logabsdet = lu.logabsdet + float(np.log(abs(self.schur)))
+
+    def _eliminate(self, r: np.ndarray) -> np.ndarray:
+        w = self.lu.solve(r[:-1])
+        y = (r[-1] - self.c @ w) / self.schur
+        return np.r_[w - y * self.v, y]
+
+    def _apply(self, z: np.ndarray) -> np.ndarray:
+        return np.r_[self.A @ z[:-1] + self.b * z[-1], self.c @ z[:-1] + self.d * z[-1]]
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Solve ``B z = rhs`` (non-finite entries when block elimination is too inaccurate)."""
+        with np.errstate(all="ignore"):
+            z = self._eliminate(rhs)
+            for _ in range(2):
+                r = rhs - self._apply(z)
+                scale = np.max(np.abs(rhs)) + 1e-300
+                if np.max(np.abs(r)) <= 1e-13 * scale:
+                    return z
+                z = z + self._eliminate(r)
+        r = rhs - self._apply(z)
+        return z if np.max(np.abs(r)) <= 1e-10 * (np.max(np.abs(rhs)) + 1e-300) else np.full_like(z, np.nan)
+
+
+def factor_bordered(Fx, Fp: np.ndarray, row: np.ndarray):
+    """Factorisation of ``[[Fx, Fp], [row]]``: block elimination for sparse ``Fx``, else a full LU."""
+    if sp.issparse(Fx):
+        lu = Factorization(Fx)
+        if not lu.singular:
+            factor = BorderedFactorization(Fx, Fp, row, lu)
+            if not factor.singular:
+                return factor
+    return Factorization(bordered(Fx, Fp, row))
 
 
 def null_vector(A, transpose: bool = False, iterations: int = 3) -> np.ndarray:

@@ -1,0 +1,75 @@
+"""Bad input raises a pathfollow error naming the problem; trouble midway ends the branch with a status."""
+
+import numpy as np
+import pytest
+
+import pathfollow as pf
+
+F_fold = lambda x, p: x**2 - p
+
+
+@pytest.mark.parametrize(
+    "args, kwargs, match",
+    [
+        ((F_fold, [[1.0, 1.0]], 1.0, (0, 2)), {}, "1-D"),
+        ((F_fold, [], 1.0, (0, 2)), {}, "non-empty"),
+        ((F_fold, [np.nan], 1.0, (0, 2)), {}, "NaN or inf"),
+        ((F_fold, [1.0], 5.0, (0, 2)), {}, "outside p_span"),
+        ((F_fold, [1.0], 1.0, (1, 1)), {}, "two different"),
+        ((F_fold, [1.0], 1.0, (0, np.inf)), {}, "finite"),
+        ((F_fold, [1.0], 1.0, "ab"), {}, "p_span"),
+        ((lambda x, p: np.r_[x, x], [1.0], 1.0, (0, 2)), {}, "2 value"),
+        ((lambda x, p: x * np.nan, [1.0], 1.0, (0, 2)), {}, "NaN or inf"),
+        ((F_fold, [1.0], 1.0, (0, 2)), {"ds_typo": 1}, "unknown continuation setting"),
+        ((F_fold, [1.0], 1.0, (0, 2)), {"ds": -1}, "positive"),
+        ((F_fold, [1.0], 1.0, (0, 2)), {"direction": 0}, "direction"),
+        ((F_fold, [1.0], 1.0, (0, 2)), {"stop_at": ("hopf",)}, "stop_at"),
+        ((F_fold, [1.0], 1.0, (0, 2)), {"jac": lambda x, p: (np.eye(2), np.ones(2))}, "shape"),
+        (("not callable", [1.0], 1.0, (0, 2)), {}, "callable"),
+        ((lambda x, p: np.exp(x) + 1, [1.0], 1.0, (0, 2)), {}, "not close enough"),
+    ],
+)
+def test_bad_input_is_named(args, kwargs, match):
+    with pytest.raises(pf.InvalidInputError, match=match):
+        pf.continuation(*args, **kwargs)
+
+
+def test_exception_in_F_at_start_is_wrapped():
+    def F(x, p):
+        raise KeyError("boom")
+
+    with pytest.raises(pf.InvalidInputError, match="boom"):
+        pf.continuation(F, [1.0], 1.0, (0, 2))
+
+
+def test_singular_start_is_refused():
+    with pytest.raises(pf.SingularStartError, match="branch point"):
+        pf.continuation(lambda x, p: x * (p - x**2), [0.0], 0.0, (-1, 1))
+    assert issubclass(pf.SingularStartError, pf.PathfollowError)
+
+
+def test_overflow_midway_keeps_points():
+    # x = p, but exp(800 p) overflows beyond p = log(max float) / 800 = 0.8872...
+    F = lambda x, p: x - np.log(np.exp(800 * p)) / 800
+    br = pf.continuation(F, [0.0], 0.0, (0, 2), ds=0.05)
+    assert br.status == "failed" and not br.success
+    assert "ds_min" in br.message and "not finite" in br.message
+    assert len(br) > 10 and 0.85 < br.p[-1] < np.log(np.finfo(float).max) / 800
+    assert np.allclose(br.x[:, 0], br.p, atol=1e-10)
+
+
+def test_kink_ends_at_ds_min_with_points_kept():
+    br = pf.continuation(lambda x, p: x - np.abs(p - 0.5), [0.5], 0.0, (0, 1), ds=0.05)
+    assert br.status == "failed" and "ds_min" in br.message
+    assert np.all(br.p < 0.5) and br.p[-1] > 0.5 - 1e-6
+
+
+def test_exception_midway_keeps_points():
+    def F(x, p):
+        if p > 0.5:
+            raise RuntimeError("model undefined here")
+        return x - p
+
+    br = pf.continuation(F, [0.0], 0.0, (0, 1), ds=0.05, jac=lambda x, p: (np.eye(1), -np.ones(1)))
+    assert br.status == "failed" and "model undefined here" in br.message
+    assert len(br) > 5 and np.all(br.p <= 0.5)
