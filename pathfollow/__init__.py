@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 from .branch import Branch, SpecialPoint
 from .continuation import Continuation, Event, continuation, switch_branch
 from .errors import InvalidInputError, PathfollowError, SingularStartError
@@ -26,3 +28,5 @@ __all__ = [
 __version__ = "0.1.0"
 
 load_branch = Branch.load
+
+logging.getLogger(__name__).addHandler(logging.NullHandler())

@@ -61,8 +61,9 @@ class _Origin:
 class Continuation:
     """Pseudo-arclength continuation of ``F(x, p) = 0`` from ``(x0, p0)``, one step per iteration.
 
-    Iterating yields the :class:`~pathfollow.Branch` computed so far after each accepted
-    step; :attr:`branch` holds it at any time and :meth:`run` goes to the end. The
+    Iterating advances one accepted step at a time and yields the run itself (its
+    :attr:`p`, :attr:`x`, :attr:`ds`, :attr:`status`); :attr:`branch` builds the
+    :class:`~pathfollow.Branch` computed so far and :meth:`run` goes to the end. The
     arguments are those of :func:`continuation`; ``tangent`` fixes the first tangent
     ``(dx, dp)`` instead of computing it, and ``system`` reuses an existing :class:`System`.
     """
@@ -163,24 +164,24 @@ class Continuation:
         return _oriented(t, self.settings.direction)
 
     # ----------------------------------------------------------------- stepping
-    def __iter__(self) -> Iterator[Branch]:
+    def __iter__(self) -> Iterator[Continuation]:
         return self
 
-    def __next__(self) -> Branch:
+    def __next__(self) -> Continuation:
         if self.status != "running":
             self._close_bar()
             raise StopIteration
         try:
             self._step()
         except Exception as exc:  # keep everything computed; say why it ended
-            log.exception("continuation failed")
+            log.debug("continuation failed", exc_info=True)
             self._finish("failed", f"{type(exc).__name__}: {exc} (last point at p = {self.p:.12g})")
         if self.status == "running" and self.callback is not None and self.callback(self):
             self._finish("callback", "stopped by the callback")
         if self.status == "running" and self.n_steps >= self.settings.max_steps:
             self._finish("max_steps", f"the step budget max_steps={self.settings.max_steps} is spent")
         self._update_bar()
-        return self.branch
+        return self
 
     def run(self) -> Branch:
         """Continue to the end and return the branch."""

@@ -8,11 +8,14 @@ import pathfollow as pf
 F_fold = lambda x, p: x**2 - p
 
 
-def test_iterator_yields_growing_branches():
+def test_iterator_steps_one_point_at_a_time():
     run = pf.Continuation(F_fold, [1.0], 1.0, (-1, 2), direction=-1, ds=0.05)
-    lengths = [len(b) for b in run]
+    seen = [(state.p, len(state.branch)) for state in run]
+    lengths = [n for _, n in seen]
     assert lengths == sorted(lengths) and lengths[-1] == len(run.branch)
+    assert [p for p, _ in seen] == [run.branch.p[n - 1] for n in lengths]
     assert run.status == "completed" and list(run) == []
+    assert run.branch == pf.continuation(F_fold, [1.0], 1.0, (-1, 2), direction=-1, ds=0.05)
 
 
 def test_callback_stops_and_sees_state():
