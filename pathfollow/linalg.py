@@ -87,17 +87,19 @@ class BorderedFactorization:
     """Solves with ``B = [[A, b], [c^T, d]]`` through a sparse LU of ``A`` alone (block elimination).
 
     ``det B = det A * (d - c^T A^{-1} b)``. Every solve is checked against ``B`` and refined
-    once; :func:`factor_bordered` falls back to an LU of all of ``B`` when ``A`` is singular.
+    up to twice; should that not reach full accuracy (``A`` nearly singular, as at a fold),
+    the solve falls back to an LU of the assembled ``B``, built once when first needed.
     """
 
     def __init__(self, A, b: np.ndarray, row: np.ndarray, lu: Factorization) -> None:
-        self.A, self.b, self.c, self.d, self.lu = A, b, row[:-1], row[-1], lu
+        self.A, self.b, self.row, self.c, self.d, self.lu = A, b, row, row[:-1], row[-1], lu
         self.v = lu.solve(b)
         self.schur = float(self.d - self.c @ self.v)
         self.singular = self.schur == 0 or not np.isfinite(self.schur)
         self.sign = 0.0 if self.singular else lu.sign * float(np.sign(self.schur))
         with np.errstate(divide="ignore"):
             self.logabsdet = lu.logabsdet + float(np.log(abs(self.schur)))
+        self._full: Factorization | None = None
 
     def _eliminate(self, r: np.ndarray) -> np.ndarray:
         w = self.lu.solve(r[:-1])
@@ -108,17 +110,20 @@ class BorderedFactorization:
         return np.r_[self.A @ z[:-1] + self.b * z[-1], self.c @ z[:-1] + self.d * z[-1]]
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """Solve ``B z = rhs`` (non-finite entries when block elimination is too inaccurate)."""
+        """Solve ``B z = rhs``."""
+        scale = np.max(np.abs(rhs)) + 1e-300
         with np.errstate(all="ignore"):
             z = self._eliminate(rhs)
             for _ in range(2):
                 r = rhs - self._apply(z)
-                scale = np.max(np.abs(rhs)) + 1e-300
                 if np.max(np.abs(r)) <= 1e-13 * scale:
                     return z
                 z = z + self._eliminate(r)
-        r = rhs - self._apply(z)
-        return z if np.max(np.abs(r)) <= 1e-10 * (np.max(np.abs(rhs)) + 1e-300) else np.full_like(z, np.nan)
+            if np.max(np.abs(rhs - self._apply(z))) <= 1e-11 * scale:
+                return z
+        if self._full is None:
+            self._full = Factorization(bordered(self.A, self.b, self.row))
+        return self._full.solve(rhs)
 
 
 def factor_bordered(Fx, Fp: np.ndarray, row: np.ndarray):
