@@ -105,6 +105,11 @@ class Branch:
     origin: Any = field(default=None, repr=False)
 
     @property
+    def arclength(self) -> np.ndarray:
+        """Pseudo-arclength of each point from the first (the same array as ``s``)."""
+        return self.s
+
+    @property
     def success(self) -> bool:
         """True unless the continuation failed."""
         return self.status != "failed"

@@ -58,7 +58,7 @@ def test_step_sizes_stay_in_bounds_and_arclength_adds_up():
     br = pf.continuation(F_fold, [1.0], 1.0, (-1, 2), direction=-1, ds=0.01, ds_max=0.2)
     steps = br.ds[br.ds > 0]
     assert steps.max() <= 0.2 and steps.min() >= 1e-8 and steps.max() > 0.1
-    assert np.all(np.diff(br.s) > 0)
+    assert np.all(np.diff(br.arclength) > 0) and br.arclength is br.s
     norms = np.linalg.norm(br.tangent, axis=1)
     assert np.allclose(norms, 1.0)  # theta = 0.5 and n = 1: the weighted norm is Euclidean
 
