@@ -18,7 +18,7 @@ from .linalg import bordered, null_vector
 from .settings import ContinuationSettings
 from .system import System
 
-__all__ = ["Event", "Continuation", "continuation", "switch_branch"]
+__all__ = ["Event", "Continuation", "continuation", "switch_branch", "other_branch_start"]
 
 log = logging.getLogger(__name__)
 
@@ -65,7 +65,8 @@ class Continuation:
     :attr:`p`, :attr:`x`, :attr:`ds`, :attr:`status`); :attr:`branch` builds the
     :class:`~pathfollow.Branch` computed so far and :meth:`run` goes to the end. The
     arguments are those of :func:`continuation`; ``tangent`` fixes the first tangent
-    ``(dx, dp)`` instead of computing it, and ``system`` reuses an existing :class:`System`.
+    ``(dx, dp)`` instead of computing it, ``system`` reuses an existing :class:`System`, and
+    ``step_check(X_old, X_new) -> reason or None`` rejects (and halves) steps it objects to.
     """
 
     def __init__(
@@ -82,8 +83,10 @@ class Continuation:
         settings: ContinuationSettings | None = None,
         tangent: np.ndarray | None = None,
         system: System | None = None,
+        step_check: Callable[[np.ndarray, np.ndarray], str | None] | None = None,
         **changes: Any,
     ) -> None:
+        self.step_check = step_check
         self.settings = (settings or ContinuationSettings()).updated(**changes)
         if not callable(F):
             raise InvalidInputError(f"F must be a callable F(x, p) -> residuals, got {type(F).__name__}")
@@ -230,6 +233,10 @@ class Continuation:
         cfg = self.settings
         if math.acos(min(1.0, max(-1.0, self.corrector.dot(A.t, B.t)))) > cfg.max_angle:
             return f"the tangent turned by more than max_angle={cfg.max_angle}"
+        if self.step_check is not None:
+            reason = self.step_check(A.X, B.X)
+            if reason:
+                return reason
         singular = [k for k in self._sign_changes(A, B) if k in ("fold", "branch_point")]
         if len(singular) > 1 and self.ds / 2 >= cfg.ds_min:
             return "two singularities in one step"
@@ -538,23 +545,39 @@ def switch_branch(
     if span is None:
         raise InvalidInputError("pass p_span for the new branch")
     settings = origin.settings.updated(direction=1, **changes)
-    corr = Corrector(origin.system, settings)
-    X_bp, t_old = np.r_[point.x, point.p], point.tangent
+    first = other_branch_start(
+        origin.system, settings, np.r_[point.x, point.p], point.tangent, lambda phi: _oriented(phi, direction)
+    )
+    return Continuation(
+        origin.system.F, first.X[:-1], first.p, span, system=origin.system, settings=settings, events=origin.events,
+        callback=callback, tangent=first.t,
+    ).run()
+
+
+def other_branch_start(
+    system: System,
+    settings: ContinuationSettings,
+    X_bp: np.ndarray,
+    tangent: np.ndarray,
+    orient: Callable[[np.ndarray], np.ndarray],
+) -> Point:
+    """First point of the other branch through the branch point ``X_bp = (x, p)``.
+
+    Steps ``settings.ds`` along the null direction of ``[[F_x, F_p], [w t]]`` at ``X_bp``
+    (``t`` the known branch's tangent), oriented by ``orient(phi) -> +-phi``, and corrects
+    on the hyperplane through that point orthogonal to the direction.
+    """
+    corr = Corrector(system, settings)
     try:
         Fx, Fp = corr.jacobian(X_bp)
-        phi = null_vector(bordered(Fx, Fp, corr.weights * t_old))
-        phi = phi - corr.dot(phi, t_old) * t_old
-        phi = _oriented(phi / corr.norm(phi), direction)
+        phi = null_vector(bordered(Fx, Fp, corr.weights * tangent))
+        phi = phi - corr.dot(phi, tangent) * tangent
+        phi = orient(phi / corr.norm(phi))
         row = corr.weights * phi
         X1, iterations, residual = corr.newton(X_bp + settings.ds * phi, row, row @ X_bp + settings.ds)
         first = corr.point(X1, phi, iterations, residual)
     except StepFailure as exc:
         raise PathfollowError(f"no point of the other branch found at ds={settings.ds}: {exc}; try another ds") from exc
-    if abs(corr.dot(first.t, t_old)) > 0.99:
-        raise PathfollowError(
-            f"switch_branch came back to the original branch at p = {first.p:.12g}; try a smaller ds"
-        )
-    return Continuation(
-        origin.system.F, X1[:-1], X1[-1], span, system=origin.system, settings=settings, events=origin.events,
-        callback=callback, tangent=first.t,
-    ).run()
+    if abs(corr.dot(first.t, tangent)) > 0.99:
+        raise PathfollowError(f"the branch switch came back to the original branch at p = {first.p:.12g}; try a smaller ds")
+    return first

@@ -1,0 +1,271 @@
+"""Eigenvalue problem families ``L(lam; params) u = 0`` with named real parameters."""
+
+from __future__ import annotations
+
+import inspect
+import warnings
+from typing import Any, Callable, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import InvalidInputError
+
+__all__ = ["Coefficient", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
+
+_EPS3 = np.finfo(float).eps ** (1 / 3)
+
+
+class Coefficient:
+    """A matrix that is constant or a function of named real parameters.
+
+    The parameter names are the callable's argument names; argument defaults become the
+    parameters' defaults. A callable written with numpy arithmetic is traced by CasADi for
+    exact parameter derivatives; any other callable gets central finite differences.
+    """
+
+    def __init__(self, value, label: str) -> None:
+        self.label = label
+        if callable(value):
+            self.fun = value
+            signature = inspect.signature(value)
+            self.params = tuple(signature.parameters)
+            self.defaults = {
+                k: float(v.default) for k, v in signature.parameters.items() if v.default is not inspect.Parameter.empty
+            }
+        else:
+            self.fun, self.params, self.defaults = None, (), {}
+            self._constant = _as_matrix(value, label)
+        self._traced: ca.Function | None | bool = False  # False: not tried yet
+
+    def value(self, values: Mapping[str, float]):
+        """The matrix at the given parameter values (dense ndarray or sparse CSR)."""
+        if self.fun is None:
+            return self._constant
+        try:
+            with np.errstate(all="ignore"):
+                A = self.fun(**{k: values[k] for k in self.params})
+        except Exception as exc:
+            raise InvalidInputError(f"the {self.label} callable raised {exc!r} at {dict(values)}") from exc
+        A = _as_matrix(A, self.label)
+        data = A.data if sp.issparse(A) else A
+        if not np.all(np.isfinite(data)):
+            raise InvalidInputError(f"the {self.label} callable returned NaN or inf at {dict(values)}")
+        return A
+
+    def derivative(self, name: str, values: Mapping[str, float]):
+        """``d(matrix)/d(name)`` at ``values``: exact through CasADi when traceable, else central differences."""
+        if name not in self.params:
+            return None
+        traced = self._trace(values)
+        if traced is not None:
+            i = self.params.index(name)
+            d = np.asarray(traced([values[k] for k in self.params]).full())[:, i]
+            return d.reshape(self._shape, order="F")
+        h = _EPS3 * max(1.0, abs(values[name]))
+        up, down = dict(values), dict(values)
+        up[name] += h
+        down[name] -= h
+        return (self.value(up) - self.value(down)) / (2 * h)
+
+    def _trace(self, values: Mapping[str, float]) -> ca.Function | None:
+        if self._traced is not False:
+            return self._traced
+        self._traced = None
+        symbols = ca.SX.sym("p", len(self.params))
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                out = self.fun(**{k: symbols[i] for i, k in enumerate(self.params)})
+                if isinstance(out, np.ndarray):
+                    out = ca.SX(ca.DM(out)) if out.dtype != object else ca.vertcat(
+                        *[ca.horzcat(*row) for row in np.atleast_2d(out).tolist()]
+                    )
+                if not isinstance(out, (ca.SX, ca.DM)):
+                    return None
+                out = ca.SX(out)
+                function = ca.Function("dA", [symbols], [ca.jacobian(ca.vec(out), symbols)])
+                reference = self.value(values)
+                check = ca.Function("A", [symbols], [out])([values[k] for k in self.params]).full()
+                dense = reference.toarray() if sp.issparse(reference) else reference
+                if check.shape != dense.shape or not np.allclose(check, dense, rtol=1e-12, atol=1e-12):
+                    return None
+        except Exception:  # not traceable: finite differences
+            return None
+        self._shape = dense.shape
+        self._traced = function
+        return function
+
+
+def _as_matrix(A, label: str):
+    if sp.issparse(A):
+        A = sp.csr_matrix(A)
+    else:
+        A = np.asarray(A)
+        if A.dtype == object:
+            raise InvalidInputError(f"{label} must be a numeric matrix, got an object array")
+        A = np.atleast_2d(A)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise InvalidInputError(f"{label} must be a square matrix, got shape {A.shape}")
+    return A
+
+
+class PolynomialFamily:
+    """``L(lam; p) = sum_j lam^j A_j(p)``.
+
+    Parameters
+    ----------
+    coefficients : sequence
+        ``A_0, A_1, ..., A_k``: arrays (dense or ``scipy.sparse``) or callables of named
+        parameters (``lambda Omega, kappa=0: ...``; the argument names are the parameters and
+        argument defaults their defaults).
+    defaults : mapping, optional
+        Default parameter values, overriding those of the signatures.
+    """
+
+    def __init__(self, coefficients: Sequence[Any], defaults: Mapping[str, float] | None = None, labels=None) -> None:
+        if len(coefficients) < 2:
+            raise InvalidInputError("a polynomial family needs at least two coefficient matrices")
+        labels = labels or [f"A_{j}" for j in range(len(coefficients))]
+        self.coefficients = [Coefficient(A, label) for A, label in zip(coefficients, labels)]
+        names: list[str] = []
+        self.defaults: dict[str, float] = {}
+        for c in self.coefficients:
+            names += [k for k in c.params if k not in names]
+            self.defaults.update(c.defaults)
+        self.params = tuple(names)
+        unknown = set(defaults or {}) - set(self.params)
+        if unknown:
+            raise InvalidInputError(f"defaults given for unknown parameter(s) {sorted(unknown)}; parameters are {self.params}")
+        self.defaults.update({k: float(v) for k, v in (defaults or {}).items()})
+        probe = self.resolve({k: self.defaults.get(k, 0.0) for k in self.params})
+        shapes = {c.label: c.value(probe).shape for c in self.coefficients}
+        if len(set(shapes.values())) != 1:
+            raise InvalidInputError(f"coefficient matrices have mismatched shapes {shapes}")
+        self.n = next(iter(shapes.values()))[0]
+        self.sparse = any(sp.issparse(c.value(probe)) for c in self.coefficients)
+        self.degree = len(self.coefficients) - 1
+
+    # ----------------------------------------------------------------- parameters
+    def resolve(self, values: Mapping[str, float] | None = None, free: Sequence[str] = ()) -> dict[str, float]:
+        """All parameter values: ``values``, then defaults; a missing one is an error naming it."""
+        values = dict(values or {})
+        unknown = set(values) - set(self.params)
+        if unknown:
+            raise InvalidInputError(f"unknown parameter(s) {sorted(unknown)}; this family has {list(self.params)}")
+        out = {}
+        for k in self.params:
+            if k in values:
+                out[k] = float(values[k])
+            elif k in self.defaults:
+                out[k] = self.defaults[k]
+            elif k in free:
+                out[k] = 0.0
+            else:
+                raise InvalidInputError(f"parameter {k!r} has no default: give it in fixed={{{k!r}: value}}")
+        return out
+
+    # ----------------------------------------------------------------- matrices
+    def matrices(self, values: Mapping[str, float]) -> list:
+        return [c.value(values) for c in self.coefficients]
+
+    def matrix(self, lam: complex, values: Mapping[str, float]):
+        """``L(lam)`` (complex; sparse CSR when any coefficient is sparse)."""
+        return _polynomial([c.value(values) for c in self.coefficients], lam)
+
+    def dlam(self, lam: complex, values: Mapping[str, float]):
+        """``dL/dlam``."""
+        mats = [c.value(values) for c in self.coefficients]
+        return _polynomial([j * A for j, A in enumerate(mats)][1:], lam)
+
+    def dparam(self, name: str, lam: complex, values: Mapping[str, float]):
+        """``dL/d(name)``."""
+        derivatives = [(j, c.derivative(name, values)) for j, c in enumerate(self.coefficients)]
+        present = [(j, d) for j, d in derivatives if d is not None]
+        if not present:
+            return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
+        total = sum(lam**j * d for j, d in present)
+        return sp.csr_matrix(total) if self.sparse else np.asarray(total)
+
+    def is_real(self, values: Mapping[str, float]) -> bool:
+        """True when every coefficient is real (eigenvalues then come in conjugate pairs)."""
+        return all(np.isrealobj(A) or not np.any(np.imag(A.data if sp.issparse(A) else A)) for A in self.matrices(values))
+
+
+class QuadraticFamily(PolynomialFamily):
+    """``L(lam; p) = lam^2 M(p) + lam C(p) + K(p)``; ``M, C, K`` arrays or callables of named parameters."""
+
+    def __init__(self, M, C, K, defaults: Mapping[str, float] | None = None) -> None:
+        super().__init__([K, C, M], defaults, labels=["K", "C", "M"])
+
+    def is_gyroscopic(self, values: Mapping[str, float], tol: float = 1e-12) -> bool:
+        """``M, K`` symmetric and ``C`` skew-symmetric at ``values`` (no damping, no circulatory forces)."""
+        K, C, M = (A.toarray() if sp.issparse(A) else A for A in self.matrices(values))
+        scale = max(np.max(np.abs(A)) for A in (K, C, M)) or 1.0
+        return bool(
+            np.max(np.abs(M - M.T)) <= tol * scale
+            and np.max(np.abs(K - K.T)) <= tol * scale
+            and np.max(np.abs(C + C.T)) <= tol * scale
+            and not np.iscomplexobj(K + C + M)
+        )
+
+
+class NonlinearFamily:
+    """``T(lam; p) u = 0`` for a matrix function ``T(lam, **params)`` (e.g. a characteristic matrix).
+
+    Parameters
+    ----------
+    T : callable
+        ``T(lam, **params) -> (n, n) complex array``; its keyword arguments name the parameters.
+    dT_dlam : callable, optional
+        ``dT/dlam`` with the same signature; central differences in the complex plane otherwise.
+    defaults : mapping, optional
+        Default parameter values (argument defaults of ``T`` are used too).
+    """
+
+    sparse = False
+
+    def __init__(self, T: Callable, dT_dlam: Callable | None = None, defaults: Mapping[str, float] | None = None) -> None:
+        signature = inspect.signature(T)
+        names = list(signature.parameters)
+        self.T, self._dT, self.params = T, dT_dlam, tuple(names[1:])
+        self.defaults = {
+            k: float(v.default) for k, v in signature.parameters.items()
+            if k in self.params and v.default is not inspect.Parameter.empty
+        }
+        self.defaults.update({k: float(v) for k, v in (defaults or {}).items()})
+        self.n = np.atleast_2d(np.asarray(T(1j, **{k: self.defaults.get(k, 0.0) for k in self.params}))).shape[0]
+
+    resolve = PolynomialFamily.resolve
+
+    def matrix(self, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        return np.atleast_2d(np.asarray(self.T(lam, **values), dtype=complex))
+
+    def dlam(self, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        if self._dT is not None:
+            return np.atleast_2d(np.asarray(self._dT(lam, **values), dtype=complex))
+        h = _EPS3 * max(1.0, abs(lam))
+        return (self.matrix(lam + h, values) - self.matrix(lam - h, values)) / (2 * h)
+
+    def dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        h = _EPS3 * max(1.0, abs(values[name]))
+        up, down = dict(values), dict(values)
+        up[name] += h
+        down[name] -= h
+        return (self.matrix(lam, up) - self.matrix(lam, down)) / (2 * h)
+
+    def is_real(self, values: Mapping[str, float]) -> bool:
+        """True when ``T(conj(lam)) = conj(T(lam))`` (checked at two sample points)."""
+        return all(
+            np.allclose(self.matrix(np.conj(z), values), np.conj(self.matrix(z, values)), rtol=1e-12, atol=1e-12)
+            for z in (0.3 + 1.1j, -0.7 + 0.2j)
+        )
+
+
+def _polynomial(mats: list, lam: complex):
+    """``sum_j lam^j mats[j]`` by Horner's rule."""
+    total = mats[-1] * (1.0 + 0j)
+    for A in reversed(mats[:-1]):
+        total = total * lam + A
+    return sp.csr_matrix(total) if sp.issparse(total) else np.asarray(total, dtype=complex)
