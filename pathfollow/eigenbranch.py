@@ -1,0 +1,380 @@
+"""Continuation of one eigenvalue branch ``L(lam(p); p) u(p) = 0`` in a real parameter.
+
+The eigenpair is continued by pseudo-arclength on the real-ified system
+``Re/Im L(lam) u = 0, Re/Im (c^H u - 1) = 0`` in ``x = (Re u, Im u, Re lam, Im lam)``.
+The branch passes through semisimple crossings (DPs) keeping its identity. At a real
+exceptional point (two real eigenvalues colliding with a square-root singularity) the
+real-ified system has a branch point whose two branches both fold in ``p``; the branch
+continues on the other one, so that a real eigenvalue becomes complex and vice versa.
+The convention: a real eigenvalue arriving *from above* (``Re lam`` decreasing into the
+collision) leaves with ``Im lam > 0``, the one arriving from below with ``Im lam < 0``;
+a complex eigenvalue with ``Im lam > 0`` that lands on the real axis leaves it upwards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+from .continuation import Continuation, other_branch_start
+from .corrector import Corrector, StepFailure
+from .errors import InvalidInputError, PathfollowError, SingularStartError
+from .settings import ContinuationSettings
+from .system import System
+
+__all__ = ["EigenBranch", "EigenSystem", "follow_eigenvalue", "degenerate_slopes"]
+
+
+class EigenSystem:
+    """The real-ified eigenpair system of a family in one parameter, with its exact Jacobian."""
+
+    def __init__(self, family, param: str, values: Mapping[str, float], c: np.ndarray) -> None:
+        self.family, self.param, self.values = family, param, dict(values)
+        self.n = family.n
+        self.c = np.asarray(c, dtype=complex)
+
+    def unpack(self, x: np.ndarray) -> tuple[np.ndarray, complex]:
+        n = self.n
+        return x[:n] + 1j * x[n : 2 * n], complex(x[2 * n], x[2 * n + 1])
+
+    def pack(self, u: np.ndarray, lam: complex) -> np.ndarray:
+        return np.r_[u.real, u.imag, lam.real, lam.imag]
+
+    def at(self, p: float) -> dict[str, float]:
+        values = dict(self.values)
+        values[self.param] = float(p)
+        return values
+
+    def F(self, x: np.ndarray, p: float) -> np.ndarray:
+        u, lam = self.unpack(x)
+        r = self.family.matrix(lam, self.at(p)) @ u
+        s = np.vdot(self.c, u) - 1.0
+        return np.r_[r.real, r.imag, s.real, s.imag]
+
+    def jac(self, x: np.ndarray, p: float):
+        u, lam = self.unpack(x)
+        values = self.at(p)
+        L = self.family.matrix(lam, values)
+        a = self.family.dlam(lam, values) @ u
+        b = self.family.dparam(self.param, lam, values) @ u
+        cr, ci = self.c.real[None, :], self.c.imag[None, :]
+        col = np.column_stack([np.r_[a.real, a.imag], np.r_[-a.imag, a.real]])
+        rows = np.block([[cr, ci], [-ci, cr]])
+        Fp = np.r_[b.real, b.imag, 0.0, 0.0]
+        if sp.issparse(L):
+            Lr, Li = sp.csr_matrix(L.real), sp.csr_matrix(L.imag)
+            top = sp.bmat([[Lr, -Li], [Li, Lr]])
+            Fx = sp.bmat([[top, sp.csr_matrix(col)], [sp.csr_matrix(rows), None]], format="csc")
+        else:
+            top = np.block([[L.real, -L.imag], [L.imag, L.real]])
+            Fx = np.block([[top, col], [rows, np.zeros((2, 2))]])
+        return Fx, Fp
+
+
+@dataclass(eq=False)
+class EigenBranch:
+    """One eigenvalue branch over a parameter.
+
+    Attributes
+    ----------
+    p : ndarray (m,)
+        Parameter values (exactly ``p_eval`` when it was given).
+    eigenvalue : complex ndarray (m,)
+    eigenvector : complex ndarray (m, n)
+        Unit 2-norm eigenvectors, phase continuous along the branch.
+    krein : object ndarray (m,)
+        +1 / -1 where the eigenvalue is imaginary and the family gyroscopic, else None.
+    real_eps : list of dict
+        Real exceptional points passed (``p``, ``eigenvalue``, ``into``: "complex" or "real").
+    status, message : str
+        "completed" when the branch spans the interval; else why it stopped.
+    label : str
+    """
+
+    p: np.ndarray
+    eigenvalue: np.ndarray
+    eigenvector: np.ndarray
+    krein: np.ndarray
+    real_eps: list[dict[str, Any]] = field(default_factory=list)
+    status: str = "completed"
+    message: str = ""
+    label: str = ""
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """``Im lam``."""
+        return self.eigenvalue.imag
+
+    @property
+    def decay_rate(self) -> np.ndarray:
+        """``Re lam``."""
+        return self.eigenvalue.real
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """``-Re lam / |lam|`` (nan at ``lam = 0``)."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return -self.eigenvalue.real / np.abs(self.eigenvalue)
+
+    @property
+    def log_decrement(self) -> np.ndarray:
+        """``-2 pi Re lam / |Im lam|`` (inf where the branch does not oscillate)."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return -2 * np.pi * self.eigenvalue.real / np.abs(self.eigenvalue.imag)
+
+
+def _krein(family, values, lam: complex, u: np.ndarray, gyroscopic: bool):
+    if not gyroscopic or abs(lam.real) > 1e-9 * max(1.0, abs(lam)) or abs(lam.imag) < 1e-12:
+        return None
+    value = np.vdot(u, family.dlam(lam, values) @ u)
+    return int(np.sign(value.imag)) or None
+
+
+def follow_eigenvalue(
+    family,
+    param: str,
+    span: tuple[float, float],
+    lam0: complex,
+    u0: np.ndarray,
+    fixed: Mapping[str, float] | None = None,
+    *,
+    p_eval: Sequence[float] | None = None,
+    max_angle: float = 0.2,
+    max_segments: int = 50,
+    label: str = "",
+    **changes: Any,
+) -> EigenBranch:
+    """Follow the eigenpair ``(lam0, u0)`` at ``p = span[0]`` to ``p = span[1]``.
+
+    Parameters
+    ----------
+    family : PolynomialFamily, QuadraticFamily or NonlinearFamily
+    param : str
+        The continuation parameter.
+    span : (float, float)
+        Start and end values of ``param`` (the branch starts at ``span[0]``).
+    lam0, u0 :
+        An eigenpair at ``span[0]`` (corrected by Newton first).
+    fixed : mapping, optional
+        Values of the other parameters (defaults otherwise).
+    p_eval : sequence of float, optional
+        Return the branch at exactly these parameter values.
+    max_angle : float
+        Largest angle (radians) between consecutive eigenvectors and tangents (default 0.2).
+    **changes
+        Continuation settings (``ds``, ``ds_max``, ...).
+    """
+    a, b = (float(v) for v in span)
+    if a == b:
+        raise InvalidInputError(f"the span must have two different ends, got {span!r}")
+    fixed = dict(fixed or {})
+    if param in fixed:
+        raise InvalidInputError(f"{param!r} is the continuation parameter; do not also give it in fixed")
+    values = family.resolve(fixed, free=(param,))
+    u0 = np.asarray(u0, dtype=complex).ravel()
+    if u0.size != family.n or not np.all(np.isfinite(u0)) or not np.any(u0):
+        raise InvalidInputError(f"u0 must be a finite non-zero vector of {family.n} entries")
+    direction = 1 if b > a else -1
+    settings = ContinuationSettings(ds=0.02, ds_max=0.1, max_angle=max_angle, detect_branch_points=False)
+    settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
+    gyroscopic = hasattr(family, "is_gyroscopic") and family.is_gyroscopic(family.resolve(fixed, free=(param,)))
+
+    segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []
+    real_eps: list[dict[str, Any]] = []
+    lam, u, p = complex(lam0), u0 / np.linalg.norm(u0), a
+    tangent = None
+    status, message = "completed", ""
+    for _ in range(max_segments):
+        system = EigenSystem(family, param, values, u / np.vdot(u, u))
+        x = system.pack(u / np.vdot(system.c, u), lam)
+
+        def renormalise(run, system=system) -> bool:
+            v, _ = system.unpack(run.x)
+            return np.linalg.norm(v) * np.linalg.norm(system.c) > 2.0
+
+        def eigenvector_turn(XA, XB, system=system) -> str | None:
+            ua, _ = system.unpack(XA[:-1])
+            ub, _ = system.unpack(XB[:-1])
+            cos = abs(np.vdot(ua, ub)) / (np.linalg.norm(ua) * np.linalg.norm(ub))
+            return "the eigenvector turned too much" if cos < np.cos(max_angle) else None
+
+        try:
+            run = Continuation(
+                system.F, x, p, (min(a, b), max(a, b)), jac=system.jac, settings=settings, callback=renormalise,
+                step_check=eigenvector_turn, tangent=tangent, direction=direction,
+            )
+        except SingularStartError:
+            if segments:
+                status, message = "failed", f"singular point at {param} = {p:.12g}"
+                break
+            stub = _off_degenerate_start(family, system, param, values, p, lam, u, settings, direction, span)
+            segments.append(stub)
+            u, lam = system.unpack(stub[2][-1])
+            p = float(stub[1][-1])
+            continue
+        except Exception as exc:
+            status, message = "failed", f"could not start a segment at {param} = {p:.12g}: {exc}"
+            break
+        branch = run.run()
+        segments.append((system, branch.p, branch.x))
+        u, lam = system.unpack(branch.x[-1])
+        p, tangent = float(branch.p[-1]), None
+        if branch.status == "completed":
+            break
+        if branch.status == "callback":  # re-choose the normalisation vector
+            tangent = None
+            continue
+        if branch.status == "stopped":  # a real EP: continue on the other branch through it
+            lam_before = complex(*branch.x[-2][2 * family.n : 2 * family.n + 2]) if len(branch) > 1 else lam
+            into = "complex" if abs(lam.imag) <= 1e-8 * max(1.0, abs(lam)) else "real"
+            real_eps.append({"p": p, "eigenvalue": lam, "into": into})
+            start = _through_real_ep(system, run, branch, lam, lam_before, into, settings, direction)
+            if start is None:
+                status, message = "failed", f"could not continue through the real EP at {param} = {p:.12g}"
+                break
+            u, lam = system.unpack(start.X[:-1])
+            p, tangent = start.p, start.t
+            continue
+        status, message = branch.status, branch.message
+        break
+    else:
+        status, message = "failed", f"more than max_segments={max_segments} segments"
+
+    return _assemble(family, param, values, segments, p_eval, real_eps, status, message, label, gyroscopic)
+
+
+def _through_real_ep(system, run, branch, lam, lam_before, into, settings, direction):
+    """First point past a real EP on the branch that leaves it, by the documented convention."""
+    n = system.n
+    if into == "complex":
+        sign = 1.0 if lam_before.real > lam.real else -1.0
+        component = 2 * n + 1  # Im lam
+    else:
+        sign = 1.0 if lam_before.imag > 0 else -1.0
+        component = 2 * n  # Re lam
+
+    def orient(phi):
+        return phi * (sign if phi[component] >= 0 else -sign)
+
+    X = np.r_[branch.x[-1], branch.p[-1]]
+    try:
+        first = other_branch_start(run.system, settings.updated(ds=min(settings.ds, 1e-3)), X, branch.tangent[-1], orient)
+    except Exception:
+        return None
+    if direction * (first.p - X[-1]) < 0:  # the other branch must go on in the same direction
+        return None
+    return first
+
+
+def _assemble(family, param, values, segments, p_eval, real_eps, status, message, label, gyroscopic) -> EigenBranch:
+    if p_eval is not None:
+        p, lams, us, status, message = _dense(segments, np.asarray(p_eval, dtype=float), status, message)
+    else:
+        p, lams, us = [], [], []
+        for k, (system, ps, xs) in enumerate(segments):
+            first = 1 if k > 0 and p and ps[0] == p[-1] else 0
+            for pv, x in zip(ps[first:], xs[first:]):
+                u, lam = system.unpack(x)
+                p.append(float(pv))
+                lams.append(lam)
+                us.append(u)
+    p = np.asarray(p, dtype=float)
+    vectors = np.array([u / np.linalg.norm(u) for u in us], dtype=complex).reshape(-1, family.n)
+    _continuous_phase(vectors)
+    lam_arr = np.array(lams, dtype=complex)
+    krein = np.array(
+        [_krein(family, {**values, param: pv}, lv, uv, gyroscopic) for pv, lv, uv in zip(p, lam_arr, vectors)],
+        dtype=object,
+    )
+    return EigenBranch(p, lam_arr, vectors, krein, real_eps, status, message, label)
+
+
+def _continuous_phase(vectors: np.ndarray) -> None:
+    """Rotate each unit eigenvector's phase to align with its predecessor (in place)."""
+    if not len(vectors):
+        return
+    k = int(np.argmax(np.abs(vectors[0])))
+    vectors[0] *= np.exp(-1j * np.angle(vectors[0, k]))
+    for i in range(1, len(vectors)):
+        overlap = np.vdot(vectors[i - 1], vectors[i])
+        if overlap != 0:
+            vectors[i] *= np.conj(overlap) / abs(overlap)
+
+
+def _dense(segments, p_eval: np.ndarray, status: str, message: str):
+    """The branch at exactly ``p_eval``: interpolated, then corrected by Newton at fixed ``p``."""
+    ps, lams, us = [], [], []
+    for pv in p_eval:
+        for system, seg_p, seg_x in segments:
+            if not min(seg_p[0], seg_p[-1]) <= pv <= max(seg_p[0], seg_p[-1]) or len(seg_p) < 2:
+                continue
+            order = np.argsort(seg_p)
+            j = int(np.clip(np.searchsorted(seg_p[order], pv), 1, len(seg_p) - 1))
+            i0, i1 = order[j - 1], order[j]
+            X0, X1 = np.r_[seg_x[i0], seg_p[i0]], np.r_[seg_x[i1], seg_p[i1]]
+            w = 0.0 if X1[-1] == X0[-1] else (pv - X0[-1]) / (X1[-1] - X0[-1])
+            if w in (0.0, 1.0):  # a computed point (perhaps a degenerate one, where Newton is singular)
+                X = X0 if w == 0.0 else X1
+            else:
+                try:
+                    X = _fixed_p(system, (1 - w) * X0[:-1] + w * X1[:-1], pv)
+                except StepFailure as exc:
+                    return ps, lams, us, "failed", f"dense output failed at p = {pv:.12g}: {exc}"
+            u, lam = system.unpack(X[:-1])
+            ps.append(pv)
+            lams.append(lam)
+            us.append(u)
+            break
+        else:
+            if status == "completed":
+                status, message = "failed", f"the branch does not reach p = {pv:.12g}"
+            return ps, lams, us, status, message
+    return ps, lams, us, status, message
+
+
+def _fixed_p(system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20) -> np.ndarray:
+    """Newton on the eigenpair system at fixed ``p`` from ``x``; returns ``(x, p)``."""
+    n = 2 * system.n + 2
+    corr = Corrector(System(system.F, n, jac=system.jac), ContinuationSettings())
+    e_p = np.zeros(n + 1)
+    e_p[-1] = 1.0
+    return corr.newton(np.r_[x, p], e_p, p, max_iter=max_iter)[0]
+
+
+def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings, direction, span):
+    """Two points, at ``p0`` and a hair beyond, for a start on a semisimple multiple eigenvalue.
+
+    The eigenvalue's first-order slope comes from the degenerate perturbation problem;
+    Newton at fixed ``p0 + h`` from ``lam0 + h slope`` then picks the branch of ``u0``.
+    """
+    slopes = degenerate_slopes(family, param, {**values, param: p0}, lam0)
+    _, slope = max(slopes, key=lambda item: abs(np.vdot(item[0], u0)) / np.linalg.norm(item[0]))
+    h = direction * 1e-5 * max(1.0, abs(span[1] - span[0]))
+    x1 = system.pack(u0 / np.vdot(system.c, u0), lam0 + h * slope)
+    X1 = _fixed_p(system, x1, p0 + h)
+    x0 = system.pack(u0 / np.vdot(system.c, u0), lam0)
+    return system, np.array([p0, p0 + h]), np.array([x0, X1[:-1]])
+
+
+def degenerate_slopes(family, param: str, values: Mapping[str, float], lam0: complex, tol: float = 1e-8):
+    """Smooth eigenvectors and eigenvalue slopes ``dlam/dparam`` at a semisimple multiple eigenvalue.
+
+    With ``U``/``V`` the right/left null spaces of ``L(lam0)``, the slopes are the eigenvalues
+    of ``-(V^H L_lam U)^{-1} V^H L_p U``; the returned vectors ``U a`` are the limits of the
+    branches' eigenvectors. Returns a list of ``(u, slope)``.
+    """
+    L = family.matrix(lam0, values)
+    L = L.toarray() if sp.issparse(L) else L
+    left, sigma, right = np.linalg.svd(L)
+    k = int(np.sum(sigma <= tol * max(sigma[0], 1.0)))
+    if k == 0:
+        raise PathfollowError(f"lambda = {lam0} is not an eigenvalue at {dict(values)} (smallest singular value {sigma[-1]:.3g})")
+    U, V = right[-k:].conj().T, left[:, -k:]
+    dense = lambda A: A.toarray() if sp.issparse(A) else A
+    Q = V.conj().T @ dense(family.dlam(lam0, values)) @ U
+    R = V.conj().T @ dense(family.dparam(param, lam0, values)) @ U
+    slopes, A = np.linalg.eig(-np.linalg.solve(Q, R))
+    return [(U @ A[:, i], complex(slopes[i])) for i in range(k)]
