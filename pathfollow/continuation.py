@@ -332,7 +332,7 @@ class Continuation:
             near = min(cache, key=lambda s: abs(s - sigma))
             P = cache[near]
             guess = P.X + (sigma - near) / float(row @ P.t) * P.t
-            X, iterations, residual = corr.newton(guess, row, row @ A.X + sigma, 3 * self.settings.max_newton)
+            X, iterations, residual = corr.newton(guess, row, row @ A.X + sigma, 3 * self.settings.max_newton, guard=False)
             return corr.point(X, P.t, iterations, residual)
 
         def point_at(sigma: float) -> Point:
@@ -353,7 +353,15 @@ class Continuation:
             return P.p - bound if key == "end" else self._tests(P, A)[key]
 
         try:
-            sigma = so.brentq(value, 0.0, ds, xtol=self.settings.locate_tol, maxiter=200)
+            if key == "fold":  # the extremum of p: well conditioned even where the fold is singular (a real EP)
+                sign = 1.0 if self._tests(A, A)["fold"] > 0 else -1.0
+                xatol = max(self.settings.locate_tol, 1e-12 * ds)
+                result = so.minimize_scalar(
+                    lambda sg: -sign * point_at(sg).p, bounds=(0.0, ds), method="bounded", options={"xatol": xatol}
+                )
+                sigma = float(result.x)
+            else:
+                sigma = so.brentq(value, 0.0, ds, xtol=self.settings.locate_tol, maxiter=200)
             return sigma, key, point_at(sigma)
         except (StepFailure, ValueError, RuntimeError) as exc:
             if key == "end":
@@ -560,17 +568,20 @@ def other_branch_start(
     X_bp: np.ndarray,
     tangent: np.ndarray,
     orient: Callable[[np.ndarray], np.ndarray],
+    phi: np.ndarray | None = None,
 ) -> Point:
     """First point of the other branch through the branch point ``X_bp = (x, p)``.
 
-    Steps ``settings.ds`` along the null direction of ``[[F_x, F_p], [w t]]`` at ``X_bp``
-    (``t`` the known branch's tangent), oriented by ``orient(phi) -> +-phi``, and corrects
-    on the hyperplane through that point orthogonal to the direction.
+    Steps ``settings.ds`` along ``phi`` (by default the null direction of
+    ``[[F_x, F_p], [w t]]`` at ``X_bp``, ``t`` the known branch's tangent), oriented by
+    ``orient(phi) -> +-phi``, and corrects on the hyperplane through that point orthogonal
+    to the direction.
     """
     corr = Corrector(system, settings)
     try:
-        Fx, Fp = corr.jacobian(X_bp)
-        phi = null_vector(bordered(Fx, Fp, corr.weights * tangent))
+        if phi is None:
+            Fx, Fp = corr.jacobian(X_bp)
+            phi = null_vector(bordered(Fx, Fp, corr.weights * tangent))
         phi = phi - corr.dot(phi, tangent) * tangent
         phi = orient(phi / corr.norm(phi))
         row = corr.weights * phi

@@ -80,13 +80,18 @@ class Corrector:
         self.n_factorizations += 1
         return Factorization(bordered(Fx, Fp, row)) if full else factor_bordered(Fx, Fp, row)
 
-    def newton(self, X: np.ndarray, row: np.ndarray, c: float, max_iter: int | None = None, chord: Point | None = None):
+    def newton(
+        self, X: np.ndarray, row: np.ndarray, c: float, max_iter: int | None = None, chord: Point | None = None,
+        guard: bool = True,
+    ):
         """Solve ``F(X) = 0, row . X = c`` from ``X``; returns ``(X, iterations, max|F|)``.
 
         With ``chord``, the first iteration reuses that point's factorisation (its border
         replaced by ``row`` through a rank-one update): one factorisation fewer per step.
         Aborts (:class:`StepFailure`) when the residual becomes non-finite, when a correction
-        makes it grow (the divergence guard), or after ``max_iter`` iterations.
+        makes it grow (the divergence guard), or after ``max_iter`` iterations. ``guard=False``,
+        for solves close to a singular point where Newton converges slowly and need not be
+        monotone, drops the guard and accepts a small residual without a small last step.
         """
         cfg = self.settings
         max_iter = max_iter or cfg.max_newton
@@ -109,9 +114,10 @@ class Corrector:
             step, size = np.max(np.abs(dX)), 1 + np.max(np.abs(X))
             small_step = step <= cfg.step_tol * size
             at_roundoff = step <= 1e3 * _EPS * size  # the residual is as small as rounding lets it be
-            if np.isfinite(norm_new) and ((np.max(np.abs(F)) <= cfg.newton_tol and small_step) or at_roundoff):
+            residual_ok = np.max(np.abs(F)) <= cfg.newton_tol and np.isfinite(norm_new)
+            if residual_ok and (small_step or at_roundoff or not guard):
                 return X, k, float(np.max(np.abs(F)))
-            if norm_new > norm_r and norm_new > cfg.newton_tol and not small_step:
+            if guard and norm_new > norm_r and norm_new > cfg.newton_tol and not small_step:
                 raise StepFailure(f"Newton diverged (residual grew from {norm_r:.3g} to {norm_new:.3g})")
             norm_r = norm_new
         raise StepFailure(f"Newton did not converge in {max_iter} iterations (residual {norm_r:.3g})")

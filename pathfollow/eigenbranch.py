@@ -127,7 +127,7 @@ class EigenBranch:
 
 
 def _krein(family, values, lam: complex, u: np.ndarray, gyroscopic: bool):
-    if not gyroscopic or abs(lam.real) > 1e-9 * max(1.0, abs(lam)) or abs(lam.imag) < 1e-12:
+    if not gyroscopic or abs(lam.real) > 1e-9 * max(1.0, abs(lam)):
         return None
     value = np.vdot(u, family.dlam(lam, values) @ u)
     return int(np.sign(value.imag)) or None
@@ -229,7 +229,7 @@ def follow_eigenvalue(
             continue
         if branch.status == "stopped":  # a real EP: continue on the other branch through it
             lam_before = complex(*branch.x[-2][2 * family.n : 2 * family.n + 2]) if len(branch) > 1 else lam
-            into = "complex" if abs(lam.imag) <= 1e-8 * max(1.0, abs(lam)) else "real"
+            into = "complex" if abs(lam_before.imag) <= 1e-8 * max(1.0, abs(lam_before)) else "real"
             real_eps.append({"p": p, "eigenvalue": lam, "into": into})
             start = _through_real_ep(system, run, branch, lam, lam_before, into, settings, direction)
             if start is None:
@@ -247,22 +247,30 @@ def follow_eigenvalue(
 
 
 def _through_real_ep(system, run, branch, lam, lam_before, into, settings, direction):
-    """First point past a real EP on the branch that leaves it, by the documented convention."""
+    """First point past a real EP on the branch that leaves it, by the documented convention.
+
+    Near the EP both branches are analytic in ``z = sqrt(p - p_EP)``, real ``z`` on one and
+    imaginary ``z`` on the other, so the other branch leaves along ``i`` times the
+    ``(u, lam)`` part of the arriving branch's tangent (taken at the last regular point).
+    """
     n = system.n
     if into == "complex":
-        sign = 1.0 if lam_before.real > lam.real else -1.0
-        component = 2 * n + 1  # Im lam
+        sign, component = (1.0 if lam_before.real > lam.real else -1.0), 2 * n + 1  # along Im lam
     else:
-        sign = 1.0 if lam_before.imag > 0 else -1.0
-        component = 2 * n  # Re lam
+        sign, component = (1.0 if lam_before.imag > 0 else -1.0), 2 * n  # along Re lam
 
     def orient(phi):
         return phi * (sign if phi[component] >= 0 else -sign)
 
+    t = branch.tangent[-2] if len(branch) > 1 else branch.tangent[-1]
+    du, dlam = system.unpack(t[:-1])
+    phi = np.r_[system.pack(1j * du, 1j * dlam), 0.0]
     X = np.r_[branch.x[-1], branch.p[-1]]
+    tangent = branch.tangent[-1]
+    tangent = np.r_[tangent[:-1], 0.0] / np.linalg.norm(tangent[:-1])  # vertical at the EP
     try:
-        first = other_branch_start(run.system, settings.updated(ds=min(settings.ds, 1e-3)), X, branch.tangent[-1], orient)
-    except Exception:
+        first = other_branch_start(run.system, settings.updated(ds=min(settings.ds, 1e-3)), X, tangent, orient, phi)
+    except PathfollowError:
         return None
     if direction * (first.p - X[-1]) < 0:  # the other branch must go on in the same direction
         return None

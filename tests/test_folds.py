@@ -89,4 +89,4 @@ def test_sparse_two_dimensional_bratu_fold():
     (fold,) = br.points("fold")
     # the continuous fold is 6.80812; a 16 x 16 mesh is within 1e-2 of it
     assert abs(fold.p - 6.80812) < 1e-2
-    assert abs(br.tangent[fold.index, -1]) < 1e-8
+    assert abs(br.tangent[fold.index, -1]) < 1e-6

@@ -1,0 +1,296 @@
+"""Campbell diagrams: every eigenvalue branch of a family followed over one parameter."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.optimize as so
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .eigenbranch import EigenBranch, EigenSystem, _fixed_p, degenerate_slopes, follow_eigenvalue
+from .errors import InvalidInputError
+from .families import PolynomialFamily
+
+__all__ = ["Crossing", "StabilityEvent", "CampbellDiagram", "campbell", "initial_eigenpairs"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Where two branches meet.
+
+    ``kind`` is "crossing" (the eigenvalues coincide: a DP of the unperturbed mesh),
+    "frequency" (only ``Im lam`` coincide) or "decay_rate" (only ``Re lam``).
+    ``signature`` is "definite" / "mixed" from the two Krein signs when both exist, else None.
+    """
+
+    kind: str
+    p: float
+    eigenvalue: complex
+    branches: tuple[int, int]
+    krein: tuple[Any, Any]
+    signature: str | None
+
+
+@dataclass(frozen=True)
+class StabilityEvent:
+    """``Re lam`` of a branch crossing zero: "flutter" (complex pair) or "divergence" (real eigenvalue)."""
+
+    kind: str
+    p: float
+    eigenvalue: complex
+    branch: int
+    direction: int  # +1: becomes unstable as p grows, -1: becomes stable
+
+
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """A branch frequency meeting the excitation line ``Im lam = harmonic * p``."""
+
+    p: float
+    eigenvalue: complex
+    branch: int
+    harmonic: float
+
+
+class CampbellDiagram:
+    """Eigenvalue branches of a family over ``param``, with their crossings and stability events."""
+
+    def __init__(self, family, param: str, span, fixed: Mapping[str, float], branches: list[EigenBranch]) -> None:
+        self.family, self.param, self.span, self.fixed = family, param, tuple(span), dict(fixed)
+        self.branches = branches
+        self._crossings: list[Crossing] | None = None
+        self._events: list[StabilityEvent] | None = None
+
+    # ----------------------------------------------------------------- evaluation of a branch at any p
+    def eigenpair(self, i: int, p: float) -> tuple[complex, np.ndarray]:
+        """Branch ``i`` at ``p``: interpolated from its points, then corrected by Newton."""
+        br = self.branches[i]
+        j = int(np.clip(np.searchsorted(br.p, p), 1, len(br.p) - 1))
+        w = (p - br.p[j - 1]) / (br.p[j] - br.p[j - 1])
+        if w in (0.0, 1.0):
+            k = j - 1 if w == 0.0 else j
+            return complex(br.eigenvalue[k]), br.eigenvector[k]
+        lam = (1 - w) * br.eigenvalue[j - 1] + w * br.eigenvalue[j]
+        u = (1 - w) * br.eigenvector[j - 1] + w * br.eigenvector[j]
+        values = self.family.resolve(self.fixed, free=(self.param,))
+        system = EigenSystem(self.family, self.param, values, u / np.vdot(u, u))
+        X = _fixed_p(system, system.pack(u / np.vdot(system.c, u), lam), p)
+        v, lam = system.unpack(X[:-1])
+        return lam, v / np.linalg.norm(v)
+
+    def _locate(self, f, a: float, b: float) -> float:
+        return so.brentq(f, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps, maxiter=100)
+
+    # ----------------------------------------------------------------- crossings
+    @property
+    def crossings(self) -> list[Crossing]:
+        """Coincidences of two branches, located to about 1e-12 in the parameter."""
+        if self._crossings is None:
+            self._crossings = self._find_crossings()
+        return self._crossings
+
+    def _common_grid(self, i: int, j: int):
+        lo = max(self.branches[i].p[0], self.branches[j].p[0])
+        hi = min(self.branches[i].p[-1], self.branches[j].p[-1])
+        grid = np.union1d(self.branches[i].p, self.branches[j].p)
+        return grid[(grid >= lo) & (grid <= hi)]
+
+    def _interp(self, i: int, grid: np.ndarray) -> np.ndarray:
+        br = self.branches[i]
+        return np.interp(grid, br.p, br.eigenvalue.real) + 1j * np.interp(grid, br.p, br.eigenvalue.imag)
+
+    def _find_crossings(self) -> list[Crossing]:
+        out: list[Crossing] = []
+        scale = max(1.0, max(np.max(np.abs(b.eigenvalue)) for b in self.branches if len(b.p)))
+        tiny = 1e-9 * scale
+        for i in range(len(self.branches)):
+            for j in range(i + 1, len(self.branches)):
+                grid = self._common_grid(i, j)
+                if grid.size < 2:
+                    continue
+                d = self._interp(i, grid) - self._interp(j, grid)
+                for part, kind_if_alone in ((np.imag, "frequency"), (np.real, "decay_rate")):
+                    values = part(d)
+                    changes = (values[:-1] * values[1:] < 0) & (np.abs(values[:-1]) > tiny) & (np.abs(values[1:]) > tiny)
+                    for k in np.flatnonzero(changes):
+                        found = self._crossing_at(i, j, grid[k], grid[k + 1], part, kind_if_alone, tiny)
+                        if found is not None:
+                            out.append(found)
+                for k in np.flatnonzero(np.abs(d) <= tiny):  # exactly at a computed point (a DP start)
+                    out.append(self._record(i, j, float(grid[k]), "crossing"))
+        unique: list[Crossing] = []
+        for c in sorted(out, key=lambda c: (c.p, c.branches)):
+            if not any(u.branches == c.branches and abs(u.p - c.p) < 1e-9 for u in unique):
+                unique.append(c)
+        return unique
+
+    def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny) -> Crossing | None:
+        try:
+            p = self._locate(lambda q: float(part(self.eigenpair(i, q)[0] - self.eigenpair(j, q)[0])), a, b)
+        except Exception as exc:
+            log.info("could not locate a crossing of branches %d and %d: %s", i, j, exc)
+            return None
+        li, lj = self.eigenpair(i, p)[0], self.eigenpair(j, p)[0]
+        kind = "crossing" if abs(li - lj) <= 1e3 * tiny else kind_if_alone
+        if part is np.real and kind == "crossing":
+            return None  # reported through the imaginary parts
+        return self._record(i, j, p, kind)
+
+    def _record(self, i: int, j: int, p: float, kind: str) -> Crossing:
+        (li, ui), (lj, uj) = self.eigenpair(i, p), self.eigenpair(j, p)
+        ki, kj = (_krein_at(self, ui, li, p), _krein_at(self, uj, lj, p))
+        signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
+        return Crossing(kind, float(p), complex((li + lj) / 2), (i, j), (ki, kj), signature)
+
+    # ----------------------------------------------------------------- stability
+    @property
+    def stability_events(self) -> list[StabilityEvent]:
+        """Zero crossings of ``Re lam`` on each branch, located to about 1e-12."""
+        if self._events is None:
+            events = []
+            for i, br in enumerate(self.branches):
+                re = br.eigenvalue.real
+                tiny = 1e-10 * max(1.0, np.max(np.abs(br.eigenvalue), initial=0.0))
+                for k in np.flatnonzero((re[:-1] * re[1:] < 0) & (np.abs(re[:-1]) > tiny) & (np.abs(re[1:]) > tiny)):
+                    p = self._locate(lambda q, i=i: self.eigenpair(i, q)[0].real, br.p[k], br.p[k + 1])
+                    lam = self.eigenpair(i, p)[0]
+                    kind = "divergence" if abs(lam.imag) <= 1e-8 * max(1.0, abs(lam)) else "flutter"
+                    events.append(StabilityEvent(kind, float(p), lam, i, int(np.sign(re[k + 1]))))
+            self._events = sorted(events, key=lambda e: (e.p, e.branch))
+        return self._events
+
+    def critical_speeds(self, harmonics: Sequence[float] = (1,)) -> list[CriticalSpeed]:
+        """Where branch frequencies meet the excitation lines ``Im lam = h * p``."""
+        out = []
+        for h in harmonics:
+            for i, br in enumerate(self.branches):
+                g = br.eigenvalue.imag - h * br.p
+                for k in np.flatnonzero(g[:-1] * g[1:] < 0):
+                    p = self._locate(lambda q, i=i: self.eigenpair(i, q)[0].imag - h * q, br.p[k], br.p[k + 1])
+                    out.append(CriticalSpeed(float(p), self.eigenpair(i, p)[0], i, float(h)))
+                for k in np.flatnonzero(g == 0):
+                    out.append(CriticalSpeed(float(br.p[k]), complex(br.eigenvalue[k]), i, float(h)))
+        return sorted(out, key=lambda c: (c.harmonic, c.p, c.branch))
+
+
+def _krein_at(cd: CampbellDiagram, u: np.ndarray, lam: complex, p: float):
+    from .eigenbranch import _krein
+
+    values = {**cd.family.resolve(cd.fixed, free=(cd.param,)), cd.param: p}
+    gyroscopic = hasattr(cd.family, "is_gyroscopic") and cd.family.is_gyroscopic(values)
+    return _krein(cd.family, values, lam, u, gyroscopic)
+
+
+def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
+    """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest ``shift``."""
+    if not isinstance(family, PolynomialFamily):
+        raise InvalidInputError("initial eigenpairs need a polynomial family; for others pass start=[(lam, u), ...]")
+    mats = family.matrices(values)
+    n, d = family.n, family.degree
+    if family.sparse or k is not None:
+        A, B = _companion(mats, sparse=True)
+        k = k or min(20, d * n - 2)
+        lam, Z = spla.eigs(A.tocsc(), k=k, M=B.tocsc(), sigma=shift)
+    else:
+        A, B = _companion(mats, sparse=False)
+        lam, Z = sla.eig(A, B)
+    keep = np.isfinite(lam)
+    if window is not None:
+        keep &= (lam.imag >= window[0]) & (lam.imag <= window[1])
+    lam, U = lam[keep], Z[:n, keep]
+    order = np.lexsort((lam.real, lam.imag))
+    return lam[order], U[:, order]
+
+
+def _companion(mats, sparse: bool):
+    """First companion linearisation ``A z = lam B z``, ``z = (u, lam u, ..., lam^(d-1) u)``."""
+    d, n = len(mats) - 1, mats[0].shape[0]
+    lib = sp if sparse else None
+    to = (lambda M: sp.csr_matrix(M)) if sparse else (lambda M: M.toarray() if sp.issparse(M) else np.asarray(M))
+    I = sp.identity(n, format="csr") if sparse else np.eye(n)
+    Z = None if sparse else np.zeros((n, n))
+    A_blocks = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
+    A_blocks.append([-to(mats[j]) for j in range(d)])
+    B_blocks = [[(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)] for i in range(d)]
+    if lib is not None:
+        return sp.bmat(A_blocks, format="csr"), sp.bmat(B_blocks, format="csr")
+    return np.block(A_blocks), np.block(B_blocks)
+
+
+def _smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):
+    """Replace the eigenvector bases of multiple eigenvalues by those that continue smoothly."""
+    U = U.copy()
+    used = np.zeros(len(lam), dtype=bool)
+    for i in range(len(lam)):
+        if used[i]:
+            continue
+        cluster = np.flatnonzero(np.abs(lam - lam[i]) <= tol * max(1.0, abs(lam[i])))
+        used[cluster] = True
+        if cluster.size > 1:
+            pairs = degenerate_slopes(family, param, values, complex(np.mean(lam[cluster])))
+            for idx, (u, _) in zip(cluster, pairs):
+                U[:, idx] = u
+    return U
+
+
+def campbell(
+    family,
+    param: str,
+    span: tuple[float, float],
+    fixed: Mapping[str, float] | None = None,
+    p_eval: Sequence[float] | None = None,
+    *,
+    window: tuple[float, float] | None = None,
+    k: int | None = None,
+    shift: complex = 0.0,
+    start: Sequence[tuple[complex, np.ndarray]] | None = None,
+    **changes: Any,
+) -> CampbellDiagram:
+    """Follow every eigenvalue branch of ``family`` over ``param`` from ``span[0]`` to ``span[1]``.
+
+    Parameters
+    ----------
+    family : QuadraticFamily, PolynomialFamily or NonlinearFamily
+    param : str
+        The swept parameter (e.g. "Omega").
+    span : (float, float)
+    fixed : mapping, optional
+        Values of other parameters; the rest take their defaults.
+    p_eval : sequence of float, optional
+        Each branch holds its values at exactly these parameter values, in order.
+    window : (f0, f1), optional
+        Only branches starting with ``f0 <= Im lam <= f1``.
+    k, shift : optional
+        The ``k`` eigenvalues nearest ``shift`` (shift-invert ARPACK; large sparse families).
+    start : list of (lam, u), optional
+        Starting eigenpairs (required for a :class:`NonlinearFamily`).
+    **changes
+        Continuation settings for each branch.
+    """
+    fixed = dict(fixed or {})
+    if param not in family.params:
+        raise InvalidInputError(f"unknown parameter {param!r}; this family has {list(family.params)}")
+    a, b = (float(v) for v in span)
+    if not (np.isfinite(a) and np.isfinite(b)) or a == b:
+        raise InvalidInputError(f"span must be two different finite numbers, got {span!r}")
+    values = {**family.resolve({k2: v for k2, v in fixed.items() if k2 != param}, free=(param,)), param: a}
+    if start is None:
+        lam, U = initial_eigenpairs(family, values, window, k, shift)
+        U = _smooth_start(family, param, values, lam, U, 1e-7)
+        start = [(complex(lam[i]), U[:, i]) for i in range(len(lam))]
+    fixed_others = {k2: v for k2, v in fixed.items() if k2 != param}
+    branches = [
+        follow_eigenvalue(family, param, (a, b), lam0, u0, fixed_others, p_eval=p_eval, label=f"branch {i}", **changes)
+        for i, (lam0, u0) in enumerate(start)
+    ]
+    for br in branches:
+        if br.status != "completed":
+            log.warning("%s: %s", br.label, br.message)
+    return CampbellDiagram(family, param, (a, b), fixed_others, branches)
