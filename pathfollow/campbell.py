@@ -13,7 +13,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .eigenbranch import EigenBranch, EigenSystem, _fixed_p, degenerate_slopes, follow_eigenvalue
-from .errors import InvalidInputError
+from .corrector import StepFailure
+from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
 
 __all__ = ["Crossing", "StabilityEvent", "CampbellDiagram", "campbell", "initial_eigenpairs"]
@@ -81,7 +82,16 @@ class CampbellDiagram:
         u = (1 - w) * br.eigenvector[j - 1] + w * br.eigenvector[j]
         values = self.family.resolve(self.fixed, free=(self.param,))
         system = EigenSystem(self.family, self.param, values, u / np.vdot(u, u))
-        X = _fixed_p(system, system.pack(u / np.vdot(system.c, u), lam), p)
+        x = system.pack(u / np.vdot(system.c, u), lam)
+        nudge = 1e-11 * (1 + abs(p))
+        for q in (p, p + nudge, p - nudge):  # exactly on a DP the fixed-p Newton matrix is singular
+            try:
+                X = _fixed_p(system, x, q, max_iter=40, guard=False)
+                break
+            except StepFailure:
+                continue
+        else:
+            raise PathfollowError(f"branch {i} could not be evaluated at {self.param} = {p:.15g}")
         v, lam = system.unpack(X[:-1])
         return lam, v / np.linalg.norm(v)
 
@@ -152,7 +162,7 @@ class CampbellDiagram:
     # ----------------------------------------------------------------- stability
     @property
     def stability_events(self) -> list[StabilityEvent]:
-        """Zero crossings of ``Re lam`` on each branch, located to about 1e-12."""
+        """Where ``Re lam`` of a branch changes sign (located to about 1e-12) or leaves zero at an EP."""
         if self._events is None:
             events = []
             for i, br in enumerate(self.branches):
@@ -163,6 +173,13 @@ class CampbellDiagram:
                     lam = self.eigenpair(i, p)[0]
                     kind = "divergence" if abs(lam.imag) <= 1e-8 * max(1.0, abs(lam)) else "flutter"
                     events.append(StabilityEvent(kind, float(p), lam, i, int(np.sign(re[k + 1]))))
+                for ep in br.exceptional_points:  # Re lam leaving (or reaching) zero at an EP on the path
+                    before, after = ep["before"].real, ep["after"].real
+                    if (abs(before) <= tiny) != (abs(after) <= tiny):
+                        lam = ep["eigenvalue"]
+                        kind = "divergence" if abs(lam.imag) <= 1e-8 * max(1.0, abs(lam)) else "flutter"
+                        sign = np.sign(after) if abs(after) > tiny else -np.sign(before)
+                        events.append(StabilityEvent(kind, float(ep["p"]), lam, i, int(sign)))
             self._events = sorted(events, key=lambda e: (e.p, e.branch))
         return self._events
 

@@ -2,13 +2,15 @@
 
 The eigenpair is continued by pseudo-arclength on the real-ified system
 ``Re/Im L(lam) u = 0, Re/Im (c^H u - 1) = 0`` in ``x = (Re u, Im u, Re lam, Im lam)``.
-The branch passes through semisimple crossings (DPs) keeping its identity. At a real
-exceptional point (two real eigenvalues colliding with a square-root singularity) the
-real-ified system has a branch point whose two branches both fold in ``p``; the branch
-continues on the other one, so that a real eigenvalue becomes complex and vice versa.
-The convention: a real eigenvalue arriving *from above* (``Re lam`` decreasing into the
-collision) leaves with ``Im lam > 0``, the one arriving from below with ``Im lam < 0``;
-a complex eigenvalue with ``Im lam > 0`` that lands on the real axis leaves it upwards.
+The branch passes through semisimple crossings (DPs) keeping its identity. Where two
+eigenvalues coalesce with a square-root singularity on the path (a real EP of a real
+family, or a Krein collision on the imaginary axis of a Hamiltonian one) both branches of
+the real-ified system fold in ``p`` there and are analytic in ``z = sqrt(p - p_EP)``: one
+for real ``z``, the other for imaginary ``z``. The branch goes on along the other one, by
+this convention: it leaves the EP in the direction ``i (lam_before - lam_EP)``, ``i`` times
+the displacement it arrived from. So a real eigenvalue arriving from above leaves with
+``Im lam > 0``, one arriving from below with ``Im lam < 0``; a complex one arriving from
+``Im lam > 0`` leaves to the real eigenvalue below the EP.
 """
 
 from __future__ import annotations
@@ -87,8 +89,9 @@ class EigenBranch:
         Unit 2-norm eigenvectors, phase continuous along the branch.
     krein : object ndarray (m,)
         +1 / -1 where the eigenvalue is imaginary and the family gyroscopic, else None.
-    real_eps : list of dict
-        Real exceptional points passed (``p``, ``eigenvalue``, ``into``: "complex" or "real").
+    exceptional_points : list of dict
+        Exceptional points passed (``p``, ``eigenvalue``, and ``before``/``after``: the
+        eigenvalues at the computed points on either side).
     status, message : str
         "completed" when the branch spans the interval; else why it stopped.
     label : str
@@ -98,7 +101,7 @@ class EigenBranch:
     eigenvalue: np.ndarray
     eigenvector: np.ndarray
     krein: np.ndarray
-    real_eps: list[dict[str, Any]] = field(default_factory=list)
+    exceptional_points: list[dict[str, Any]] = field(default_factory=list)
     status: str = "completed"
     message: str = ""
     label: str = ""
@@ -183,7 +186,7 @@ def follow_eigenvalue(
     gyroscopic = hasattr(family, "is_gyroscopic") and family.is_gyroscopic(family.resolve(fixed, free=(param,)))
 
     segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []
-    real_eps: list[dict[str, Any]] = []
+    exceptional_points: list[dict[str, Any]] = []
     lam, u, p = complex(lam0), u0 / np.linalg.norm(u0), a
     tangent = None
     status, message = "completed", ""
@@ -228,14 +231,14 @@ def follow_eigenvalue(
             tangent = None
             continue
         if branch.status == "stopped":  # a real EP: continue on the other branch through it
-            lam_before = complex(*branch.x[-2][2 * family.n : 2 * family.n + 2]) if len(branch) > 1 else lam
-            into = "complex" if abs(lam_before.imag) <= 1e-8 * max(1.0, abs(lam_before)) else "real"
-            real_eps.append({"p": p, "eigenvalue": lam, "into": into})
-            start = _through_real_ep(system, run, branch, lam, lam_before, into, settings, direction)
+            lam_before = system.unpack(branch.x[-2])[1] if len(branch) > 1 else lam
+            start = _through_ep(system, run, branch, lam, lam_before, settings, direction)
             if start is None:
-                status, message = "failed", f"could not continue through the real EP at {param} = {p:.12g}"
+                status, message = "failed", f"could not continue through the EP at {param} = {p:.12g}"
                 break
-            u, lam = system.unpack(start.X[:-1])
+            u, lam_after = system.unpack(start.X[:-1])
+            exceptional_points.append({"p": p, "eigenvalue": lam, "before": lam_before, "after": lam_after})
+            lam = lam_after
             p, tangent = start.p, start.t
             continue
         status, message = branch.status, branch.message
@@ -243,24 +246,21 @@ def follow_eigenvalue(
     else:
         status, message = "failed", f"more than max_segments={max_segments} segments"
 
-    return _assemble(family, param, values, segments, p_eval, real_eps, status, message, label, gyroscopic)
+    return _assemble(family, param, values, segments, p_eval, exceptional_points, status, message, label, gyroscopic)
 
 
-def _through_real_ep(system, run, branch, lam, lam_before, into, settings, direction):
-    """First point past a real EP on the branch that leaves it, by the documented convention.
+def _through_ep(system, run, branch, lam, lam_before, settings, direction):
+    """First point past an EP on the branch that leaves it, in the direction ``i (lam_before - lam)``.
 
-    Near the EP both branches are analytic in ``z = sqrt(p - p_EP)``, real ``z`` on one and
-    imaginary ``z`` on the other, so the other branch leaves along ``i`` times the
-    ``(u, lam)`` part of the arriving branch's tangent (taken at the last regular point).
+    The other branch leaves along ``i`` times the ``(u, lam)`` part of the arriving
+    branch's tangent (taken at the last regular point).
     """
     n = system.n
-    if into == "complex":
-        sign, component = (1.0 if lam_before.real > lam.real else -1.0), 2 * n + 1  # along Im lam
-    else:
-        sign, component = (1.0 if lam_before.imag > 0 else -1.0), 2 * n  # along Re lam
+    outgoing = 1j * (lam_before - lam)
 
     def orient(phi):
-        return phi * (sign if phi[component] >= 0 else -sign)
+        dlam = complex(phi[2 * n], phi[2 * n + 1])
+        return phi if (np.conj(outgoing) * dlam).real >= 0 else -phi
 
     t = branch.tangent[-2] if len(branch) > 1 else branch.tangent[-1]
     du, dlam = system.unpack(t[:-1])
@@ -277,7 +277,7 @@ def _through_real_ep(system, run, branch, lam, lam_before, into, settings, direc
     return first
 
 
-def _assemble(family, param, values, segments, p_eval, real_eps, status, message, label, gyroscopic) -> EigenBranch:
+def _assemble(family, param, values, segments, p_eval, eps, status, message, label, gyroscopic) -> EigenBranch:
     if p_eval is not None:
         p, lams, us, status, message = _dense(segments, np.asarray(p_eval, dtype=float), status, message)
     else:
@@ -297,7 +297,7 @@ def _assemble(family, param, values, segments, p_eval, real_eps, status, message
         [_krein(family, {**values, param: pv}, lv, uv, gyroscopic) for pv, lv, uv in zip(p, lam_arr, vectors)],
         dtype=object,
     )
-    return EigenBranch(p, lam_arr, vectors, krein, real_eps, status, message, label)
+    return EigenBranch(p, lam_arr, vectors, krein, eps, status, message, label)
 
 
 def _continuous_phase(vectors: np.ndarray) -> None:
@@ -343,13 +343,13 @@ def _dense(segments, p_eval: np.ndarray, status: str, message: str):
     return ps, lams, us, status, message
 
 
-def _fixed_p(system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20) -> np.ndarray:
+def _fixed_p(system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20, guard: bool = True) -> np.ndarray:
     """Newton on the eigenpair system at fixed ``p`` from ``x``; returns ``(x, p)``."""
     n = 2 * system.n + 2
     corr = Corrector(System(system.F, n, jac=system.jac), ContinuationSettings())
     e_p = np.zeros(n + 1)
     e_p[-1] = 1.0
-    return corr.newton(np.r_[x, p], e_p, p, max_iter=max_iter)[0]
+    return corr.newton(np.r_[x, p], e_p, p, max_iter=max_iter, guard=guard)[0]
 
 
 def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings, direction, span):
