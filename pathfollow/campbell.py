@@ -155,7 +155,8 @@ class CampbellDiagram:
 
     def _record(self, i: int, j: int, p: float, kind: str) -> Crossing:
         (li, ui), (lj, uj) = self.eigenpair(i, p), self.eigenpair(j, p)
-        ki, kj = (_krein_at(self, ui, li, p), _krein_at(self, uj, lj, p))
+        values = {**self.family.resolve(self.fixed, free=(self.param,)), self.param: p}
+        ki, kj = self.family.krein(li, ui, values), self.family.krein(lj, uj, values)
         signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
         return Crossing(kind, float(p), complex((li + lj) / 2), (i, j), (ki, kj), signature)
 
@@ -197,18 +198,12 @@ class CampbellDiagram:
         return sorted(out, key=lambda c: (c.harmonic, c.p, c.branch))
 
 
-def _krein_at(cd: CampbellDiagram, u: np.ndarray, lam: complex, p: float):
-    from .eigenbranch import _krein
-
-    values = {**cd.family.resolve(cd.fixed, free=(cd.param,)), cd.param: p}
-    gyroscopic = hasattr(cd.family, "is_gyroscopic") and cd.family.is_gyroscopic(values)
-    return _krein(cd.family, values, lam, u, gyroscopic)
-
-
 def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
     """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest ``shift``."""
     if not isinstance(family, PolynomialFamily):
-        raise InvalidInputError("initial eigenpairs need a polynomial family; for others pass start=[(lam, u), ...]")
+        if getattr(family, "guesses", None) is None:
+            raise InvalidInputError("this family has no eigenvalue guesses: pass start=[(lam, u), ...] to campbell")
+        return _refined_guesses(family, values, family.guesses(values, window))
     mats = family.matrices(values)
     n, d = family.n, family.degree
     if family.sparse or k is not None:
@@ -222,6 +217,37 @@ def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int 
     if window is not None:
         keep &= (lam.imag >= window[0]) & (lam.imag <= window[1])
     lam, U = lam[keep], Z[:n, keep]
+    order = np.lexsort((lam.real, lam.imag))
+    return lam[order], U[:, order]
+
+
+def _refined_guesses(family, values, guesses, tol: float = 1e-10):
+    """Eigenpairs of a nonlinear family from approximate eigenvalues (multiple ones repeated).
+
+    Each guess is refined by Newton on ``det T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
+    basins are wide for analytic characteristic functions; eigenvectors span the null space.
+    """
+    lams, vectors = [], []
+    for z in np.unique(np.round(np.asarray(guesses, dtype=complex), 12)):
+        lam = complex(z)
+        for _ in range(60):
+            T = family.matrix(lam, values)
+            _, sigma, vh = np.linalg.svd(T)
+            if sigma[-1] <= tol * max(1.0, sigma[0]):
+                break
+            step = 1.0 / np.trace(np.linalg.solve(T, family.dlam(lam, values)))
+            lam -= step
+            if abs(step) <= 1e-14 * (1 + abs(lam)):
+                break
+        else:
+            raise PathfollowError(f"no eigenvalue found near the guess {z}")
+        _, sigma, vh = np.linalg.svd(family.matrix(lam, values))
+        k = max(1, int(np.sum(sigma <= 1e-8 * max(1.0, sigma[0]))))
+        for row in vh[-k:]:
+            lams.append(lam)
+            vectors.append(row.conj())
+    lam = np.array(lams)
+    U = np.array(vectors).T.reshape(family.n, -1)
     order = np.lexsort((lam.real, lam.imag))
     return lam[order], U[:, order]
 

@@ -129,13 +129,6 @@ class EigenBranch:
             return -2 * np.pi * self.eigenvalue.real / np.abs(self.eigenvalue.imag)
 
 
-def _krein(family, values, lam: complex, u: np.ndarray, gyroscopic: bool):
-    if not gyroscopic or abs(lam.real) > 1e-9 * max(1.0, abs(lam)):
-        return None
-    value = np.vdot(u, family.dlam(lam, values) @ u)
-    return int(np.sign(value.imag)) or None
-
-
 def follow_eigenvalue(
     family,
     param: str,
@@ -183,7 +176,6 @@ def follow_eigenvalue(
     direction = 1 if b > a else -1
     settings = ContinuationSettings(ds=0.02, ds_max=0.1, max_angle=max_angle, detect_branch_points=False)
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
-    gyroscopic = hasattr(family, "is_gyroscopic") and family.is_gyroscopic(family.resolve(fixed, free=(param,)))
 
     segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []
     exceptional_points: list[dict[str, Any]] = []
@@ -246,7 +238,7 @@ def follow_eigenvalue(
     else:
         status, message = "failed", f"more than max_segments={max_segments} segments"
 
-    return _assemble(family, param, values, segments, p_eval, exceptional_points, status, message, label, gyroscopic)
+    return _assemble(family, param, values, segments, p_eval, exceptional_points, status, message, label)
 
 
 def _through_ep(system, run, branch, lam, lam_before, settings, direction):
@@ -277,7 +269,7 @@ def _through_ep(system, run, branch, lam, lam_before, settings, direction):
     return first
 
 
-def _assemble(family, param, values, segments, p_eval, eps, status, message, label, gyroscopic) -> EigenBranch:
+def _assemble(family, param, values, segments, p_eval, eps, status, message, label) -> EigenBranch:
     if p_eval is not None:
         p, lams, us, status, message = _dense(segments, np.asarray(p_eval, dtype=float), status, message)
     else:
@@ -294,7 +286,7 @@ def _assemble(family, param, values, segments, p_eval, eps, status, message, lab
     _continuous_phase(vectors)
     lam_arr = np.array(lams, dtype=complex)
     krein = np.array(
-        [_krein(family, {**values, param: pv}, lv, uv, gyroscopic) for pv, lv, uv in zip(p, lam_arr, vectors)],
+        [family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam_arr, vectors)],
         dtype=object,
     )
     return EigenBranch(p, lam_arr, vectors, krein, eps, status, message, label)

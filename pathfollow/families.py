@@ -188,6 +188,10 @@ class PolynomialFamily:
         total = sum(lam**j * d for j, d in present)
         return sp.csr_matrix(total) if self.sparse else np.asarray(total)
 
+    def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
+        """Krein signature; defined for gyroscopic quadratic families only (None here)."""
+        return None
+
     def is_real(self, values: Mapping[str, float]) -> bool:
         """True when every coefficient is real (eigenvalues then come in conjugate pairs)."""
         return all(np.isrealobj(A) or not np.any(np.imag(A.data if sp.issparse(A) else A)) for A in self.matrices(values))
@@ -200,15 +204,18 @@ class QuadraticFamily(PolynomialFamily):
         super().__init__([K, C, M], defaults, labels=["K", "C", "M"])
 
     def is_gyroscopic(self, values: Mapping[str, float], tol: float = 1e-12) -> bool:
-        """``M, K`` symmetric and ``C`` skew-symmetric at ``values`` (no damping, no circulatory forces)."""
-        K, C, M = (A.toarray() if sp.issparse(A) else A for A in self.matrices(values))
-        scale = max(np.max(np.abs(A)) for A in (K, C, M)) or 1.0
-        return bool(
-            np.max(np.abs(M - M.T)) <= tol * scale
-            and np.max(np.abs(K - K.T)) <= tol * scale
-            and np.max(np.abs(C + C.T)) <= tol * scale
-            and not np.iscomplexobj(K + C + M)
-        )
+        """``M, K`` real symmetric and ``C`` real skew-symmetric at ``values`` (no damping, no circulatory forces)."""
+        K, C, M = self.matrices(values)
+        norm = lambda A: abs(A).max() if sp.issparse(A) else np.max(np.abs(A))
+        scale = max(norm(A) for A in (K, C, M)) or 1.0
+        real = not any(np.iscomplexobj(A.data if sp.issparse(A) else A) for A in (K, C, M))
+        return bool(real and norm(M - M.T) <= tol * scale and norm(K - K.T) <= tol * scale and norm(C + C.T) <= tol * scale)
+
+    def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
+        """Krein signature ``sign Im(u^H L_lam(i w) u)`` of an imaginary eigenvalue of a gyroscopic family, else None."""
+        if abs(lam.real) > 1e-9 * max(1.0, abs(lam)) or not self.is_gyroscopic(values):
+            return None
+        return int(np.sign(np.vdot(u, self.dlam(lam, values) @ u).imag)) or None
 
 
 class NonlinearFamily:
@@ -222,14 +229,27 @@ class NonlinearFamily:
         ``dT/dlam`` with the same signature; central differences in the complex plane otherwise.
     defaults : mapping, optional
         Default parameter values (argument defaults of ``T`` are used too).
+    guesses : callable, optional
+        ``guesses(values, window) -> approximate eigenvalues``, so that :func:`campbell` can
+        start without explicit eigenpairs.
+    krein : callable, optional
+        ``krein(lam, u, values) -> +1, -1 or None``: the model's Krein signature.
     """
 
     sparse = False
 
-    def __init__(self, T: Callable, dT_dlam: Callable | None = None, defaults: Mapping[str, float] | None = None) -> None:
+    def __init__(
+        self,
+        T: Callable,
+        dT_dlam: Callable | None = None,
+        defaults: Mapping[str, float] | None = None,
+        guesses: Callable | None = None,
+        krein: Callable | None = None,
+    ) -> None:
         signature = inspect.signature(T)
         names = list(signature.parameters)
         self.T, self._dT, self.params = T, dT_dlam, tuple(names[1:])
+        self.guesses, self._krein = guesses, krein
         self.defaults = {
             k: float(v.default) for k, v in signature.parameters.items()
             if k in self.params and v.default is not inspect.Parameter.empty
@@ -254,6 +274,10 @@ class NonlinearFamily:
         up[name] += h
         down[name] -= h
         return (self.matrix(lam, up) - self.matrix(lam, down)) / (2 * h)
+
+    def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
+        """The model's Krein signature (None without a ``krein`` hook)."""
+        return None if self._krein is None else self._krein(lam, u, values)
 
     def is_real(self, values: Mapping[str, float]) -> bool:
         """True when ``T(conj(lam)) = conj(T(lam))`` (checked at two sample points)."""

@@ -1,0 +1,116 @@
+"""The rotating circular string passing through an eyelet, eqs. (s4)-(s5):
+
+``lam^2 u + 2 Omega lam u' - (1 - Omega^2) u'' = 0`` on ``(0, 2 pi)``,
+``u(0) = u(2 pi)``, ``u'(0) - u'(2 pi) = ((lam d + k) u(0) + mu u'(0)) / (1 - Omega^2)``.
+
+The general solution is ``u = A exp(r1 phi) + B exp(r2 phi)`` with ``r1 = lam / (1 - Omega)``
+and ``r2 = -lam / (1 + Omega)``, so the eigenvalues are exactly the roots of the 2 x 2
+characteristic determinant :func:`characteristic_matrix` (no discretisation error);
+:func:`family` is that problem as a :class:`pathfollow.NonlinearFamily` with the
+coefficient vector ``(A, B)`` as eigenvector. :func:`fd_family` is a sparse second-order
+finite-difference discretisation on a periodic grid with the eyelet at node 0.
+Parameters ``Omega, k, d, mu`` (all default 0; ``|Omega| < 1``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+import pathfollow as pf
+
+__all__ = ["characteristic_matrix", "family", "fd_family", "unperturbed_eigenvalue", "crossing", "eigenfunction"]
+
+
+def _roots(lam, Omega):
+    return lam / (1 - Omega), -lam / (1 + Omega)
+
+
+def characteristic_matrix(lam, Omega=0.0, k=0.0, d=0.0, mu=0.0) -> np.ndarray:
+    """``T(lam)`` acting on ``(A, B)``: the two boundary conditions applied to the general solution."""
+    a = 1 - Omega**2
+    r = np.array(_roots(lam, Omega))
+    e = 1 - np.exp(2 * np.pi * r)
+    return np.array([e, r * e - (lam * d + k) / a - mu * r / a])
+
+
+def _dT(lam, Omega=0.0, k=0.0, d=0.0, mu=0.0) -> np.ndarray:
+    a = 1 - Omega**2
+    r = np.array(_roots(lam, Omega))
+    dr = np.array([1 / (1 - Omega), -1 / (1 + Omega)])
+    e = 1 - np.exp(2 * np.pi * r)
+    de = -2 * np.pi * dr * np.exp(2 * np.pi * r)
+    return np.array([de, dr * e + r * de - d / a - mu * dr / a])
+
+
+def unperturbed_eigenvalue(n: int, eps: int, Omega):
+    """``lam_n^eps = i n (1 + eps Omega)`` of the string with ``k = d = mu = 0``."""
+    return 1j * n * (1 + eps * Omega)
+
+
+def crossing(n: int, eps: int, m: int, delta: int) -> tuple[float, float] | None:
+    """``(Omega_0, omega_0)`` of eq. (s11), or None for parallel branches."""
+    if m * delta - n * eps == 0:
+        return None
+    return (n - m) / (m * delta - n * eps), n * m * (delta - eps) / (m * delta - n * eps)
+
+
+def eigenfunction(lam, Omega, coefficients, phi):
+    """``u(phi) = A exp(r1 phi) + B exp(r2 phi)``."""
+    r1, r2 = _roots(lam, Omega)
+    A, B = coefficients
+    return A * np.exp(r1 * phi) + B * np.exp(r2 * phi)
+
+
+def _krein(lam, v, values):
+    """``sign Im int conj(u) (2 lam u + 2 Omega u') dphi`` for an imaginary eigenvalue of the conservative string."""
+    if any(values[name] != 0 for name in ("k", "d", "mu")) or abs(lam.real) > 1e-9 * max(1.0, abs(lam)):
+        return None
+    Omega = values["Omega"]
+    phi = np.linspace(0, 2 * np.pi, 256, endpoint=False)
+    r1, r2 = _roots(lam, Omega)
+    u = eigenfunction(lam, Omega, v, phi)
+    du = v[0] * r1 * np.exp(r1 * phi) + v[1] * r2 * np.exp(r2 * phi)
+    value = np.mean(np.conj(u) * (2 * lam * u + 2 * Omega * du)).imag
+    return int(np.sign(value)) or None
+
+
+def family(n_max: int = 6) -> pf.NonlinearFamily:
+    """The exact string as a :class:`pathfollow.NonlinearFamily`; ``campbell`` starts from the
+    unperturbed eigenvalues with ``0 < |n| <= n_max`` (refined at the starting parameters)."""
+
+    def guesses(values, window=None):
+        Omega = values["Omega"]
+        lams = [unperturbed_eigenvalue(n, e, Omega) for n in range(-n_max, n_max + 1) if n for e in (1, -1)]
+        if window is not None:
+            lams = [z for z in lams if window[0] <= z.imag <= window[1]]
+        return np.array(lams)
+
+    return pf.NonlinearFamily(
+        characteristic_matrix, _dT, defaults={"Omega": 0.0, "k": 0.0, "d": 0.0, "mu": 0.0}, guesses=guesses, krein=_krein
+    )
+
+
+def fd_family(n_nodes: int) -> pf.QuadraticFamily:
+    """Second-order finite differences on ``n_nodes`` periodic nodes, the eyelet at node 0 (sparse).
+
+    The boundary conditions are a point force at ``phi = 0``: ``delta(phi) ((lam d + k) u(0) + mu u'(0+))``.
+    """
+    if n_nodes < 8:
+        raise pf.InvalidInputError(f"n_nodes must be at least 8, got {n_nodes}")
+    N, h = n_nodes, 2 * np.pi / n_nodes
+    ones = np.ones(N)
+    D1 = sp.diags([-ones[:-1], ones[:-1]], [-1, 1], shape=(N, N), format="lil")
+    D1[0, N - 1], D1[N - 1, 0] = -1, 1
+    D1 = sp.csr_matrix(D1) / (2 * h)
+    D2 = sp.diags([ones[:-1], -2 * ones, ones[:-1]], [-1, 0, 1], shape=(N, N), format="lil")
+    D2[0, N - 1] = D2[N - 1, 0] = 1
+    D2 = sp.csr_matrix(D2) / h**2
+    E0 = sp.csr_matrix(([1.0 / h], ([0], [0])), shape=(N, N))
+    slope0 = sp.csr_matrix(([-3 / (2 * h**2), 4 / (2 * h**2), -1 / (2 * h**2)], ([0, 0, 0], [0, 1, 2])), shape=(N, N))
+    identity = sp.identity(N, format="csr")
+    return pf.QuadraticFamily(
+        identity,
+        lambda Omega=0.0, d=0.0: 2 * Omega * D1 + d * E0,
+        lambda Omega=0.0, k=0.0, mu=0.0: -(1 - Omega**2) * D2 + k * E0 + mu * slope0,
+    )
