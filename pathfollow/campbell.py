@@ -27,7 +27,8 @@ class Crossing:
     """Where two branches meet.
 
     ``kind`` is "crossing" (the eigenvalues coincide: a DP of the unperturbed mesh),
-    "frequency" (only ``Im lam`` coincide) or "decay_rate" (only ``Re lam``).
+    "exceptional_point" (they coincide at an EP on the path), "frequency" (only ``Im lam``
+    coincide) or "decay_rate" (only ``Re lam``).
     ``signature`` is "definite" / "mixed" from the two Krein signs when both exist, else None.
     """
 
@@ -127,10 +128,8 @@ class CampbellDiagram:
                     continue
                 d = self._interp(i, grid) - self._interp(j, grid)
                 for part, kind_if_alone in ((np.imag, "frequency"), (np.real, "decay_rate")):
-                    values = part(d)
-                    changes = (values[:-1] * values[1:] < 0) & (np.abs(values[:-1]) > tiny) & (np.abs(values[1:]) > tiny)
-                    for k in np.flatnonzero(changes):
-                        found = self._crossing_at(i, j, grid[k], grid[k + 1], part, kind_if_alone, tiny)
+                    for a, b in _sign_changes(part(d), grid, 1e-6 * scale):
+                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny)
                         if found is not None:
                             out.append(found)
                 for k in np.flatnonzero(np.abs(d) <= tiny):  # exactly at a computed point (a DP start)
@@ -142,8 +141,12 @@ class CampbellDiagram:
         return unique
 
     def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny) -> Crossing | None:
+        f = lambda q: float(part(self.eigenpair(i, q)[0] - self.eigenpair(j, q)[0]))
         try:
-            p = self._locate(lambda q: float(part(self.eigenpair(i, q)[0] - self.eigenpair(j, q)[0])), a, b)
+            fa, fb = f(a), f(b)
+            if min(abs(fa), abs(fb)) <= tiny or fa * fb > 0:  # interpolation noise, not a crossing
+                return None
+            p = self._locate(f, a, b)
         except Exception as exc:
             log.info("could not locate a crossing of branches %d and %d: %s", i, j, exc)
             return None
@@ -151,6 +154,10 @@ class CampbellDiagram:
         kind = "crossing" if abs(li - lj) <= 1e3 * tiny else kind_if_alone
         if part is np.real and kind == "crossing":
             return None  # reported through the imaginary parts
+        if kind == "frequency" and max(abs(li.imag), abs(lj.imag)) <= 1e3 * tiny:
+            return None  # two real eigenvalues: their (zero) frequencies do not cross
+        if kind == "crossing" and any(abs(ep["p"] - p) <= 1e-8 for ep in self.branches[i].exceptional_points):
+            kind = "exceptional_point"
         return self._record(i, j, p, kind)
 
     def _record(self, i: int, j: int, p: float, kind: str) -> Crossing:
@@ -196,6 +203,17 @@ class CampbellDiagram:
                 for k in np.flatnonzero(g == 0):
                     out.append(CriticalSpeed(float(br.p[k]), complex(br.eigenvalue[k]), i, float(h)))
         return sorted(out, key=lambda c: (c.harmonic, c.p, c.branch))
+
+
+def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list[tuple[float, float]]:
+    """Brackets where ``values`` changes sign, ignoring values within ``deadband`` of zero.
+
+    The deadband absorbs interpolation noise (two branches sampled on different grids, or a
+    conjugate pair whose real parts are equal); a sign change across it is still bracketed.
+    """
+    big = np.flatnonzero(np.abs(values) > deadband)
+    flips = np.flatnonzero(np.sign(values[big[:-1]]) != np.sign(values[big[1:]]))
+    return [(float(grid[big[k]]), float(grid[big[k + 1]])) for k in flips]
 
 
 def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
