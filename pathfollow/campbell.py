@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import logging
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -203,6 +205,107 @@ class CampbellDiagram:
                 for k in np.flatnonzero(g == 0):
                     out.append(CriticalSpeed(float(br.p[k]), complex(br.eigenvalue[k]), i, float(h)))
         return sorted(out, key=lambda c: (c.harmonic, c.p, c.branch))
+
+
+    # ----------------------------------------------------------------- output
+    def to_records(self) -> list[dict[str, Any]]:
+        """One record per branch point: branch, label, p, re, im, krein (0 where undefined)."""
+        return [
+            {"branch": i, "label": br.label, self.param: float(p), "re": float(z.real), "im": float(z.imag), "krein": int(k or 0)}
+            for i, br in enumerate(self.branches)
+            for p, z, k in zip(br.p, br.eigenvalue, br.krein)
+        ]
+
+    def to_dataframe(self):
+        """The branch points as a pandas DataFrame (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pandas is optional
+            raise InvalidInputError("to_dataframe needs pandas: pip install pandas (or use to_records / save)") from exc
+        return pd.DataFrame.from_records(self.to_records())
+
+    def save(self, path) -> None:
+        """Write the branches to ``.npz`` (everything, exactly) or ``.csv`` (p, eigenvalues, Krein signs, exactly)."""
+        path = Path(path)
+        meta = {
+            "param": self.param, "span": list(self.span), "fixed": self.fixed,
+            "branches": [
+                {"label": b.label, "status": b.status, "message": b.message,
+                 "exceptional_points": [{k: [v.real, v.imag] if isinstance(v, complex) else v for k, v in ep.items()}
+                                        for ep in b.exceptional_points]}
+                for b in self.branches
+            ],
+        }
+        if path.suffix == ".npz":
+            arrays = {}
+            for i, b in enumerate(self.branches):
+                arrays[f"p{i}"], arrays[f"lam{i}"], arrays[f"u{i}"] = b.p, b.eigenvalue, b.eigenvector
+                arrays[f"krein{i}"] = np.array([k or 0 for k in b.krein], dtype=int)
+            np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
+        elif path.suffix == ".csv":
+            lines = [f"# {json.dumps(meta)}", f"branch,{self.param},re,im,krein"]
+            for r in self.to_records():
+                lines.append(f"{r['branch']},{r[self.param]!r},{r['re']!r},{r['im']!r},{r['krein']}")
+            path.write_text("\n".join(lines) + "\n")
+        else:
+            raise InvalidInputError(f"cannot save a Campbell diagram as {path.suffix!r}; use .npz or .csv")
+
+    @classmethod
+    def load(cls, path, family=None) -> CampbellDiagram:
+        """Read a diagram written by :meth:`save` (``family`` is needed for crossings and events)."""
+        path = Path(path)
+        if path.suffix == ".npz":
+            with np.load(path) as data:
+                meta = json.loads(str(data["meta"]))
+                columns = [(data[f"p{i}"], data[f"lam{i}"], data[f"u{i}"], data[f"krein{i}"]) for i in range(len(meta["branches"]))]
+        elif path.suffix == ".csv":
+            text = path.read_text().splitlines()
+            meta = json.loads(text[0][2:])
+            rows = [line.split(",") for line in text[2:] if line]
+            columns = []
+            for i in range(len(meta["branches"])):
+                mine = [r for r in rows if int(r[0]) == i]
+                p = np.array([float(r[1]) for r in mine])
+                lam = np.array([complex(float(r[2]), float(r[3])) for r in mine])
+                columns.append((p, lam, np.empty((len(mine), 0), dtype=complex), np.array([int(r[4]) for r in mine])))
+        else:
+            raise InvalidInputError(f"cannot load a Campbell diagram from {path.suffix!r}; use .npz or .csv")
+        branches = []
+        for entry, (p, lam, u, krein) in zip(meta["branches"], columns):
+            eps = [{k: complex(*v) if isinstance(v, list) else v for k, v in ep.items()} for ep in entry["exceptional_points"]]
+            kr = np.array([int(k) or None for k in krein], dtype=object)
+            branches.append(EigenBranch(p, lam, u, kr, eps, entry["status"], entry["message"], entry["label"]))
+        return cls(family, meta["param"], tuple(meta["span"]), meta["fixed"], branches)
+
+    def plot(self, fig=None, frequencies: str = "positive"):
+        """The Campbell diagram (``Im lam``) above the decay-rate plot (``Re lam``), in the style of Fig. 1.
+
+        Colours are consistent per branch across both panels; DPs (crossings) are marked by
+        dots, stability events by triangles. ``frequencies="positive"`` shows the branches
+        with ``Im lam >= 0`` somewhere; "all" shows every branch.
+        """
+        import matplotlib.pyplot as plt
+
+        fig = fig or plt.figure(figsize=(7, 7))
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        colours = plt.get_cmap("tab20")
+        shown = [i for i, b in enumerate(self.branches) if frequencies == "all" or np.any(b.eigenvalue.imag >= -1e-9)]
+        for i in shown:
+            b = self.branches[i]
+            top.plot(b.p, b.eigenvalue.imag, color=colours(i % 20), lw=1.2, label=b.label)
+            bottom.plot(b.p, b.eigenvalue.real, color=colours(i % 20), lw=1.2)
+        if self.family is not None:
+            for c in self.crossings:
+                if c.kind == "crossing" and set(c.branches) <= set(shown):
+                    top.plot(c.p, c.eigenvalue.imag, "o", color="k", ms=3)
+            for e in self.stability_events:
+                if e.branch in shown:
+                    bottom.plot(e.p, e.eigenvalue.real, "^" if e.direction > 0 else "v", color="r", ms=5)
+        top.set_ylabel("Im λ")
+        bottom.set_ylabel("Re λ")
+        bottom.set_xlabel(self.param)
+        bottom.axhline(0, color="grey", lw=0.5)
+        return fig
 
 
 def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list[tuple[float, float]]:

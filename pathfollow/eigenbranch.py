@@ -54,25 +54,27 @@ class EigenSystem:
         u, lam = self.unpack(x)
         r = self.family.matrix(lam, self.at(p)) @ u
         s = np.vdot(self.c, u) - 1.0
-        return np.r_[r.real, r.imag, s.real, s.imag]
+        return np.concatenate([r.real, r.imag, [s.real, s.imag]])
 
     def jac(self, x: np.ndarray, p: float):
         u, lam = self.unpack(x)
         values = self.at(p)
-        L = self.family.matrix(lam, values)
-        a = self.family.dlam(lam, values) @ u
-        b = self.family.dparam(self.param, lam, values) @ u
-        cr, ci = self.c.real[None, :], self.c.imag[None, :]
-        col = np.column_stack([np.r_[a.real, a.imag], np.r_[-a.imag, a.real]])
-        rows = np.block([[cr, ci], [-ci, cr]])
-        Fp = np.r_[b.real, b.imag, 0.0, 0.0]
+        L, L_lam, L_p = self.family.evaluate(lam, values, self.param)
+        a, b = L_lam @ u, L_p @ u
+        n = self.n
+        cr, ci = self.c.real, self.c.imag
+        Fp = np.zeros(2 * n + 2)
+        Fp[:n], Fp[n : 2 * n] = b.real, b.imag
         if sp.issparse(L):
+            col = np.column_stack([np.concatenate([a.real, a.imag]), np.concatenate([-a.imag, a.real])])
+            rows = np.vstack([np.concatenate([cr, ci]), np.concatenate([-ci, cr])])
             Lr, Li = sp.csr_matrix(L.real), sp.csr_matrix(L.imag)
             top = sp.bmat([[Lr, -Li], [Li, Lr]])
-            Fx = sp.bmat([[top, sp.csr_matrix(col)], [sp.csr_matrix(rows), None]], format="csc")
-        else:
-            top = np.block([[L.real, -L.imag], [L.imag, L.real]])
-            Fx = np.block([[top, col], [rows, np.zeros((2, 2))]])
+            return sp.bmat([[top, sp.csr_matrix(col)], [sp.csr_matrix(rows), None]], format="csc"), Fp
+        Fx = np.zeros((2 * n + 2, 2 * n + 2))
+        Fx[:n, :n], Fx[:n, n : 2 * n], Fx[n : 2 * n, :n], Fx[n : 2 * n, n : 2 * n] = L.real, -L.imag, L.imag, L.real
+        Fx[:n, 2 * n], Fx[n : 2 * n, 2 * n], Fx[:n, 2 * n + 1], Fx[n : 2 * n, 2 * n + 1] = a.real, a.imag, -a.imag, a.real
+        Fx[2 * n, :n], Fx[2 * n, n : 2 * n], Fx[2 * n + 1, :n], Fx[2 * n + 1, n : 2 * n] = cr, ci, -ci, cr
         return Fx, Fp
 
 
@@ -174,7 +176,11 @@ def follow_eigenvalue(
     if u0.size != family.n or not np.all(np.isfinite(u0)) or not np.any(u0):
         raise InvalidInputError(f"u0 must be a finite non-zero vector of {family.n} entries")
     direction = 1 if b > a else -1
-    settings = ContinuationSettings(ds=0.02, ds_max=0.1, max_angle=max_angle, detect_branch_points=False)
+    width = abs(b - a)
+    settings = ContinuationSettings(
+        ds=min(0.02, width / 10), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
+        detect_branch_points=False,
+    )
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
 
     segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []

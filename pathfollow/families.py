@@ -192,6 +192,13 @@ class PolynomialFamily:
         """Krein signature; defined for gyroscopic quadratic families only (None here)."""
         return None
 
+    def evaluate(self, lam: complex, values: Mapping[str, float], param: str):
+        """``(L, dL/dlam, dL/dparam)`` at ``lam``, each coefficient evaluated once."""
+        mats = self.matrices(values)
+        L = _polynomial(mats, lam)
+        L_lam = _polynomial([j * A for j, A in enumerate(mats)][1:], lam)
+        return L, L_lam, self.dparam(param, lam, values)
+
     def is_real(self, values: Mapping[str, float]) -> bool:
         """True when every coefficient is real (eigenvalues then come in conjugate pairs)."""
         return all(np.isrealobj(A) or not np.any(np.imag(A.data if sp.issparse(A) else A)) for A in self.matrices(values))
@@ -267,6 +274,10 @@ class NonlinearFamily:
             return np.atleast_2d(np.asarray(self._dT(lam, **values), dtype=complex))
         h = _EPS3 * max(1.0, abs(lam))
         return (self.matrix(lam + h, values) - self.matrix(lam - h, values)) / (2 * h)
+
+    def evaluate(self, lam: complex, values: Mapping[str, float], param: str):
+        """``(T, dT/dlam, dT/dparam)`` at ``lam``."""
+        return self.matrix(lam, values), self.dlam(lam, values), self.dparam(param, lam, values)
 
     def dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> np.ndarray:
         h = _EPS3 * max(1.0, abs(values[name]))

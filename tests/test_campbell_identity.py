@@ -1,0 +1,53 @@
+"""Branch identity of the perturbed Fig. 1 rotor against an independent fine dense sweep."""
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import linear_sum_assignment
+
+import pathfollow as pf
+from problems import rotor6
+
+
+def _reference_tracks(fam, grid, fixed):
+    """numpy eig at every speed of a fine grid, matched step to step by the Hungarian method on eigenvalue distance and MAC."""
+    tracks, previous = [], None
+    for Omega in grid:
+        K, C, M = fam.matrices({**fam.resolve(fixed, free=("Omega",)), "Omega": Omega})
+        n = M.shape[0]
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+        lam, Z = sla.eig(A)
+        U = Z[:n] / np.linalg.norm(Z[:n], axis=0)
+        if previous is not None:
+            plam, pU = previous
+            mac = np.abs(pU.conj().T @ U) ** 2
+            cost = np.abs(plam[:, None] - lam[None, :]) + (1 - mac)
+            _, col = linear_sum_assignment(cost)
+            lam, U = lam[col], U[:, col]
+        tracks.append(lam)
+        previous = (lam, U)
+    return np.array(tracks)
+
+
+def test_fig1_branches_follow_the_reference_without_jumps():
+    fam = rotor6.family()
+    fine = np.linspace(0.0, 8.0, 8001)
+    reference = _reference_tracks(fam, fine, rotor6.FIG1)
+    p_eval = fine[::20]
+    cd = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=p_eval)
+    ours = np.array([br.eigenvalue for br in cd.branches]).T  # (points, branches)
+    assert ours.shape == (len(p_eval), 12)
+    for br in cd.branches:
+        assert np.array_equal(br.p, p_eval) and br.status == "completed"
+    ref = reference[::20]
+    for k in range(len(p_eval)):
+        # at every speed our twelve eigenvalues are exactly the twelve eigenvalues (a permutation: no branch on another's)
+        distance = np.abs(ours[k][:, None] - ref[k][None, :])
+        rows, cols = linear_sum_assignment(distance)
+        assert distance[rows, cols].max() <= 1e-8
+    # identity: each branch keeps its reference track, except where it passes an EP (identity there is a convention)
+    for i, br in enumerate(cd.branches):
+        track = [int(np.argmin(np.abs(ref[k] - ours[k, i]))) for k in range(len(p_eval))]
+        changes = [k for k in range(1, len(track)) if track[k] != track[k - 1]]
+        ep_ps = [ep["p"] for ep in br.exceptional_points]
+        for k in changes:
+            assert any(p_eval[k - 1] - 1e-9 <= q <= p_eval[k] + 1e-9 for q in ep_ps), f"branch {i} jumped near Omega = {p_eval[k]}"
