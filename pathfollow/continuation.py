@@ -56,6 +56,7 @@ class _Origin:
     p_span: tuple[float, float]
     settings: ContinuationSettings
     events: tuple[Event, ...] = field(default=())
+    weights: np.ndarray | None = None
 
 
 class Continuation:
@@ -66,7 +67,8 @@ class Continuation:
     :class:`~pathfollow.Branch` computed so far and :meth:`run` goes to the end. The
     arguments are those of :func:`continuation`; ``tangent`` fixes the first tangent
     ``(dx, dp)`` instead of computing it, ``system`` reuses an existing :class:`System`, and
-    ``step_check(X_old, X_new) -> reason or None`` rejects (and halves) steps it objects to.
+    ``step_check(X_old, X_new) -> reason or None`` rejects (and halves) steps it objects to,
+    and ``weights`` replaces the ``theta`` arclength norm by ``sum(weights * X^2)``.
     """
 
     def __init__(
@@ -84,6 +86,7 @@ class Continuation:
         tangent: np.ndarray | None = None,
         system: System | None = None,
         step_check: Callable[[np.ndarray, np.ndarray], str | None] | None = None,
+        weights: np.ndarray | None = None,
         **changes: Any,
     ) -> None:
         self.step_check = step_check
@@ -101,7 +104,7 @@ class Continuation:
         self.system = system or System(F, x0.size, jac=jac, jac_sparsity=jac_sparsity, x_check=x0, p_check=float(p0))
         if self.system.n != x0.size:
             raise InvalidInputError(f"x0 has {x0.size} entries but the system has {self.system.n} unknowns")
-        self.corrector = Corrector(self.system, self.settings, [e.fun for e in self.events])
+        self.corrector = Corrector(self.system, self.settings, [e.fun for e in self.events], weights)
         self.status, self.message = "running", ""
         self.n_steps = self.n_rejected = 0
         self._points: list[Point] = []
@@ -204,6 +207,8 @@ class Continuation:
             row = corr.weights * d
             try:
                 X, iterations, residual = corr.newton(A.X + ds * d, row, row @ A.X + ds, chord=A)
+                if corr.norm(X - A.X - ds * d) > cfg.max_correction * ds:
+                    raise StepFailure(f"the corrector moved more than max_correction={cfg.max_correction} * ds")
                 B = corr.point(X, A.t, iterations, residual)
                 reason = self._rejection(A, B)
             except StepFailure as exc:
@@ -420,7 +425,7 @@ class Continuation:
                 "rejected_steps": self.n_rejected,
                 "jacobian": self.system.jacobian_kind,
             },
-            origin=_Origin(self.system, self.p_span, self.settings, self.events),
+            origin=_Origin(self.system, self.p_span, self.settings, self.events, self.corrector.weights),
         )
 
 
@@ -554,11 +559,12 @@ def switch_branch(
         raise InvalidInputError("pass p_span for the new branch")
     settings = origin.settings.updated(direction=1, **changes)
     first = other_branch_start(
-        origin.system, settings, np.r_[point.x, point.p], point.tangent, lambda phi: _oriented(phi, direction)
+        origin.system, settings, np.r_[point.x, point.p], point.tangent, lambda phi: _oriented(phi, direction),
+        weights=origin.weights,
     )
     return Continuation(
         origin.system.F, first.X[:-1], first.p, span, system=origin.system, settings=settings, events=origin.events,
-        callback=callback, tangent=first.t,
+        callback=callback, tangent=first.t, weights=origin.weights,
     ).run()
 
 
@@ -569,6 +575,7 @@ def other_branch_start(
     tangent: np.ndarray,
     orient: Callable[[np.ndarray], np.ndarray],
     phi: np.ndarray | None = None,
+    weights: np.ndarray | None = None,
 ) -> Point:
     """First point of the other branch through the branch point ``X_bp = (x, p)``.
 
@@ -577,7 +584,7 @@ def other_branch_start(
     ``orient(phi) -> +-phi``, and corrects on the hyperplane through that point orthogonal
     to the direction.
     """
-    corr = Corrector(system, settings)
+    corr = Corrector(system, settings, weights=weights)
     try:
         if phi is None:
             Fx, Fp = corr.jacobian(X_bp)

@@ -8,6 +8,7 @@ from typing import Callable, Sequence
 import numpy as np
 import scipy.sparse as sp
 
+from .errors import InvalidInputError
 from .linalg import BorderedFactorization, Factorization, bordered, factor_bordered
 from .settings import ContinuationSettings
 from .system import System
@@ -52,13 +53,21 @@ class Point:
 class Corrector:
     """Newton's method on ``F(X) = 0, row . X = c`` and tangents, with a weighted arclength norm.
 
-    The norm is ``|X|_w^2 = sum(w X^2)`` with ``w = (2 theta / n, ..., 2 theta / n, 2 (1 - theta))``.
+    The norm is ``|X|_w^2 = sum(w X^2)`` with ``w = (2 theta / n, ..., 2 theta / n, 2 (1 - theta))``
+    unless ``weights`` (one positive number per entry of ``X = (x, p)``) are given.
     """
 
-    def __init__(self, system: System, settings: ContinuationSettings, events: Sequence[Callable] = ()) -> None:
+    def __init__(
+        self, system: System, settings: ContinuationSettings, events: Sequence[Callable] = (), weights=None
+    ) -> None:
         self.system, self.settings, self.events = system, settings, tuple(events)
         n, theta = system.n, settings.theta
-        self.weights = np.r_[np.full(n, 2 * theta / n), 2 * (1 - theta)]
+        if weights is None:
+            self.weights = np.r_[np.full(n, 2 * theta / n), 2 * (1 - theta)]
+        else:
+            self.weights = np.asarray(weights, dtype=float)
+            if self.weights.shape != (n + 1,) or not np.all(self.weights > 0):
+                raise InvalidInputError(f"weights must be {n + 1} positive numbers (one per unknown and the parameter)")
         self.n_factorizations = 0
 
     def norm(self, v: np.ndarray) -> float:

@@ -178,11 +178,14 @@ def follow_eigenvalue(
     direction = 1 if b > a else -1
     width = abs(b - a)
     settings = ContinuationSettings(
-        ds=min(0.02, width / 10), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
+        ds=min(0.02, width / 40), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
         detect_branch_points=False,
     )
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
 
+    # arclength weighs the eigenvalue and the parameter fully, the eigenvector (|u| ~ 1) as a whole like one of them
+    n = family.n
+    weights = np.r_[np.full(2 * n, 1.0 / (2 * n)), 1.0, 1.0, 1.0]
     segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []
     exceptional_points: list[dict[str, Any]] = []
     lam, u, p = complex(lam0), u0 / np.linalg.norm(u0), a
@@ -205,7 +208,7 @@ def follow_eigenvalue(
         try:
             run = Continuation(
                 system.F, x, p, (min(a, b), max(a, b)), jac=system.jac, settings=settings, callback=renormalise,
-                step_check=eigenvector_turn, tangent=tangent, direction=direction,
+                step_check=eigenvector_turn, tangent=tangent, direction=direction, weights=weights,
             )
         except SingularStartError:
             if segments:
@@ -251,7 +254,8 @@ def _through_ep(system, run, branch, lam, lam_before, settings, direction):
     """First point past an EP on the branch that leaves it, in the direction ``i (lam_before - lam)``.
 
     The other branch leaves along ``i`` times the ``(u, lam)`` part of the arriving
-    branch's tangent (taken at the last regular point).
+    branch's tangent (taken at the last regular point), tried with shrinking steps until
+    the first point lies beyond the EP.
     """
     n = system.n
     outgoing = 1j * (lam_before - lam)
@@ -260,19 +264,23 @@ def _through_ep(system, run, branch, lam, lam_before, settings, direction):
         dlam = complex(phi[2 * n], phi[2 * n + 1])
         return phi if (np.conj(outgoing) * dlam).real >= 0 else -phi
 
+    # the arriving branch is vertical at the EP; its last regular tangent, without dp, approximates it
+    # (the tangent computed at the EP itself is not used: the singular tangent system makes it arbitrary)
     t = branch.tangent[-2] if len(branch) > 1 else branch.tangent[-1]
-    du, dlam = system.unpack(t[:-1])
-    phi = np.r_[system.pack(1j * du, 1j * dlam), 0.0]
+    arriving = np.r_[t[:-1], 0.0] / run.corrector.norm(np.r_[t[:-1], 0.0])
+    du, dlam = system.unpack(arriving[:-1])
+    phi = np.r_[system.pack(1j * du, 1j * dlam), 0.0]  # orthogonal to ``arriving`` in the weighted norm
     X = np.r_[branch.x[-1], branch.p[-1]]
-    tangent = branch.tangent[-1]
-    tangent = np.r_[tangent[:-1], 0.0] / np.linalg.norm(tangent[:-1])  # vertical at the EP
-    try:
-        first = other_branch_start(run.system, settings.updated(ds=min(settings.ds, 1e-3)), X, tangent, orient, phi)
-    except PathfollowError:
-        return None
-    if direction * (first.p - X[-1]) < 0:  # the other branch must go on in the same direction
-        return None
-    return first
+    for ds in (1e-3, 1e-4, 1e-5):  # a smaller step when the first landed back on the arriving branch
+        try:
+            first = other_branch_start(
+                run.system, settings.updated(ds=min(settings.ds, ds)), X, arriving, orient, phi, run.corrector.weights
+            )
+        except PathfollowError:
+            continue
+        if direction * (first.p - X[-1]) >= 0:  # the other branch goes on in the same direction
+            return first
+    return None
 
 
 def _assemble(family, param, values, segments, p_eval, eps, status, message, label) -> EigenBranch:

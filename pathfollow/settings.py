@@ -43,6 +43,9 @@ class ContinuationSettings:
     max_angle : float
         Largest angle (radians) between consecutive tangents; a step turning more is
         rejected and halved, so it never jumps to a nearby branch (default 0.25, about 14 deg).
+    max_correction : float
+        Largest distance of the corrected point from the predictor, as a multiple of the
+        step; a step whose corrector goes further (onto another branch) is rejected (default 0.5).
     detect_folds, detect_branch_points : bool
         Detect and locate folds / simple branch points (default True).
     locate_tol : float
@@ -69,6 +72,7 @@ class ContinuationSettings:
     newton_target: int = 3
     max_growth: float = 2.0
     max_angle: float = 0.25
+    max_correction: float = 0.5
     detect_folds: bool = True
     detect_branch_points: bool = True
     locate_tol: float = 1e-13
@@ -77,7 +81,7 @@ class ContinuationSettings:
     progress: bool | None = None
 
     def __post_init__(self) -> None:
-        positive = ("ds", "ds_min", "ds_max", "newton_tol", "step_tol", "locate_tol", "close_tol")
+        positive = ("ds", "ds_min", "ds_max", "newton_tol", "step_tol", "locate_tol", "close_tol", "max_correction")
         for name in positive:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
