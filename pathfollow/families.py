@@ -21,8 +21,9 @@ class Coefficient:
     """A matrix that is constant or a function of named real parameters.
 
     The parameter names are the callable's argument names; argument defaults become the
-    parameters' defaults. A callable written with numpy arithmetic is traced by CasADi for
-    exact parameter derivatives; any other callable gets central finite differences.
+    parameters' defaults. A dense callable written with numpy arithmetic is traced by CasADi
+    for exact parameter derivatives; others get complex-step derivatives (exact for callables
+    analytic in their arguments, sparse ones included) or, failing that, central differences.
     """
 
     def __init__(self, value, label: str) -> None:
@@ -63,6 +64,15 @@ class Coefficient:
             i = self.params.index(name)
             d = np.asarray(traced([values[k] for k in self.params]).full())[:, i]
             return d.reshape(self._shape, order="F")
+        h = 1e-30 * max(1.0, abs(values[name]))  # complex step: exact when the callable is analytic in its arguments
+        try:
+            with np.errstate(all="ignore"):
+                stepped = self.fun(**{k: values[k] + (1j * h if k == name else 0) for k in self.params})
+            if np.iscomplexobj(stepped.data if sp.issparse(stepped) else np.asarray(stepped)):
+                d = stepped.imag / h
+                return sp.csr_matrix(d) if sp.issparse(stepped) else np.asarray(d, dtype=float)
+        except Exception:  # not analytic in complex arguments: central differences
+            pass
         h = _EPS3 * max(1.0, abs(values[name]))
         up, down = dict(values), dict(values)
         up[name] += h
@@ -73,6 +83,8 @@ class Coefficient:
         if self._traced is not False:
             return self._traced
         self._traced = None
+        if sp.issparse(self.value(values)):  # a dense symbolic trace of a sparse matrix would cost n^2
+            return None
         symbols = ca.SX.sym("p", len(self.params))
         try:
             with warnings.catch_warnings():

@@ -1,0 +1,66 @@
+"""Benchmark: the 10 branches of ``string.fd_family(N)`` nearest a frequency over 100 speeds.
+
+Baseline (same run): ARPACK shift-invert (``scipy.sparse.linalg.eigs`` on the companion
+pencil, ``sigma`` at the frequency) at every speed, matched speed to speed by the Hungarian
+method. Prints both times, their ratio, and the identity errors of each against the other
+(points where the two disagree on which eigenvalue a branch holds).
+Run: ``python benchmarks/campbell_string_fd.py [N]`` (default N = 4000).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.optimize import linear_sum_assignment
+
+import pathfollow as pf
+from problems import string
+
+FIXED = {"d": 0.1, "k": 0.5}
+SHIFT = 5.0j
+
+
+def arpack_sweep(fam, grid, k=10):
+    tracks, previous = [], None
+    for Omega in grid:
+        K, C, M = fam.matrices(fam.resolve({**FIXED, "Omega": Omega}))
+        n = M.shape[0]
+        A = sp.bmat([[None, sp.identity(n)], [-K, -C]], format="csc")
+        B = sp.bmat([[sp.identity(n), None], [None, M]], format="csc")
+        lam, Z = spla.eigs(A, k=k, M=B, sigma=SHIFT)
+        U = Z[:n] / np.linalg.norm(Z[:n], axis=0)
+        if previous is not None:
+            plam, pU = previous
+            cost = np.abs(plam[:, None] - lam[None, :]) + 1 - np.abs(pU.conj().T @ U) ** 2
+            col = linear_sum_assignment(cost)[1]
+            lam, U = lam[col], U[:, col]
+        tracks.append(lam)
+        previous = (lam, U)
+    return np.array(tracks)
+
+
+def main(N: int = 4000) -> None:
+    fam = string.fd_family(N)
+    grid = np.linspace(0.0, 0.5, 100)
+    t0 = time.perf_counter()
+    base = arpack_sweep(fam, grid)
+    t_base = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=FIXED, k=10, shift=SHIFT, p_eval=grid, progress=False)
+    t_ours = time.perf_counter() - t0
+    ours = np.array([b.eigenvalue for b in cd.branches]).T
+    # identity: match the two at the first speed, then count points where a branch's value is another column's
+    col = linear_sum_assignment(np.abs(ours[0][:, None] - base[0][None, :]))[1]
+    disagree = int(np.sum(np.abs(ours - base[:, col]) > 1e-6 * np.abs(SHIFT)))
+    print(f"string.fd_family({N}): 10 branches near {SHIFT}, 100 speeds in [0, 0.5], d = 0.1, k = 0.5")
+    print(f"ARPACK + matching {t_base:.2f} s, pathfollow {t_ours:.2f} s, speed-up {t_base / t_ours:.2f}x")
+    print(f"points where the two disagree: {disagree} of {ours.size}; branches completed: "
+          f"{sum(b.status == 'completed' for b in cd.branches)} of {len(cd.branches)}")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 4000)
