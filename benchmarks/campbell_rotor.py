@@ -14,29 +14,23 @@ import time
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.optimize import linear_sum_assignment
+from baselines import hungarian_sweep
 
 import pathfollow as pf
 from problems import rotor6
 
 
 def sweep(fam, grid, fixed):
-    """Baseline: eig at every speed plus Hungarian matching; returns (speeds, branches) eigenvalues."""
-    tracks, previous = [], None
+    """Baseline: eig of the companion matrix at every speed plus Hungarian matching."""
     base = fam.resolve(fixed, free=("Omega",))
-    for Omega in grid:
+
+    def solve(Omega):
         K, C, M = fam.matrices({**base, "Omega": Omega})
         n = M.shape[0]
         lam, Z = sla.eig(np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]]))
-        U = Z[:n] / np.linalg.norm(Z[:n], axis=0)
-        if previous is not None:
-            plam, pU = previous
-            cost = np.abs(plam[:, None] - lam[None, :]) + 1 - np.abs(pU.conj().T @ U) ** 2
-            col = linear_sum_assignment(cost)[1]
-            lam, U = lam[col], U[:, col]
-        tracks.append(lam)
-        previous = (lam, U)
-    return np.array(tracks)
+        return lam, Z[:n]
+
+    return hungarian_sweep(solve, grid)
 
 
 def jumps(values: np.ndarray, grid: np.ndarray, reference: np.ndarray, fine: np.ndarray, eps_p) -> int:

@@ -15,6 +15,7 @@ import time
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from baselines import hungarian_sweep
 from scipy.optimize import linear_sum_assignment
 
 import pathfollow as pf
@@ -25,22 +26,17 @@ SHIFT = 5.0j
 
 
 def arpack_sweep(fam, grid, k=10):
-    tracks, previous = [], None
-    for Omega in grid:
+    """Baseline: ARPACK shift-invert on the companion pencil at every speed plus Hungarian matching."""
+
+    def solve(Omega):
         K, C, M = fam.matrices(fam.resolve({**FIXED, "Omega": Omega}))
         n = M.shape[0]
         A = sp.bmat([[None, sp.identity(n)], [-K, -C]], format="csc")
         B = sp.bmat([[sp.identity(n), None], [None, M]], format="csc")
         lam, Z = spla.eigs(A, k=k, M=B, sigma=SHIFT)
-        U = Z[:n] / np.linalg.norm(Z[:n], axis=0)
-        if previous is not None:
-            plam, pU = previous
-            cost = np.abs(plam[:, None] - lam[None, :]) + 1 - np.abs(pU.conj().T @ U) ** 2
-            col = linear_sum_assignment(cost)[1]
-            lam, U = lam[col], U[:, col]
-        tracks.append(lam)
-        previous = (lam, U)
-    return np.array(tracks)
+        return lam, Z[:n]
+
+    return hungarian_sweep(solve, grid)
 
 
 def main(N: int = 4000) -> None:
