@@ -223,7 +223,7 @@ def follow_eigenvalue(
             status, message = "failed", f"could not start a segment at {param} = {p:.12g}: {exc}"
             break
         branch = run.run()
-        segments.append((system, branch.p, branch.x))
+        segments.append((system, branch.p, branch.x, branch.tangent))
         u, lam = system.unpack(branch.x[-1])
         p, tangent = float(branch.p[-1]), None
         if branch.status == "completed":
@@ -288,7 +288,7 @@ def _assemble(family, param, values, segments, p_eval, eps, status, message, lab
         p, lams, us, status, message = _dense(segments, np.asarray(p_eval, dtype=float), status, message)
     else:
         p, lams, us = [], [], []
-        for k, (system, ps, xs) in enumerate(segments):
+        for k, (system, ps, xs, _) in enumerate(segments):
             first = 1 if k > 0 and p and ps[0] == p[-1] else 0
             for pv, x in zip(ps[first:], xs[first:]):
                 u, lam = system.unpack(x)
@@ -319,22 +319,28 @@ def _continuous_phase(vectors: np.ndarray) -> None:
 
 
 def _dense(segments, p_eval: np.ndarray, status: str, message: str):
-    """The branch at exactly ``p_eval``: interpolated, then corrected by Newton at fixed ``p``."""
+    """The branch at exactly ``p_eval``: Hermite-interpolated from the continuation points and
+    their tangents (linearly near a fold), then corrected by Newton at fixed ``p``."""
     ps, lams, us = [], [], []
+    correctors: dict[int, Corrector] = {}
     for pv in p_eval:
-        for system, seg_p, seg_x in segments:
+        for system, seg_p, seg_x, seg_t in segments:
             if not min(seg_p[0], seg_p[-1]) <= pv <= max(seg_p[0], seg_p[-1]) or len(seg_p) < 2:
                 continue
             order = np.argsort(seg_p)
             j = int(np.clip(np.searchsorted(seg_p[order], pv), 1, len(seg_p) - 1))
             i0, i1 = order[j - 1], order[j]
-            X0, X1 = np.r_[seg_x[i0], seg_p[i0]], np.r_[seg_x[i1], seg_p[i1]]
-            w = 0.0 if X1[-1] == X0[-1] else (pv - X0[-1]) / (X1[-1] - X0[-1])
+            p0, p1 = seg_p[i0], seg_p[i1]
+            w = 0.0 if p1 == p0 else (pv - p0) / (p1 - p0)
             if w in (0.0, 1.0):  # a computed point (perhaps a degenerate one, where Newton is singular)
-                X = X0 if w == 0.0 else X1
+                X = np.r_[seg_x[i0 if w == 0.0 else i1], pv]
             else:
+                guess = _hermite(seg_x[i0], seg_x[i1], None if seg_t is None else (seg_t[i0], seg_t[i1]), p1 - p0, w)
+                corr = correctors.setdefault(id(system), _fixed_p_corrector(system))
+                e_p = np.zeros(guess.size + 1)
+                e_p[-1] = 1.0
                 try:
-                    X = _fixed_p(system, (1 - w) * X0[:-1] + w * X1[:-1], pv)
+                    X = corr.newton(np.r_[guess, pv], e_p, pv, max_iter=20)[0]
                 except StepFailure as exc:
                     return ps, lams, us, "failed", f"dense output failed at p = {pv:.12g}: {exc}"
             u, lam = system.unpack(X[:-1])
@@ -349,13 +355,25 @@ def _dense(segments, p_eval: np.ndarray, status: str, message: str):
     return ps, lams, us, status, message
 
 
+def _hermite(x0, x1, tangents, h: float, w: float) -> np.ndarray:
+    """Cubic Hermite interpolation in ``p`` (linear without usable tangents, e.g. near a fold)."""
+    linear = (1 - w) * x0 + w * x1
+    if tangents is None or min(abs(tangents[0][-1]), abs(tangents[1][-1])) < 1e-2:
+        return linear
+    m0, m1 = (t[:-1] / t[-1] for t in tangents)
+    h00, h10, h01, h11 = 2 * w**3 - 3 * w**2 + 1, w**3 - 2 * w**2 + w, -2 * w**3 + 3 * w**2, w**3 - w**2
+    return h00 * x0 + h10 * h * m0 + h01 * x1 + h11 * h * m1
+
+
+def _fixed_p_corrector(system: EigenSystem) -> Corrector:
+    return Corrector(System(system.F, 2 * system.n + 2, jac=system.jac), ContinuationSettings())
+
+
 def _fixed_p(system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20, guard: bool = True) -> np.ndarray:
     """Newton on the eigenpair system at fixed ``p`` from ``x``; returns ``(x, p)``."""
-    n = 2 * system.n + 2
-    corr = Corrector(System(system.F, n, jac=system.jac), ContinuationSettings())
-    e_p = np.zeros(n + 1)
+    e_p = np.zeros(x.size + 1)
     e_p[-1] = 1.0
-    return corr.newton(np.r_[x, p], e_p, p, max_iter=max_iter, guard=guard)[0]
+    return _fixed_p_corrector(system).newton(np.r_[x, p], e_p, p, max_iter=max_iter, guard=guard)[0]
 
 
 def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings, direction, span):
@@ -370,7 +388,7 @@ def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings,
     x1 = system.pack(u0 / np.vdot(system.c, u0), lam0 + h * slope)
     X1 = _fixed_p(system, x1, p0 + h)
     x0 = system.pack(u0 / np.vdot(system.c, u0), lam0)
-    return system, np.array([p0, p0 + h]), np.array([x0, X1[:-1]])
+    return system, np.array([p0, p0 + h]), np.array([x0, X1[:-1]]), None
 
 
 def degenerate_slopes(family, param: str, values: Mapping[str, float], lam0: complex, tol: float = 1e-8):

@@ -39,11 +39,20 @@ class Coefficient:
             self.fun, self.params, self.defaults = None, (), {}
             self._constant = _as_matrix(value, label)
         self._traced: ca.Function | None | bool = False  # False: not tried yet
+        self._cache: dict[tuple, Any] = {}
 
     def value(self, values: Mapping[str, float]):
-        """The matrix at the given parameter values (dense ndarray or sparse CSR)."""
+        """The matrix at the given parameter values (dense ndarray or sparse CSR; the last few are cached)."""
         if self.fun is None:
             return self._constant
+        key = tuple(values[k] for k in self.params)
+        if key not in self._cache:
+            if len(self._cache) >= 8:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = self._evaluate(values)
+        return self._cache[key]
+
+    def _evaluate(self, values: Mapping[str, float]):
         try:
             with np.errstate(all="ignore"):
                 A = self.fun(**{k: values[k] for k in self.params})
@@ -56,9 +65,18 @@ class Coefficient:
         return A
 
     def derivative(self, name: str, values: Mapping[str, float]):
-        """``d(matrix)/d(name)`` at ``values``: exact through CasADi when traceable, else central differences."""
+        """``d(matrix)/d(name)`` at ``values``: exact through CasADi when traceable, else complex step or
+        central differences (the last few are cached)."""
         if name not in self.params:
             return None
+        key = (name,) + tuple(values[k] for k in self.params)
+        if key not in self._cache:
+            if len(self._cache) >= 8:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = self._derivative(name, values)
+        return self._cache[key]
+
+    def _derivative(self, name: str, values: Mapping[str, float]):
         traced = self._trace(values)
         if traced is not None:
             i = self.params.index(name)
