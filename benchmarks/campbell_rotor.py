@@ -55,13 +55,16 @@ def main() -> None:
         t0 = time.perf_counter()
         base = sweep(fam, grid, fixed)
         t_base = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        cd = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=fixed, p_eval=grid)
-        t_ours = time.perf_counter() - t0
-        ours = np.array([b.eigenvalue for b in cd.branches]).T
-        eps_p = sorted({round(e["p"], 10) for b in cd.branches for e in b.exceptional_points})
-        print(f"{m} output speeds: baseline {t_base:.3f} s, pathfollow {t_ours:.3f} s, ratio {t_ours / t_base:.1f}")
-        print(f"  jumps: baseline {jumps(base, grid, reference, fine, eps_p)}, pathfollow {jumps(ours, grid, reference, fine, eps_p)}")
+        results = {}
+        for method in ("arclength", "eig"):
+            t0 = time.perf_counter()
+            cd = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=fixed, p_eval=grid, method=method)
+            results[method] = (time.perf_counter() - t0, np.array([b.eigenvalue for b in cd.branches]).T, cd)
+        eps_p = sorted({round(e["p"], 10) for b in results["arclength"][2].branches for e in b.exceptional_points})
+        print(f"{m} output speeds: baseline (eig + Hungarian) {t_base:.3f} s, jumps {jumps(base, grid, reference, fine, eps_p)}"
+              f" (and {jumps(base, grid, reference, fine, [])} counting those at EPs)")
+        for method, (t, values, _) in results.items():
+            print(f"  pathfollow method={method!r}: {t:.3f} s, ratio {t / t_base:.2f}, jumps {jumps(values, grid, reference, fine, eps_p)}")
 
 
 if __name__ == "__main__":

@@ -14,8 +14,9 @@ import scipy.optimize as so
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .eigenbranch import EigenBranch, EigenSystem, _fixed_p, degenerate_slopes, follow_eigenvalue
 from .corrector import StepFailure
+from .eigenbranch import EigenBranch, EigenSystem, _continuous_phase, _fixed_p, degenerate_slopes, follow_eigenvalue
+from .eigsweep import sweep_dense
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
 
@@ -415,6 +416,7 @@ def campbell(
     k: int | None = None,
     shift: complex = 0.0,
     start: Sequence[tuple[complex, np.ndarray]] | None = None,
+    method: str = "arclength",
     **changes: Any,
 ) -> CampbellDiagram:
     """Follow every eigenvalue branch of ``family`` over ``param`` from ``span[0]`` to ``span[1]``.
@@ -434,7 +436,14 @@ def campbell(
     k, shift : optional
         The ``k`` eigenvalues nearest ``shift`` (shift-invert ARPACK; large sparse families).
     start : list of (lam, u), optional
-        Starting eigenpairs (required for a :class:`NonlinearFamily`).
+        Starting eigenpairs (required for a :class:`NonlinearFamily` without guesses).
+    method : {"arclength", "eig"}
+        "arclength" (default): pseudo-arclength continuation of each branch, through
+        crossings, veerings and exceptional points, which it records. "eig": for small dense
+        polynomial families with ``p_eval``, a full eigensolve at each value matched to the
+        first-order prediction from the previous one, refined where the match is not
+        clear-cut (:mod:`pathfollow.eigsweep`); much faster, but EPs on the path are not
+        recorded (nor the stability onsets at them).
     **changes
         Continuation settings for each branch.
     """
@@ -450,6 +459,10 @@ def campbell(
         U = _smooth_start(family, param, values, lam, U, 1e-7)
         start = [(complex(lam[i]), U[:, i]) for i in range(len(lam))]
     fixed_others = {k2: v for k2, v in fixed.items() if k2 != param}
+    if method == "eig":
+        return _eig_campbell(family, param, (a, b), fixed_others, p_eval)
+    if method != "arclength":
+        raise InvalidInputError(f"method must be 'arclength' or 'eig', got {method!r}")
     branches = [
         follow_eigenvalue(family, param, (a, b), lam0, u0, fixed_others, p_eval=p_eval, label=f"branch {i}", **changes)
         for i, (lam0, u0) in enumerate(start)
@@ -458,3 +471,20 @@ def campbell(
         if br.status != "completed":
             log.warning("%s: %s", br.label, br.message)
     return CampbellDiagram(family, param, (a, b), fixed_others, branches)
+
+
+def _eig_campbell(family, param, span, fixed, p_eval) -> CampbellDiagram:
+    if not isinstance(family, PolynomialFamily) or family.sparse or p_eval is None:
+        raise InvalidInputError('method="eig" needs a dense polynomial family and p_eval; use method="arclength"')
+    p_eval = np.asarray(p_eval, dtype=float)
+    values = family.resolve(fixed, free=(param,))
+    lam, U = sweep_dense(family, param, values, p_eval)
+    branches = []
+    for i in range(lam.shape[1]):
+        krein = np.array(
+            [family.krein(lam[k, i], U[k, :, i], {**values, param: p}) for k, p in enumerate(p_eval)], dtype=object
+        )
+        vectors = U[:, :, i].copy()
+        _continuous_phase(vectors)
+        branches.append(EigenBranch(p_eval.copy(), lam[:, i].copy(), vectors, krein, [], "completed", "", f"branch {i}"))
+    return CampbellDiagram(family, param, span, fixed, branches)

@@ -311,11 +311,11 @@ def _continuous_phase(vectors: np.ndarray) -> None:
     if not len(vectors):
         return
     k = int(np.argmax(np.abs(vectors[0])))
-    vectors[0] *= np.exp(-1j * np.angle(vectors[0, k]))
-    for i in range(1, len(vectors)):
-        overlap = np.vdot(vectors[i - 1], vectors[i])
-        if overlap != 0:
-            vectors[i] *= np.conj(overlap) / abs(overlap)
+    overlaps = np.einsum("ij,ij->i", vectors[:-1].conj(), vectors[1:])
+    steps = np.ones(len(vectors), dtype=complex)
+    nonzero = overlaps != 0
+    steps[1:][nonzero] = np.conj(overlaps[nonzero]) / np.abs(overlaps[nonzero])
+    vectors *= (np.exp(-1j * np.angle(vectors[0, k])) * np.cumprod(steps))[:, None]
 
 
 def _dense(segments, p_eval: np.ndarray, status: str, message: str):

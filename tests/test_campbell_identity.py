@@ -51,3 +51,20 @@ def test_fig1_branches_follow_the_reference_without_jumps():
         ep_ps = [ep["p"] for ep in br.exceptional_points]
         for k in changes:
             assert any(p_eval[k - 1] - 1e-9 <= q <= p_eval[k] + 1e-9 for q in ep_ps), f"branch {i} jumped near Omega = {p_eval[k]}"
+
+
+def test_eig_method_agrees_with_arclength():
+    fam = rotor6.family()
+    p_eval = np.linspace(0.0, 8.0, 161)
+    slow = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=p_eval)
+    fast = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=p_eval, method="eig")
+    # the same branches (matched at the start), equal up to their first EP, where identity becomes a convention
+    for a in slow.branches:
+        j = int(np.argmin([abs(b.eigenvalue[0] - a.eigenvalue[0]) for b in fast.branches]))
+        first_ep = min([ep["p"] for ep in a.exceptional_points], default=np.inf)
+        before = p_eval < first_ep - 0.05
+        assert np.abs(fast.branches[j].eigenvalue[before] - a.eigenvalue[before]).max() <= 1e-8
+    for br in fast.branches:
+        for p, lam, u in zip(br.p, br.eigenvalue, br.eigenvector):
+            L = fam.matrix(lam, {"Omega": p, **rotor6.FIG1})
+            assert np.linalg.norm(L @ u) <= 1e-10 * np.linalg.norm(L)

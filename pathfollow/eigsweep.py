@@ -1,0 +1,128 @@
+"""Eigenvalue branches of small dense polynomial families at given parameter values, by
+predictor-corrector tracking: the corrector is a full eigensolve at each value, the
+predictor the first-order Taylor step ``lam + dp dlam/dp`` from left and right eigenvectors.
+
+Consecutive values are matched by the Hungarian method on the distance to the predicted
+eigenvalues plus ``1 - MAC``; a match that is not clear-cut (second-best cost within a
+factor of the best) is refined by inserting midpoints, so identity is decided where the
+first-order prediction is accurate. Values on a multiple eigenvalue get the eigenvector
+basis that continues smoothly. Cost: about one eigensolve per value.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import linear_sum_assignment
+
+from .eigenbranch import degenerate_slopes
+
+__all__ = ["sweep_dense"]
+
+
+class _Spectrum:
+    """All eigenpairs of ``L(lam; p)`` at one value of ``p``; ``slope`` (``dlam/dp``) when asked for."""
+
+    def __init__(self, family, param: str, values: Mapping[str, float], p: float, slopes: bool, tol: float = 1e-7) -> None:
+        at = {**values, param: p}
+        mats = [A.toarray() if hasattr(A, "toarray") else np.asarray(A) for A in family.matrices(at)]
+        n, d = family.n, family.degree
+        A = np.zeros((d * n, d * n), dtype=complex)
+        A[: (d - 1) * n, n:] = np.eye((d - 1) * n)
+        for j in range(d):
+            A[(d - 1) * n :, j * n : (j + 1) * n] = -mats[j]
+        B = None
+        if not np.array_equal(mats[d], np.eye(n)):  # not monic: a generalised eigenproblem
+            B = np.eye(d * n, dtype=complex)
+            B[(d - 1) * n :, (d - 1) * n :] = mats[d]
+        if slopes:
+            lam, left, right = sla.eig(A, B, left=True, right=True, check_finite=False)
+        else:
+            lam, right = sla.eig(A, B, check_finite=False)
+        U = right[:n] / np.linalg.norm(right[:n], axis=0)
+        self.p, self.lam, self.U, self.slope = p, lam, U, None
+        if slopes:
+            V = left[(d - 1) * n :]
+            derivs = [family.coefficients[j].derivative(param, at) for j in range(d + 1)]
+            derivs = [np.zeros((n, n)) if D is None else (D.toarray() if hasattr(D, "toarray") else D) for D in derivs]
+            powers = lam[None, :] ** np.arange(d + 1)[:, None]
+            vLpu = sum(powers[j] * np.einsum("in,ij,jn->n", V.conj(), derivs[j], U) for j in range(d + 1))
+            vLlu = sum(j * powers[j - 1] * np.einsum("in,ij,jn->n", V.conj(), mats[j], U) for j in range(1, d + 1))
+            with np.errstate(all="ignore"):
+                self.slope = np.where(np.abs(vLlu) > 1e-14, -vLpu / vLlu, 0.0)
+        for cluster in _clusters(lam, tol):  # a multiple eigenvalue: the basis (and slopes) that continue smoothly
+            pairs = degenerate_slopes(family, param, at, complex(np.mean(lam[cluster])))
+            for idx, (u, slope) in zip(cluster, pairs):
+                U[:, idx] = u / np.linalg.norm(u)
+                if self.slope is not None:
+                    self.slope[idx] = slope
+
+    def take(self, cols: np.ndarray) -> None:
+        self.lam, self.U = self.lam[cols], self.U[:, cols]
+        if self.slope is not None:
+            self.slope = self.slope[cols]
+
+
+def _clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:
+    """Index groups of (numerically) multiple eigenvalues."""
+    close = np.abs(lam[:, None] - lam[None, :]) <= tol * np.maximum(1.0, np.abs(lam))[:, None]
+    if np.count_nonzero(close) == len(lam):
+        return []
+    out, used = [], np.zeros(len(lam), dtype=bool)
+    for i in np.flatnonzero(close.sum(axis=1) > 1):
+        if not used[i]:
+            used[close[i]] = True
+            out.append(np.flatnonzero(close[i]))
+    return out
+
+
+def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, margin: float = 2.0):
+    """Assignment of ``b``'s eigenpairs to the predicted eigenvalues of ``a``'s branches, and whether it is clear-cut."""
+    scale = max(1.0, np.max(np.abs(a.lam)))
+    cost = np.abs(predicted[:, None] - b.lam[None, :]) / scale + (1 - np.abs(a.U.conj().T @ b.U) ** 2)
+    rows, cols = linear_sum_assignment(cost)
+    best = cost[rows, cols]
+    second = np.partition(cost, 1, axis=1)[rows, 1] if cost.shape[1] > 1 else np.full(len(rows), np.inf)
+    return cols, bool(np.all(second >= margin * best + 1e-12))
+
+
+def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], max_depth: int = 12):
+    """Eigenvalues ``(len(p_eval), N)`` and unit eigenvectors ``(len(p_eval), n, N)``, columns in branch
+    order, the start sorted by ``(Im, Re)``.
+
+    The prediction is the first-order Taylor step at the start and the secant through the
+    two previous values afterwards (both second-order accurate).
+    """
+    p_eval = np.asarray(p_eval, dtype=float)
+    first = _Spectrum(family, param, values, p_eval[0], slopes=True)
+    first.take(np.lexsort((first.lam.real, first.lam.imag)))
+    out = [first]
+
+    def advance(prev: _Spectrum | None, a: _Spectrum, p: float, depth: int) -> _Spectrum:
+        if prev is not None:
+            predicted = a.lam + (a.lam - prev.lam) * (p - a.p) / (a.p - prev.p)
+        else:
+            if a.slope is None:
+                a = _with_slopes(family, param, values, a)
+            predicted = a.lam + (p - a.p) * a.slope
+        b = _Spectrum(family, param, values, p, slopes=False)
+        cols, clear = _match(predicted, a, b)
+        if not clear and depth < max_depth:
+            mid = advance(prev, a, (a.p + p) / 2, depth + 1)
+            return advance(a, mid, p, depth + 1)
+        b.take(cols)
+        return b
+
+    for k, p in enumerate(p_eval[1:]):
+        out.append(advance(out[-2] if k > 0 else None, out[-1], p, 0))
+    return np.array([s.lam for s in out]), np.array([s.U for s in out])
+
+
+def _with_slopes(family, param, values, a: _Spectrum) -> _Spectrum:
+    """``a`` with slopes, its branch order kept (matched by eigenvalue and eigenvector)."""
+    b = _Spectrum(family, param, values, a.p, slopes=True)
+    cost = np.abs(a.lam[:, None] - b.lam[None, :]) + (1 - np.abs(a.U.conj().T @ b.U) ** 2)
+    b.take(linear_sum_assignment(cost)[1])
+    return b
