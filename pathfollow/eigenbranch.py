@@ -214,7 +214,11 @@ def follow_eigenvalue(
             if segments:
                 status, message = "failed", f"singular point at {param} = {p:.12g}"
                 break
-            stub = _off_degenerate_start(family, system, param, values, p, lam, u, settings, direction, span)
+            try:
+                stub = _off_degenerate_start(family, system, param, values, p, lam, u, settings, direction, span)
+            except (StepFailure, PathfollowError) as exc:
+                status, message = "failed", f"could not leave the multiple eigenvalue at {param} = {p:.12g}: {exc}"
+                break
             segments.append(stub)
             u, lam = system.unpack(stub[2][-1])
             p = float(stub[1][-1])

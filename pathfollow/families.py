@@ -82,8 +82,11 @@ class Coefficient:
             i = self.params.index(name)
             d = np.asarray(traced([values[k] for k in self.params]).full())[:, i]
             return d.reshape(self._shape, order="F")
-        h = 1e-30 * max(1.0, abs(values[name]))  # complex step: exact when the callable is analytic in its arguments
+        h = 1e-30 * max(1.0, abs(values[name]))  # complex step: exact for a real matrix analytic in its arguments
+        base = self.value(values)
         try:
+            if np.iscomplexobj(base.data if sp.issparse(base) else base):
+                raise TypeError("complex matrix")
             with np.errstate(all="ignore"):
                 stepped = self.fun(**{k: values[k] + (1j * h if k == name else 0) for k in self.params})
             if np.iscomplexobj(stepped.data if sp.issparse(stepped) else np.asarray(stepped)):

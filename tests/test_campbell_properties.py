@@ -109,3 +109,48 @@ def test_branch_failing_midway_keeps_its_points():
     for br in cd.branches:
         assert br.status == "failed" and "undefined beyond 0.5" in br.message
         assert len(br.p) > 3 and br.p.max() <= 0.5
+
+
+def test_critical_speeds_of_the_unperturbed_rotor():
+    from problems import rotor6
+
+    cd = pf.campbell(rotor6.family(), "Omega", (0.0, 8.0))
+    found = sorted({round(c.p, 9) for c in cd.critical_speeds(harmonics=(1,))})
+    # i (alpha w_s + eps s Omega) = i Omega  =>  Omega = alpha w_s / (1 - eps s), for eps s != 1
+    expected = sorted(
+        {round(b.alpha * b.omega_s / (1 - b.epsilon * b.s), 9) for b in rotor6.unperturbed_branches()
+         if b.epsilon * b.s != 1 and 0 <= b.alpha * b.omega_s / (1 - b.epsilon * b.s) <= 8}
+    )
+    assert found == expected
+
+
+def test_polynomial_family_of_degree_three():
+    # the first diagonal entry is (lam - i p)(lam - 2i)(lam + 1), expanded; the second a constant cubic
+    a, b, c = (lambda p: 1j * p), 2j, -1.0
+    fam = pf.PolynomialFamily(
+        [
+            lambda p: np.diag([-a(p) * b * c, -1.0]),
+            lambda p: np.diag([a(p) * b + b * c + c * a(p), 1.0]),
+            lambda p: np.diag([-(a(p) + b + c), 1.0]),
+            np.eye(2),
+        ]
+    )
+    cd = pf.campbell(fam, "p", (0.5, 1.5), p_eval=np.linspace(0.5, 1.5, 11))
+    assert len(cd.branches) == 6 and all(br.status == "completed" for br in cd.branches)
+    moving = [br for br in cd.branches if np.ptp(br.eigenvalue.imag) > 0.5]
+    assert len(moving) == 1 and np.allclose(moving[0].eigenvalue, 1j * moving[0].p, atol=1e-10)
+
+
+def test_plot_and_dataframe():
+    fam = _random_gyroscopic(7, 2, True)
+    cd = pf.campbell(fam, "Omega", (0.0, 1.0))
+    fig = cd.plot(frequencies="all")
+    top, bottom = fig.axes
+    assert len(top.lines) >= 4 and len(bottom.lines) >= 4
+    try:
+        frame = cd.to_dataframe()
+    except pf.InvalidInputError as exc:
+        assert "pandas" in str(exc)
+    else:
+        assert len(frame) == sum(len(b.p) for b in cd.branches)
+    assert all(np.all(np.isfinite(b.damping_ratio)) for b in cd.branches)
