@@ -20,7 +20,7 @@ from .eigsweep import sweep_dense
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
 
-__all__ = ["Crossing", "StabilityEvent", "CampbellDiagram", "campbell", "initial_eigenpairs"]
+__all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "CampbellDiagram", "campbell", "initial_eigenpairs"]
 
 log = logging.getLogger(__name__)
 
