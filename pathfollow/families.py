@@ -232,9 +232,6 @@ class PolynomialFamily:
         L_lam = _polynomial([j * A for j, A in enumerate(mats)][1:], lam)
         return L, L_lam, self.dparam(param, lam, values)
 
-    def is_real(self, values: Mapping[str, float]) -> bool:
-        """True when every coefficient is real (eigenvalues then come in conjugate pairs)."""
-        return all(np.isrealobj(A) or not np.any(np.imag(A.data if sp.issparse(A) else A)) for A in self.matrices(values))
 
 
 class QuadraticFamily(PolynomialFamily):
@@ -300,9 +297,11 @@ class NonlinearFamily:
     resolve = PolynomialFamily.resolve
 
     def matrix(self, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        """``T(lam)``."""
         return np.atleast_2d(np.asarray(self.T(lam, **values), dtype=complex))
 
     def dlam(self, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        """``dT/dlam`` (from ``dT_dlam``, else central differences)."""
         if self._dT is not None:
             return np.atleast_2d(np.asarray(self._dT(lam, **values), dtype=complex))
         h = _EPS3 * max(1.0, abs(lam))
@@ -313,6 +312,7 @@ class NonlinearFamily:
         return self.matrix(lam, values), self.dlam(lam, values), self.dparam(param, lam, values)
 
     def dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        """``dT/d(name)`` by central differences."""
         h = _EPS3 * max(1.0, abs(values[name]))
         up, down = dict(values), dict(values)
         up[name] += h
@@ -322,13 +322,6 @@ class NonlinearFamily:
     def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
         """The model's Krein signature (None without a ``krein`` hook)."""
         return None if self._krein is None else self._krein(lam, u, values)
-
-    def is_real(self, values: Mapping[str, float]) -> bool:
-        """True when ``T(conj(lam)) = conj(T(lam))`` (checked at two sample points)."""
-        return all(
-            np.allclose(self.matrix(np.conj(z), values), np.conj(self.matrix(z, values)), rtol=1e-12, atol=1e-12)
-            for z in (0.3 + 1.1j, -0.7 + 0.2j)
-        )
 
 
 def _polynomial(mats: list, lam: complex):
