@@ -65,12 +65,16 @@ class EigenSystem:
         cr, ci = self.c.real, self.c.imag
         Fp = np.zeros(2 * n + 2)
         Fp[:n], Fp[n : 2 * n] = b.real, b.imag
-        if sp.issparse(L):
-            col = np.column_stack([np.concatenate([a.real, a.imag]), np.concatenate([-a.imag, a.real])])
-            rows = np.vstack([np.concatenate([cr, ci]), np.concatenate([-ci, cr])])
-            Lr, Li = sp.csr_matrix(L.real), sp.csr_matrix(L.imag)
-            top = sp.bmat([[Lr, -Li], [Li, Lr]])
-            return sp.bmat([[top, sp.csr_matrix(col)], [sp.csr_matrix(rows), None]], format="csc"), Fp
+        if sp.issparse(L):  # one COO assembly of [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]]
+            L = L.tocoo()
+            i, j, v = L.row, L.col, L.data
+            dense_rows, idx = np.arange(2 * n), np.arange(n)
+            rows = np.concatenate([i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)])
+            cols = np.concatenate([j, j + n, j, j + n, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1),
+                                   np.r_[idx, idx + n], np.r_[idx, idx + n]])
+            data = np.concatenate([v.real, -v.imag, v.imag, v.real, np.r_[a.real, a.imag], np.r_[-a.imag, a.real],
+                                   np.r_[cr, ci], np.r_[-ci, cr]])
+            return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
         Fx = np.zeros((2 * n + 2, 2 * n + 2))
         Fx[:n, :n], Fx[:n, n : 2 * n], Fx[n : 2 * n, :n], Fx[n : 2 * n, n : 2 * n] = L.real, -L.imag, L.imag, L.real
         Fx[:n, 2 * n], Fx[n : 2 * n, 2 * n], Fx[:n, 2 * n + 1], Fx[n : 2 * n, 2 * n + 1] = a.real, a.imag, -a.imag, a.real
