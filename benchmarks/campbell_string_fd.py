@@ -2,8 +2,8 @@
 
 Baseline (same run): ARPACK shift-invert (``scipy.sparse.linalg.eigs`` on the companion
 pencil, ``sigma`` at the frequency) at every speed, matched speed to speed by the Hungarian
-method. Prints both times, their ratio, and the identity errors of each against the other
-(points where the two disagree on which eigenvalue a branch holds).
+method. Prints both times, their ratio, pathfollow's identity errors (two branches on one
+eigenvalue) and the baseline's (its column following a pathfollow branch changes).
 Run: ``python benchmarks/campbell_string_fd.py [N]`` (default N = 4000).
 """
 
@@ -49,14 +49,22 @@ def main(N: int = 4000) -> None:
     cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=FIXED, k=10, shift=SHIFT, p_eval=grid, progress=False)
     t_ours = time.perf_counter() - t0
     ours = np.array([b.eigenvalue for b in cd.branches]).T
-    # identity: match the two at the first speed, then count points where a branch's value is another column's
+    tol = 1e-6 * abs(SHIFT)
+    # identity errors of ours: two branches on one eigenvalue at a speed (a jump lands on a neighbour)
+    shared = sum(int(np.sum(np.abs(row[:, None] - row[None, :]) < tol) - len(row)) // 2 for row in ours)
+    # the baseline's: where both hold a branch's eigenvalue, the ARPACK column following it must not change
     col = linear_sum_assignment(np.abs(ours[0][:, None] - base[0][None, :]))[1]
-    disagree = int(np.sum(np.abs(ours - base[:, col]) > 1e-6 * np.abs(SHIFT)))
+    switches = 0
+    for i, c in enumerate(col):
+        for k in range(1, len(grid)):
+            hits = np.flatnonzero(np.abs(base[k] - ours[k, i]) < tol)
+            if hits.size and hits[0] != c:
+                switches, c = switches + 1, hits[0]
     print(f"string.fd_family({N}): 10 branches near {SHIFT}, 100 speeds in [0, 0.5], d = 0.1, k = 0.5")
     print(f"ARPACK + matching {t_base:.2f} s, pathfollow {t_ours:.2f} s, speed-up {t_base / t_ours:.2f}x")
-    print(f"points where the two disagree: {disagree} of {ours.size}; branches completed: "
+    print(f"pathfollow: {shared} points with two branches on one eigenvalue; branches completed "
           f"{sum(b.status == 'completed' for b in cd.branches)} of {len(cd.branches)}")
-
+    print(f"baseline: {switches} column switches along pathfollow's branches (identity errors of eigs + matching)")
 
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 4000)
