@@ -100,6 +100,19 @@ class Coefficient:
         down[name] -= h
         return (self.value(up) - self.value(down)) / (2 * h)
 
+    def symbolic(self, symbols: Mapping[str, ca.SX]) -> ca.SX | None:
+        """The matrix as a CasADi expression of the parameter symbols, or None when it cannot be traced
+        (sparse, complex or not written with numpy arithmetic)."""
+        if self.fun is None:
+            A = self._constant
+            return None if sp.issparse(A) or np.iscomplexobj(A) else ca.SX(ca.DM(A))
+        probe = {k: self.defaults.get(k, 0.0) for k in self.params}
+        if self._trace(probe) is None:
+            return None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return _sx(self.fun(**{k: symbols[k] for k in self.params}))
+
     def _trace(self, values: Mapping[str, float]) -> ca.Function | None:
         if self._traced is not False:
             return self._traced
@@ -110,14 +123,9 @@ class Coefficient:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                out = self.fun(**{k: symbols[i] for i, k in enumerate(self.params)})
-                if isinstance(out, np.ndarray):
-                    out = ca.SX(ca.DM(out)) if out.dtype != object else ca.vertcat(
-                        *[ca.horzcat(*row) for row in np.atleast_2d(out).tolist()]
-                    )
-                if not isinstance(out, (ca.SX, ca.DM)):
+                out = _sx(self.fun(**{k: symbols[i] for i, k in enumerate(self.params)}))
+                if out is None:
                     return None
-                out = ca.SX(out)
                 function = ca.Function("dA", [symbols], [ca.jacobian(ca.vec(out), symbols)])
                 reference = self.value(values)
                 check = ca.Function("A", [symbols], [out])([values[k] for k in self.params]).full()
@@ -129,6 +137,15 @@ class Coefficient:
         self._shape = dense.shape
         self._traced = function
         return function
+
+
+def _sx(out) -> ca.SX | None:
+    """A traced callable's output as an SX matrix (None when it is not a real symbolic matrix)."""
+    if isinstance(out, np.ndarray):
+        if out.dtype != object:
+            return None if np.iscomplexobj(out) else ca.SX(ca.DM(out))
+        out = ca.vertcat(*[ca.horzcat(*row) for row in np.atleast_2d(out).tolist()])
+    return ca.SX(out) if isinstance(out, (ca.SX, ca.DM)) else None
 
 
 def _as_matrix(A, label: str):
@@ -211,6 +228,22 @@ class PolynomialFamily:
         """``dL/dlam``."""
         mats = [c.value(values) for c in self.coefficients]
         return _polynomial([j * A for j, A in enumerate(mats)][1:], lam)
+
+    def dlam2(self, lam: complex, values: Mapping[str, float]):
+        """``d^2 L/dlam^2``."""
+        mats = [c.value(values) for c in self.coefficients]
+        if self.degree < 2:
+            return 0 * _polynomial(mats[:1], lam)
+        return _polynomial([j * (j - 1) * A for j, A in enumerate(mats)][2:], lam)
+
+    def dlam_dparam(self, name: str, lam: complex, values: Mapping[str, float]):
+        """``d^2 L/(dlam d(name))``."""
+        present = [(j, c.derivative(name, values)) for j, c in enumerate(self.coefficients) if j > 0]
+        present = [(j, d) for j, d in present if d is not None]
+        if not present:
+            return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
+        total = sum(j * lam ** (j - 1) * d for j, d in present)
+        return sp.csr_matrix(total) if self.sparse else np.asarray(total)
 
     def dparam(self, name: str, lam: complex, values: Mapping[str, float]):
         """``dL/d(name)``."""
@@ -318,6 +351,19 @@ class NonlinearFamily:
         up[name] += h
         down[name] -= h
         return (self.matrix(lam, up) - self.matrix(lam, down)) / (2 * h)
+
+    def dlam2(self, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        """``d^2 T/dlam^2`` by central differences of :meth:`dlam`."""
+        h = _EPS3 * max(1.0, abs(lam))
+        return (self.dlam(lam + h, values) - self.dlam(lam - h, values)) / (2 * h)
+
+    def dlam_dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> np.ndarray:
+        """``d^2 T/(dlam d(name))`` by central differences of :meth:`dlam`."""
+        h = _EPS3 * max(1.0, abs(values[name]))
+        up, down = dict(values), dict(values)
+        up[name] += h
+        down[name] -= h
+        return (self.dlam(lam, up) - self.dlam(lam, down)) / (2 * h)
 
     def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
         """The model's Krein signature (None without a ``krein`` hook)."""

@@ -57,7 +57,8 @@ class Factorization:
         self.singular = bool(np.any(diag == 0) or not np.all(np.isfinite(diag)))
         with np.errstate(divide="ignore"):
             self.logabsdet = float(np.sum(np.log(np.abs(diag))))
-        self.sign = 0.0 if self.singular else float(parity * np.prod(np.sign(diag)))
+        sign = parity * np.prod(np.sign(diag))  # a phase for complex matrices
+        self.sign = 0.0 if self.singular else (complex(sign) if np.iscomplexobj(sign) else float(sign))
 
     def solve(self, b: np.ndarray, transpose: bool = False) -> np.ndarray:
         """Solve ``A y = b`` (or ``A^T y = b``); non-finite entries signal a singular matrix."""
@@ -154,3 +155,20 @@ def null_vector(A, transpose: bool = False, iterations: int = 3) -> np.ndarray:
     for _ in range(iterations):
         v = lu.solve(v / np.linalg.norm(v), transpose=transpose)
     return v / np.linalg.norm(v)
+
+
+def null_space(A, k: int, transpose: bool = False, iterations: int = 4) -> np.ndarray:
+    """Orthonormal basis ``(n, k)`` of the ``k``-dimensional numerical null space of ``A``
+    (of ``A^H`` with ``transpose``): the SVD when dense, block inverse iteration on a sparse LU otherwise."""
+    if not sp.issparse(A):
+        u, _, vh = np.linalg.svd(A)
+        return u[:, -k:] if transpose else vh[-k:].conj().T
+    n = A.shape[0]
+    A = sp.csc_matrix(A.conj().T if transpose else A)
+    lu = Factorization(A)
+    if lu.singular:
+        lu = Factorization(A + 1e-13 * spla.norm(A, 1) * sp.identity(n, format="csc"))
+    V = np.cos(np.outer(np.arange(1, n + 1), np.arange(1, k + 1)) * 0.7).astype(A.dtype)
+    for _ in range(iterations):
+        V = np.linalg.qr(np.column_stack([lu.solve(V[:, j]) for j in range(k)]))[0]
+    return V

@@ -17,7 +17,11 @@ import scipy.linalg as sla
 
 import pathfollow as pf
 
-__all__ = ["K1", "D1", "N1", "FIG1", "family", "matrices", "UnperturbedBranch", "unperturbed_branches", "crossing"]
+__all__ = [
+    "K1", "D1", "N1", "FIG1", "family", "matrices", "UnperturbedBranch", "unperturbed_branches", "crossing",
+    "coefficients", "sensitivity", "c_coefficient", "bubble_boundaries", "exceptional_points",
+    "exceptional_points_at_rest", "branch_cut",
+]
 
 FIG1 = {"kappa": 0.2, "delta": 0.1, "nu": 0.2}
 """The perturbation of the paper's Fig. 1 (d)-(f)."""
@@ -121,3 +125,134 @@ def crossing(b1: UnperturbedBranch, b2: UnperturbedBranch) -> tuple[float, float
     Omega0 = (alpha * b1.omega_s - beta * b2.omega_s) / (sig * t - eps * s)
     omega0 = (alpha * sig * b1.omega_s * t - beta * eps * b2.omega_s * s) / (sig * t - eps * s)
     return Omega0, omega0
+
+
+# ---------------------------------------------------------------------------------------------- the paper's closed forms
+def _block(A: np.ndarray, s: int, t: int) -> np.ndarray:
+    """The 2 x 2 block ``A_st`` of eq. (p6)."""
+    return A[2 * s - 2 : 2 * s, 2 * t - 2 : 2 * t]
+
+
+def _IJ(eps: int, sig: int):
+    """``I_{eps sigma}`` and ``J_{eps sigma}`` of eq. (p10)."""
+    return np.diag([eps, sig]).astype(float), np.array([[0.0, -sig], [eps, 0.0]])
+
+
+def _perturbation(K, D, N, n: int):
+    default = lambda A, A0: (A0 if n == 3 else np.zeros((2 * n, 2 * n))) if A is None else np.asarray(A, float)
+    return default(K, K1), default(D, D1), default(N, N1)
+
+
+def coefficients(b1: UnperturbedBranch, b2: UnperturbedBranch, delta=0.0, kappa=0.0, nu=0.0, K=None, D=None, N=None, n=3):
+    """``(A1, A2, B1, B2)`` of eq. (p13) at the crossing of ``b1`` (s, alpha, epsilon) and ``b2`` (t, beta, sigma)."""
+    K, D, N = _perturbation(K, D, N, n)
+    s, t, eps, sig = b1.s, b2.s, b1.epsilon, b2.epsilon
+    lam0 = 1j * crossing(b1, b2)[1]
+    I, J = _IJ(eps, sig)
+    tr = np.trace
+    Dst, Kst, Nst = _block(D, s, t), _block(K, s, t), _block(N, s, t)
+    A1 = delta * lam0 * tr(_block(D, s, s)) + kappa * tr(_block(K, s, s)) + eps * 2j * nu * N[2 * s - 2, 2 * s - 1]
+    A2 = sig * nu * tr(Nst @ I) + 1j * (delta * lam0 * tr(Dst @ J) + kappa * tr(Kst @ J))
+    B1 = delta * lam0 * tr(_block(D, t, t)) + kappa * tr(_block(K, t, t)) + sig * 2j * nu * N[2 * t - 2, 2 * t - 1]
+    B2 = sig * nu * tr(Nst @ J) - 1j * (delta * lam0 * tr(Dst @ I) + kappa * tr(Kst @ I))
+    return A1, A2, B1, B2
+
+
+def c_coefficient(b1, b2, Omega, kappa=0.0, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> complex:
+    """The complex coefficient ``c`` of eq. (p12a) near the crossing of ``b1`` and ``b2``."""
+    K, D, N = _perturbation(K, D, N, n)
+    s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
+    Omega0, _ = crossing(b1, b2)
+    dO = Omega - Omega0
+    A1, A2, B1, B2 = coefficients(b1, b2, delta, 0.0, nu, K, D, N, n)
+    I, J = _IJ(eps, sig)
+    Kst = _block(K, s, t)
+    trKss, trKtt = np.trace(_block(K, s, s)), np.trace(_block(K, t, t))
+    tKJ, tKI = np.trace(Kst @ J), np.trace(Kst @ I)
+    mix = alpha * ws * B1.imag - beta * wt * A1.imag
+    im = (
+        (alpha * wt * A1.imag - beta * ws * B1.imag) / (8 * ws * wt) * (s * eps - t * sig) * dO
+        + kappa * (alpha * ws * trKtt - beta * wt * trKss) * mix / (32 * ws**2 * wt**2)
+        - alpha * beta * kappa * (A2.real * tKJ - B2.real * tKI) / (8 * ws * wt)
+    )
+    re = (
+        ((t * sig - s * eps) / 2 * dO + kappa * (beta * ws * trKtt - alpha * wt * trKss) / (8 * ws * wt)) ** 2
+        + alpha * beta * (tKJ**2 + tKI**2) / (16 * ws * wt) * kappa**2
+        - (mix**2 + 4 * alpha * beta * ws * wt * (A2.real**2 + B2.real**2)) / (64 * ws**2 * wt**2)
+    )
+    return complex(re, im)
+
+
+def sensitivity(b1, b2, Omega, kappa=0.0, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> np.ndarray:
+    """The two eigenvalues of eq. (p12) near the crossing of ``b1`` and ``b2``: ``center +- i sqrt(c)``."""
+    K, D, N = _perturbation(K, D, N, n)
+    s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
+    Omega0, omega0 = crossing(b1, b2)
+    A1, _, B1, _ = coefficients(b1, b2, delta, 0.0, nu, K, D, N, n)
+    trKss, trKtt = np.trace(_block(K, s, s)), np.trace(_block(K, t, t))
+    re = -(A1.imag / (alpha * ws) + B1.imag / (beta * wt)) / 8
+    im = omega0 + (Omega - Omega0) / 2 * (s * eps + t * sig) + kappa / 8 * (trKss / (alpha * ws) + trKtt / (beta * wt))
+    root = 1j * np.sqrt(c_coefficient(b1, b2, Omega, kappa, delta, nu, K, D, N, n))
+    return np.array([re + 1j * im + root, re + 1j * im - root])
+
+
+def bubble_boundaries(b1, b2, K=None, n=3) -> tuple[float, float] | None:
+    """The slopes ``dkappa/dOmega`` of the two lines (c5) bounding the instability bubble at a mixed
+    crossing (``kappa = slope * (Omega - Omega_0)``), or None at a definite crossing."""
+    K, _, _ = _perturbation(K, None, None, n)
+    s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
+    if alpha * beta > 0:
+        return None
+    k = lambda i, j: K[i - 1, j - 1]
+    root = 2 * np.sqrt(
+        ((eps * k(2 * s - 1, 2 * t - 1) + sig * k(2 * s, 2 * t)) ** 2 + (eps * k(2 * s - 1, 2 * t) - sig * k(2 * s, 2 * t - 1)) ** 2)
+        / (-alpha * beta * ws * wt)
+    )
+    base = (k(2 * t - 1, 2 * t - 1) + k(2 * t, 2 * t)) / (beta * wt) - (k(2 * s - 1, 2 * s - 1) + k(2 * s, 2 * s)) / (alpha * ws)
+    return tuple(sorted(4 * (s * eps - t * sig) / (base + r) for r in (root, -root)))
+
+
+def exceptional_points(b1, b2, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> list[tuple[float, float]]:
+    """The EPs ``(Omega_EP, kappa_EP)`` of eq. (cf1)-(cf2) unfolding from the crossing of ``b1`` and ``b2``
+    (empty when ``N/D < 0`` or ``D = 0``: the crossing produces no EP)."""
+    K, D, N = _perturbation(K, D, N, n)
+    s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
+    Omega0, _ = crossing(b1, b2)
+    A1, A2, B1, B2 = coefficients(b1, b2, delta, 0.0, nu, K, D, N, n)
+    I, J = _IJ(eps, sig)
+    Kst = _block(K, s, t)
+    trKss, trKtt = np.trace(_block(K, s, s)), np.trace(_block(K, t, t))
+    tKJ, tKI = np.trace(Kst @ J), np.trace(Kst @ I)
+    mix = alpha * ws * B1.imag - beta * wt * A1.imag
+    U = (A2.real * tKJ - B2.real * tKI) / mix
+    Dn = U**2 + alpha * beta * ((tKJ / (2 * np.sqrt(ws * wt))) ** 2 + (tKI / (2 * np.sqrt(ws * wt))) ** 2)
+    Nn = (mix / (4 * ws * wt)) ** 2 + alpha * beta * ((A2.real / (2 * np.sqrt(ws * wt))) ** 2 + (B2.real / (2 * np.sqrt(ws * wt))) ** 2)
+    if Dn == 0 or Nn / Dn < 0:
+        return []  # a vanishing coupling block (D = 0) or N/D < 0: no EP
+    r = np.sqrt(Nn / Dn)
+    slope = (4 * ws * wt * U - beta * ws * trKtt + alpha * wt * trKss) / (4 * ws * wt * (t * sig - s * eps))
+    return [(Omega0 + slope * r, r), (Omega0 - slope * r, -r)]
+
+
+def exceptional_points_at_rest(s: int, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3):
+    """Eq. (cf3): the EPs from the doublet ``i omega_s`` at ``Omega = 0`` under a purely circulatory
+    (``delta = 0``: ``Omega = 0, kappa = +-2 nu n_{2s-1,2s} / (rho1 - rho2)``) or purely dissipative
+    (``nu = 0``: ``Omega = +-delta (mu1 - mu2) / (4 s), kappa = 0``) perturbation; ``rho``, ``mu`` the
+    eigenvalues of the blocks ``K_ss``, ``D_ss`` (in descending order)."""
+    K, D, N = _perturbation(K, D, N, n)
+    if delta != 0 and nu != 0:
+        raise pf.InvalidInputError("eq. (cf3) holds for a purely circulatory (delta = 0) or purely dissipative (nu = 0) perturbation")
+    if delta == 0:
+        rho = np.sort(np.linalg.eigvalsh(_block(K, s, s)))[::-1]
+        k = 2 * nu * N[2 * s - 2, 2 * s - 1] / (rho[0] - rho[1])
+        return [(0.0, k), (0.0, -k)]
+    mu = np.sort(np.linalg.eigvalsh(_block(D, s, s)))[::-1]
+    w = delta * (mu[0] - mu[1]) / (4 * s)
+    return [(w, 0.0), (-w, 0.0)]
+
+
+def branch_cut(b1, b2, Omega, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> float:
+    """``kappa`` on the line ``Im c = 0`` (eq. p12a) through the EPs, at ``Omega``."""
+    c0 = c_coefficient(b1, b2, Omega, 0.0, delta, nu, K, D, N, n).imag
+    c1 = c_coefficient(b1, b2, Omega, 1.0, delta, nu, K, D, N, n).imag
+    return -c0 / (c1 - c0)

@@ -19,7 +19,10 @@ import scipy.sparse as sp
 
 import pathfollow as pf
 
-__all__ = ["characteristic_matrix", "family", "fd_family", "unperturbed_eigenvalue", "crossing", "eigenfunction"]
+__all__ = [
+    "characteristic_matrix", "family", "fd_family", "unperturbed_eigenvalue", "crossing", "eigenfunction",
+    "c_coefficient", "sensitivity", "exceptional_points", "branch_cut", "ep_eigenvalues",
+]
 
 
 def _roots(lam, Omega):
@@ -114,3 +117,61 @@ def fd_family(n_nodes: int) -> pf.QuadraticFamily:
         lambda Omega=0.0, d=0.0: 2 * Omega * D1 + d * E0,
         lambda Omega=0.0, k=0.0, mu=0.0: -(1 - Omega**2) * D2 + k * E0 + mu * slope0,
     )
+
+
+# ---------------------------------------------------------------------------------------------- the paper's closed forms
+# at the crossings of lam_n^eps and lam_m^delta with delta = -eps (all but Omega_0 = +-1, omega_0 = 0)
+def _node(n: int, m: int, eps: int):
+    node = crossing(n, eps, m, -eps)
+    if node is None:
+        raise pf.InvalidInputError(f"the branches (n={n}, eps={eps}) and (m={m}, delta={-eps}) do not cross")
+    return node
+
+
+def c_coefficient(n: int, m: int, eps: int, Omega, k=0.0, d=0.0, mu=0.0) -> complex:
+    """The coefficient ``c`` of eq. (s15) near the crossing of ``(n, eps)`` and ``(m, -eps)``."""
+    Omega0, w0 = _node(n, m, eps)
+    dO = Omega - Omega0
+    im = k * (2 * d * w0 - eps * mu * (n - m)) / (16 * np.pi**2 * n * m) - 2 * (
+        eps * (n + m) / 2 * dO + (m - n) / (8 * np.pi * n * m) * k
+    ) * (eps / (4 * np.pi) * mu - d * (m - n) / (8 * np.pi * n * m) * w0)
+    re = (
+        ((eps * n + eps * m) / 2 * dO + (m - n) / (8 * np.pi * n * m) * k) ** 2
+        + k**2 / (16 * np.pi**2 * n * m)
+        - (d * (m + n) * w0) ** 2 / (64 * np.pi**2 * n**2 * m**2)
+    )
+    return complex(re, im)
+
+
+def sensitivity(n: int, m: int, eps: int, Omega, k=0.0, d=0.0, mu=0.0) -> np.ndarray:
+    """The two eigenvalues of eq. (s14): ``center +- i sqrt(c)``."""
+    Omega0, w0 = _node(n, m, eps)
+    re = -d * (n + m) / (8 * np.pi * n * m) * w0
+    im = w0 + eps * (n - m) / 2 * (Omega - Omega0) + (n + m) / (8 * np.pi * n * m) * k
+    root = 1j * np.sqrt(c_coefficient(n, m, eps, Omega, k, d, mu))
+    return np.array([re + 1j * im + root, re + 1j * im - root])
+
+
+def exceptional_points(n: int, m: int, eps: int, d: float, mu: float = 0.0) -> list[tuple[float, float]]:
+    """``(Omega_EP, k_EP)`` of eq. (s16) (both signs; none when ``nm < 0`` or ``d = mu = 0``)."""
+    Omega0, w0 = _node(n, m, eps)
+    q = n * m * (mu**2 * n * m + d**2 * w0**2)
+    if n * m < 0 or q <= 0:
+        return []
+    dO = eps / (8 * np.pi * n * m) * (m + n) * d**2 * w0**2 / np.sqrt(q)
+    dk = d * w0 * (2 * eps * mu * n * m - d * (m - n) * w0) / (2 * np.sqrt(q))
+    return [(Omega0 + dO, dk), (Omega0 - dO, -dk)]
+
+
+def branch_cut(n: int, m: int, eps: int, Omega, d: float, mu: float = 0.0) -> float:
+    """``k`` on the line (s17) through the EPs, at ``Omega``."""
+    Omega0, w0 = _node(n, m, eps)
+    return 2 * np.pi * eps * (n + m) * (2 * eps * n * m * mu - d * w0 * (m - n)) / (d * w0 * (m**2 + n**2)) * (Omega - Omega0)
+
+
+def ep_eigenvalues(n: int, m: int, d: float) -> np.ndarray:
+    """The double eigenvalues at the two EPs, eq. (s18) (``mu = 0``)."""
+    re = -d / (4 * np.pi)
+    im = 2 * n * m / (n + m)
+    shift = d / (4 * np.pi) * (n - m) / np.sqrt(n * m)
+    return np.array([re + 1j * (im + shift), re + 1j * (im - shift)])

@@ -1,0 +1,263 @@
+"""Exceptional points: double eigenvalues with a Jordan block, located by Newton on the Jordan-chain system."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import InvalidInputError
+from .jordan import JordanSystem, _norm
+from .linalg import Factorization, null_space
+
+__all__ = ["ExceptionalPoint", "locate_ep"]
+
+
+@dataclass
+class ExceptionalPoint:
+    """A located exceptional point (or the record of a failed attempt: see ``status``).
+
+    Attributes
+    ----------
+    params : dict
+        All parameter values.
+    eigenvalue : complex
+        The double eigenvalue.
+    eigenvector, generalized_eigenvector : ndarray
+        The Jordan chain ``L u = 0``, ``L v + L_lam u = 0`` (``c^H u = 1``, ``c^H v = 0``).
+    left_eigenvector : ndarray
+        ``w`` with ``w^H L = 0`` (unit norm).
+    residual : float
+        Relative residual of the chain equations (1-norms).
+    iterations : int
+        Newton iterations.
+    defective : bool
+        The double eigenvalue has geometric multiplicity 1 (a DP is not an EP).
+    geometric_gap : float
+        ``sigma_{n-1}(L) / sigma_1(L)`` (dense) or the smallest singular value of the bordered
+        ``[[L, w], [u^H, 0]]`` over ``|L|`` (sparse): zero at a DP.
+    splitting : dict
+        Square-root splitting coefficients ``gamma_k``: near the EP the two eigenvalues are
+        ``lam_EP +- sqrt(sum_k gamma_k (p_k - p_k,EP))``.
+    free : tuple of str
+        The parameters that were solved for.
+    status : str
+        "converged", "not_converged", "diverged" or "not_defective".
+    message : str
+    residual_history : list of float
+        Relative residual before each Newton iteration (quadratic convergence shows here).
+    parent : optional
+        The :class:`~pathfollow.epsearch.DiabolicalPoint` it unfolds from (set by ``find_eps``).
+    """
+
+    params: dict
+    eigenvalue: complex
+    eigenvector: np.ndarray
+    generalized_eigenvector: np.ndarray
+    left_eigenvector: np.ndarray
+    residual: float
+    iterations: int
+    defective: bool
+    geometric_gap: float
+    splitting: dict
+    free: tuple
+    status: str
+    message: str
+    residual_history: list = field(default_factory=list)
+    parent: Any = None
+
+    @property
+    def success(self) -> bool:
+        return self.status == "converged"
+
+    def eigenvalues_near(self, values: Mapping[str, float]) -> np.ndarray:
+        """The two eigenvalues ``lam_EP +- sqrt(sum_k gamma_k dp_k)`` predicted at ``values``."""
+        root = np.sqrt(complex(sum(g * (float(values[k]) - self.params[k]) for k, g in self.splitting.items() if k in values)))
+        return np.array([self.eigenvalue + root, self.eigenvalue - root])
+
+    def __repr__(self) -> str:
+        coords = ", ".join(f"{k}={self.params[k]:.10g}" for k in self.free)
+        return f"ExceptionalPoint({coords}, lambda={self.eigenvalue:.10g}, status={self.status!r}, residual={self.residual:.1e})"
+
+
+def _start_vectors(L, L1, real: bool):
+    """Right and left null vectors of ``L`` and the generalized vector from the bordered system."""
+    u = null_space(L, 1)[:, 0]
+    w = null_space(L, 1, transpose=True)[:, 0]
+    if real:
+        u, w = _real_direction(u), _real_direction(w)
+    c = u / np.vdot(u, u)
+    B = sp.bmat([[L, w[:, None]], [c.conj()[None, :], None]], format="csc") if sp.issparse(L) else np.block(
+        [[L, w[:, None]], [c.conj()[None, :], np.zeros((1, 1))]]
+    )
+    lu = Factorization(B)
+    v = lu.solve(np.r_[-(L1 @ u), 0.0])[:-1]
+    if not np.all(np.isfinite(v)):
+        v = np.zeros_like(u)
+    return u, (v.real if real else v), w, c
+
+
+def _real_direction(z: np.ndarray) -> np.ndarray:
+    """The real vector closest to ``z`` up to a phase."""
+    k = int(np.argmax(np.abs(z)))
+    z = (z * np.exp(-1j * np.angle(z[k]))).real
+    return z / np.linalg.norm(z)
+
+
+def _geometric_gap(L, u: np.ndarray, w: np.ndarray) -> tuple[float, float]:
+    """``(gap, floor)``: the geometric-multiplicity indicator and the noise level it is compared with."""
+    if not sp.issparse(L):
+        s = np.linalg.svd(L, compute_uv=False)
+        return float(s[-2] / s[0]), float(s[-1] / s[0])
+    n = L.shape[0]
+    B = sp.bmat([[L, w[:, None]], [u.conj()[None, :] / np.linalg.norm(u), None]], format="csc")
+    lu = Factorization(B)
+    y = np.cos(np.arange(1, n + 2) * 0.7).astype(complex)
+    for _ in range(6):  # inverse iteration on B^H B for the smallest singular value of B
+        y = lu.solve(y / np.linalg.norm(y))
+        y = lu.solve(y.conj(), transpose=True).conj()
+    sigma = 1.0 / np.sqrt(np.linalg.norm(y))
+    scale = max(1.0, _norm(L))
+    return float(sigma / scale), float(np.finfo(float).eps)
+
+
+def _finish(system: JordanSystem, x, values, free, c, iterations, history, status, message) -> ExceptionalPoint:
+    fam = system.family
+    u, v, lam = system.unpack(x)
+    L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
+    w = null_space(L, 1, transpose=True)[:, 0]
+    residual = system.relative_residual(x, values)
+    gap, floor = _geometric_gap(L, u, w)
+    defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
+    denominator = np.vdot(w, L1 @ v + 0.5 * (L2 @ u))
+    splitting = {k: complex(-np.vdot(w, fam.dparam(k, lam, values) @ u) / denominator) for k in fam.params}
+    if status == "converged" and not defective:
+        status = "not_defective"
+        message = (
+            f"converged to a double eigenvalue with two eigenvectors (geometric gap {gap:.1e}): a DP, not an EP"
+        )
+    return ExceptionalPoint(
+        dict(values), lam, u, v, w, residual, iterations, defective, gap, splitting, tuple(free), status, message,
+        history,
+    )
+
+
+def locate_ep(
+    family,
+    guess: Mapping[str, Any],
+    free: Sequence[str],
+    fixed: Mapping[str, float] | None = None,
+    *,
+    tol: float = 1e-13,
+    max_iter: int = 30,
+) -> ExceptionalPoint:
+    """Newton's method on the Jordan-chain system from ``guess``.
+
+    Parameters
+    ----------
+    family : QuadraticFamily, PolynomialFamily or NonlinearFamily
+    guess : mapping
+        The free parameters and ``"lambda"``; optionally ``"eigenvector"`` and
+        ``"generalized_eigenvector"`` (otherwise from the null vectors of ``L`` at the guess).
+    free : sequence of str
+        Two parameters for a complex EP, e.g. ``("Omega", "kappa")``; one for a real EP (a real
+        double eigenvalue of a real family on a parameter line, ``guess["lambda"]`` real).
+    fixed : mapping, optional
+        Values of the other parameters (defaults otherwise).
+    tol : float
+        Newton stops when the relative residual is below ``tol`` or the correction below
+        ``tol`` relative to the unknowns; ``status`` is "converged" when the residual is then
+        at most 1e-10.
+    max_iter : int
+        Newton iterations allowed.
+
+    Returns
+    -------
+    ExceptionalPoint
+        ``success`` only for a converged, defective double eigenvalue; otherwise ``status``
+        and ``message`` say what went wrong (nothing is raised for a guess that leads nowhere).
+    """
+    free = tuple(free)
+    fixed = dict(fixed or {})
+    if len(free) not in (1, 2) or len(set(free)) != len(free):
+        raise InvalidInputError(f"free must name one (a real EP) or two (a complex EP) parameters, got {free!r}")
+    unknown = [k for k in free if k not in family.params]
+    if unknown:
+        raise InvalidInputError(f"unknown free parameter(s) {unknown}; this family has {list(family.params)}")
+    overlap = [k for k in free if k in fixed]
+    if overlap:
+        raise InvalidInputError(f"{overlap} are free; do not also give them in fixed")
+    missing = [k for k in (*free, "lambda") if k not in guess]
+    if missing:
+        raise InvalidInputError(f"guess must hold {missing}: the free parameters and 'lambda'")
+    values = family.resolve({**fixed, **{k: float(guess[k]) for k in free}})
+    lam = complex(guess["lambda"])
+    real = len(free) == 1
+    if real:
+        if abs(lam.imag) > 1e-12 * max(1.0, abs(lam)):
+            raise InvalidInputError(
+                "with one free parameter locate_ep finds a real EP (a real double eigenvalue); "
+                f"the guess lambda={lam} is complex: give two free parameters for a complex EP"
+            )
+        L0 = family.matrix(lam.real, values)
+        imag = abs(L0.imag).max() if sp.issparse(L0) else np.abs(L0.imag).max()
+        if imag > 1e-12 * max(1.0, _norm(L0)):
+            raise InvalidInputError("a real EP on a parameter line needs a real family (L(lam) real for real lam)")
+        lam = complex(lam.real)
+    system = JordanSystem(family, real)
+    L, L1 = family.matrix(lam, values), family.dlam(lam, values)
+    u, v, _, c = _start_vectors(L, L1, real)
+    if "eigenvector" in guess:
+        u = np.asarray(guess["eigenvector"], dtype=float if real else complex)
+        c = u / np.vdot(u, u)
+        v = np.asarray(guess.get("generalized_eigenvector", np.zeros_like(u)), dtype=u.dtype)
+        v = v - np.vdot(c, v) * u
+    return _newton(system, values, free, u, v, lam, c, tol, max_iter)
+
+
+def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> ExceptionalPoint:
+    values = dict(values)
+    x = np.r_[system.pack(u, v, lam), [values[k] for k in free]]
+    history: list[float] = []
+    previous = np.inf
+    status, message = "not_converged", f"Newton did not converge in {max_iter} iterations"
+    for it in range(max_iter + 1):
+        for k, p in zip(free, x[system.size :]):
+            values[k] = float(p)
+        R, Jw, Jp = system.evaluate(x, values, c, free)
+        history.append(system.relative_residual(x, values))
+        if not np.all(np.isfinite(R)):
+            status, message = "diverged", "the residual became non-finite"
+            break
+        if history[-1] <= tol:
+            status, message = "converged", "residual below tolerance"
+            break
+        if it == max_iter:
+            break
+        J = sp.hstack([Jw, sp.csc_matrix(Jp)], format="csc") if sp.issparse(Jw) else np.hstack([Jw, Jp])
+        lu = Factorization(J)
+        dx = -lu.solve(R) if not lu.singular else np.full(R.shape, np.nan)
+        if not np.all(np.isfinite(dx)):
+            status, message = "diverged", "the Jordan-chain Jacobian is singular here (a curve of EPs or a DP)"
+            break
+        step = np.linalg.norm(dx)
+        if it >= 3 and step > 2 * previous and history[-1] > history[-2]:
+            status, message = "diverged", "Newton corrections grew: the guess is too far from an EP"
+            break
+        x = x + dx
+        previous = step
+        if step <= tol * (1 + np.linalg.norm(x)):
+            for k, p in zip(free, x[system.size :]):
+                values[k] = float(p)
+            history.append(system.relative_residual(x, values))
+            ok = history[-1] <= 1e-10
+            status = "converged" if ok else "not_converged"
+            message = "correction below tolerance" if ok else f"stalled at relative residual {history[-1]:.1e}"
+            break
+        u, v, lam = system.unpack(x)
+        if abs(np.vdot(c, u)) < 0.3 * np.linalg.norm(c) * np.linalg.norm(u):  # re-choose c before it loses u
+            c = u / np.vdot(u, u)
+            x[: system.size] = system.pack(u, v - np.vdot(c, v) * u, lam)
+    return _finish(system, x, values, free, c, len(history) - 1, history, status, message)

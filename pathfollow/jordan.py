@@ -1,0 +1,163 @@
+"""The Jordan-chain system of an exceptional point, real-ified, with exact Jacobians.
+
+Unknowns ``w = (u, v, lam)``; equations ``L u = 0``, ``L v + L_lam u = 0``, ``c^H u = 1``,
+``c^H v = 0``. A complex EP of a real family uses ``X = (Re w, Im w)`` (4n + 2 reals, 4n + 4
+equations: two free parameters); a real EP uses real ``w`` (2n + 1 unknowns, 2n + 2
+equations: one free parameter). Polynomial families whose coefficients CasADi can trace get
+the residual and both Jacobians from one CasADi function, built once per family and kind and
+cached; other families (sparse, finite-element exports, transcendental ``T``) assemble the
+same blocks from the family's derivative matrices.
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+
+from .families import PolynomialFamily
+
+__all__ = ["JordanSystem"]
+
+_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _norm(A) -> float:
+    """1-norm of a dense or sparse matrix."""
+    return float(abs(A).sum(axis=0).max()) if sp.issparse(A) else float(np.abs(A).sum(axis=0).max())
+
+
+class JordanSystem:
+    """Residual and Jacobians of the Jordan-chain equations of ``family``.
+
+    Parameters
+    ----------
+    family : PolynomialFamily, QuadraticFamily or NonlinearFamily
+    real : bool
+        Real unknowns (a real EP of a real family) instead of complex ones.
+    """
+
+    def __init__(self, family, real: bool) -> None:
+        self.family, self.real, self.n = family, bool(real), family.n
+        self.names = tuple(family.params)
+        per_family = _CACHE.setdefault(family, {})
+        if self.real not in per_family:
+            per_family[self.real] = _casadi_function(family, self.real)
+        self._casadi = per_family[self.real]
+        self.backend = "casadi" if self._casadi is not None else "assembled"
+
+    # ----------------------------------------------------------------- packing
+    @property
+    def size(self) -> int:
+        """Number of real unknowns in ``w``."""
+        return (2 * self.n + 1) * (1 if self.real else 2)
+
+    def pack(self, u: np.ndarray, v: np.ndarray, lam: complex) -> np.ndarray:
+        w = np.r_[u, v, lam]
+        return w.real.astype(float) if self.real else np.r_[w.real, w.imag]
+
+    def unpack(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, complex]:
+        n, m = self.n, 2 * self.n + 1
+        w = x[:m] if self.real else x[:m] + 1j * x[m : 2 * m]
+        return w[:n], w[n : 2 * n], complex(w[2 * n])
+
+    # ----------------------------------------------------------------- evaluation
+    def evaluate(self, x: np.ndarray, values: Mapping[str, float], c: np.ndarray, names: Sequence[str]):
+        """``(R, J_w, J_p)``: the real residual, its Jacobian in the ``w`` unknowns and its derivatives
+        with respect to the parameters ``names`` (columns in that order)."""
+        if self._casadi is not None:
+            p = np.array([values[k] for k in self.names])
+            cc = c.real if self.real else np.r_[c.real, c.imag]
+            R, Jw, Jp = self._casadi(x[: self.size], p, cc)
+            Jw = Jw.sparse().tocsc() if self.n >= 100 else Jw.full()
+            Jp = np.asarray(Jp.full())[:, [self.names.index(k) for k in names]]
+            return np.asarray(R.full()).ravel(), Jw, Jp
+        return self._assembled(x, values, c, names)
+
+    def _assembled(self, x, values, c, names):
+        fam, n = self.family, self.n
+        u, v, lam = self.unpack(x)
+        L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
+        ch = c.conj()[None, :]
+        r = np.r_[L @ u, L @ v + L1 @ u, ch @ u - 1, ch @ v]
+        col = (L1 @ u)[:, None], (L1 @ v + L2 @ u)[:, None]
+        if sp.issparse(L):
+            A = sp.bmat([[L, None, col[0]], [L1, L, col[1]], [ch, None, None], [None, ch, None]], format="csc")
+        else:
+            zero = np.zeros((n, n))
+            z1, zc = np.zeros((1, n)), np.zeros((1, 1))
+            A = np.block([[L, zero, col[0]], [L1, L, col[1]], [ch, z1, zc], [z1, ch, zc]])
+        P = np.zeros((2 * n + 2, len(names)), complex)
+        for j, k in enumerate(names):
+            Lk = fam.dparam(k, lam, values)
+            P[: 2 * n, j] = np.r_[Lk @ u, Lk @ v + fam.dlam_dparam(k, lam, values) @ u]
+        if self.real:
+            return r.real, (A.real if sp.issparse(A) else np.real(A)), P.real
+        if sp.issparse(A):
+            Jw = sp.bmat([[A.real, -A.imag], [A.imag, A.real]], format="csc")
+        else:
+            Jw = np.block([[A.real, -A.imag], [A.imag, A.real]])
+        return np.r_[r.real, r.imag], Jw, np.r_[P.real, P.imag]
+
+    def relative_residual(self, x: np.ndarray, values: Mapping[str, float]) -> float:
+        """``max(|L u| / (|L| |u|), |L v + L_lam u| / (|L| |v| + |L_lam| |u|))`` in 1-norms."""
+        u, v, lam = self.unpack(x)
+        L, L1 = self.family.matrix(lam, values), self.family.dlam(lam, values)
+        nL, n1 = _norm(L), _norm(L1)
+        nu, nv = np.abs(u).sum(), np.abs(v).sum()
+        r1 = np.abs(L @ u).sum() / (nL * nu)
+        r2 = np.abs(L @ v + L1 @ u).sum() / (nL * nv + n1 * nu)
+        return float(max(r1, r2))
+
+
+def _casadi_function(family, real: bool) -> ca.Function | None:
+    """``(x, p, c) -> (R, dR/dx, dR/dp)`` for a polynomial family with traceable real coefficients."""
+    if not isinstance(family, PolynomialFamily):
+        return None
+    P = ca.SX.sym("p", len(family.params))
+    symbols = {k: P[i] for i, k in enumerate(family.params)}
+    mats = [coef.symbolic(symbols) for coef in family.coefficients]
+    if any(A is None for A in mats):
+        return None
+    n = family.n
+    if real:
+        x, c = ca.SX.sym("x", 2 * n + 1), ca.SX.sym("c", n)
+        u, v, lam = x[:n], x[n : 2 * n], x[2 * n]
+        Lu = sum((lam**j * ca.mtimes(A, u) for j, A in enumerate(mats)), ca.SX.zeros(n))
+        Lv = sum((lam**j * ca.mtimes(A, v) for j, A in enumerate(mats)), ca.SX.zeros(n))
+        L1u = sum((j * lam ** (j - 1) * ca.mtimes(A, u) for j, A in enumerate(mats) if j), ca.SX.zeros(n))
+        R = ca.vertcat(Lu, Lv + L1u, ca.dot(c, u) - 1, ca.dot(c, v))
+    else:
+        m = 2 * n + 1
+        x, c = ca.SX.sym("x", 2 * m), ca.SX.sym("c", 2 * n)
+        ur, vr, lr = x[:n], x[n : 2 * n], x[2 * n]
+        ui, vi, li = x[m : m + n], x[m + n : m + 2 * n], x[m + 2 * n]
+        cr, ci = c[:n], c[n:]
+        powers = [(ca.SX(1), ca.SX(0))]
+        for _ in range(len(mats)):
+            a, b = powers[-1]
+            powers.append((a * lr - b * li, a * li + b * lr))
+
+        def apply(coeffs, yr, yi):  # sum_j coeffs[j] * lam^k(j) * A_j y, complex as pairs
+            re, im = ca.SX.zeros(n), ca.SX.zeros(n)
+            for j, A in enumerate(mats):
+                factor, k = coeffs(j)
+                if factor == 0:
+                    continue
+                pr, pi = powers[k]
+                Ar, Ai = ca.mtimes(A, yr), ca.mtimes(A, yi)
+                re += factor * (pr * Ar - pi * Ai)
+                im += factor * (pr * Ai + pi * Ar)
+            return re, im
+
+        Lu = apply(lambda j: (1, j), ur, ui)
+        Lv = apply(lambda j: (1, j), vr, vi)
+        L1u = apply(lambda j: (j, max(j - 1, 0)), ur, ui)
+        R = ca.vertcat(  # (Re r, Im r), as in the assembled system
+            Lu[0], Lv[0] + L1u[0], ca.dot(cr, ur) + ca.dot(ci, ui) - 1, ca.dot(cr, vr) + ca.dot(ci, vi),
+            Lu[1], Lv[1] + L1u[1], ca.dot(cr, ui) - ca.dot(ci, ur), ca.dot(cr, vi) - ca.dot(ci, vr),
+        )
+    return ca.Function("jordan", [x, P, c], [R, ca.jacobian(R, x), ca.jacobian(R, P)])
