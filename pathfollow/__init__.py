@@ -8,12 +8,25 @@ from .branch import Branch, SpecialPoint
 from .campbell import CampbellDiagram, Crossing, StabilityEvent, campbell
 from .continuation import Continuation, Event, continuation, switch_branch
 from .eigenbranch import EigenBranch, follow_eigenvalue
+from .epcurves import EPCurve, track_ep
+from .epsearch import DiabolicalPoint, EPSearch, find_eps
 from .errors import InvalidInputError, PathfollowError, SingularStartError
+from .exceptional import ExceptionalPoint, locate_ep
 from .families import NonlinearFamily, PolynomialFamily, QuadraticFamily
 from .settings import ContinuationSettings
 from .system import System
+from .unfolding import Unfolding, unfold
 
 __all__ = [
+    "DiabolicalPoint",
+    "EPCurve",
+    "EPSearch",
+    "ExceptionalPoint",
+    "Unfolding",
+    "find_eps",
+    "locate_ep",
+    "track_ep",
+    "unfold",
     "Branch",
     "CampbellDiagram",
     "Crossing",

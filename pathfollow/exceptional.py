@@ -36,8 +36,9 @@ class ExceptionalPoint:
     defective : bool
         The double eigenvalue has geometric multiplicity 1 (a DP is not an EP).
     geometric_gap : float
-        ``sigma_{n-1}(L) / sigma_1(L)`` (dense) or the smallest singular value of the bordered
-        ``[[L, w], [u^H, 0]]`` over ``|L|`` (sparse): zero at a DP.
+        ``sigma_{n-1}(L) / (max(1, |lam|) |L_lam u|)`` (``|u| = 1``; a bordered equivalent for
+        sparse ``L``): a relative distance in eigenvalue units from a double eigenvalue with
+        two eigenvectors, zero at a DP and of the order of the distance to the parent DP nearby.
     splitting : dict
         Square-root splitting coefficients ``gamma_k``: near the EP the two eigenvalues are
         ``lam_EP +- sqrt(sum_k gamma_k (p_k - p_k,EP))``.
@@ -50,6 +51,8 @@ class ExceptionalPoint:
         Relative residual before each Newton iteration (quadratic convergence shows here).
     parent : optional
         The :class:`~pathfollow.epsearch.DiabolicalPoint` it unfolds from (set by ``find_eps``).
+    found_by : str
+        "newton" (from a guess) or "homotopy" (continued from its DP in the perturbation amplitude).
     """
 
     params: dict
@@ -67,6 +70,7 @@ class ExceptionalPoint:
     message: str
     residual_history: list = field(default_factory=list)
     parent: Any = None
+    found_by: str = "newton"
 
     @property
     def success(self) -> bool:
@@ -106,21 +110,22 @@ def _real_direction(z: np.ndarray) -> np.ndarray:
     return z / np.linalg.norm(z)
 
 
-def _geometric_gap(L, u: np.ndarray, w: np.ndarray) -> tuple[float, float]:
-    """``(gap, floor)``: the geometric-multiplicity indicator and the noise level it is compared with."""
+def _geometric_gap(family, lam: complex, values, L, u: np.ndarray, w: np.ndarray) -> tuple[float, float]:
+    """``(gap, floor)``: the second smallest singular value of ``L`` (for sparse ``L``, the smallest of
+    the bordered ``[[L, s w], [s u^H, 0]]``) over ``s = max(1, |lam|) |L_lam u| / |u|``, which makes it
+    a relative distance in eigenvalue units (zero at a DP); ``floor`` is the noise level."""
+    scale = max(1.0, abs(lam)) * np.linalg.norm(family.dlam(lam, values) @ u) / np.linalg.norm(u)
     if not sp.issparse(L):
         s = np.linalg.svd(L, compute_uv=False)
-        return float(s[-2] / s[0]), float(s[-1] / s[0])
+        return float(s[-2] / scale), float(s[-1] / scale)
     n = L.shape[0]
-    B = sp.bmat([[L, w[:, None]], [u.conj()[None, :] / np.linalg.norm(u), None]], format="csc")
+    B = sp.bmat([[L, scale * w[:, None]], [scale * u.conj()[None, :] / np.linalg.norm(u), None]], format="csc")
     lu = Factorization(B)
     y = np.cos(np.arange(1, n + 2) * 0.7).astype(complex)
     for _ in range(6):  # inverse iteration on B^H B for the smallest singular value of B
         y = lu.solve(y / np.linalg.norm(y))
         y = lu.solve(y.conj(), transpose=True).conj()
-    sigma = 1.0 / np.sqrt(np.linalg.norm(y))
-    scale = max(1.0, _norm(L))
-    return float(sigma / scale), float(np.finfo(float).eps)
+    return float(1.0 / np.sqrt(np.linalg.norm(y)) / scale), float(np.finfo(float).eps)
 
 
 def _finish(system: JordanSystem, x, values, free, c, iterations, history, status, message) -> ExceptionalPoint:
@@ -129,7 +134,7 @@ def _finish(system: JordanSystem, x, values, free, c, iterations, history, statu
     L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
     w = null_space(L, 1, transpose=True)[:, 0]
     residual = system.relative_residual(x, values)
-    gap, floor = _geometric_gap(L, u, w)
+    gap, floor = _geometric_gap(fam, lam, values, L, u, w)
     defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
     denominator = np.vdot(w, L1 @ v + 0.5 * (L2 @ u))
     splitting = {k: complex(-np.vdot(w, fam.dparam(k, lam, values) @ u) / denominator) for k in fam.params}

@@ -15,6 +15,13 @@ from .errors import InvalidInputError
 __all__ = ["Coefficient", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
 
 _EPS3 = np.finfo(float).eps ** (1 / 3)
+_EPS5 = np.finfo(float).eps ** (1 / 5)
+
+
+def _diff(f: Callable[[float], Any], x: complex, scale: float):
+    """Fourth-order central difference ``f'(x)`` (step ``eps^(1/5) scale``)."""
+    h = _EPS5 * scale
+    return (8 * (f(x + h) - f(x - h)) - (f(x + 2 * h) - f(x - 2 * h))) / (12 * h)
 
 
 class Coefficient:
@@ -304,6 +311,8 @@ class NonlinearFamily:
         start without explicit eigenpairs.
     krein : callable, optional
         ``krein(lam, u, values) -> +1, -1 or None``: the model's Krein signature.
+    dT_dparam : callable, optional
+        ``dT_dparam(name, lam, **params) -> dT/d(name)``; fourth-order central differences otherwise.
     """
 
     sparse = False
@@ -315,11 +324,12 @@ class NonlinearFamily:
         defaults: Mapping[str, float] | None = None,
         guesses: Callable | None = None,
         krein: Callable | None = None,
+        dT_dparam: Callable | None = None,
     ) -> None:
         signature = inspect.signature(T)
         names = list(signature.parameters)
         self.T, self._dT, self.params = T, dT_dlam, tuple(names[1:])
-        self.guesses, self._krein = guesses, krein
+        self.guesses, self._krein, self._dTp = guesses, krein, dT_dparam
         self.defaults = {
             k: float(v.default) for k, v in signature.parameters.items()
             if k in self.params and v.default is not inspect.Parameter.empty
@@ -334,36 +344,28 @@ class NonlinearFamily:
         return np.atleast_2d(np.asarray(self.T(lam, **values), dtype=complex))
 
     def dlam(self, lam: complex, values: Mapping[str, float]) -> np.ndarray:
-        """``dT/dlam`` (from ``dT_dlam``, else central differences)."""
+        """``dT/dlam`` (from ``dT_dlam``, else fourth-order central differences)."""
         if self._dT is not None:
             return np.atleast_2d(np.asarray(self._dT(lam, **values), dtype=complex))
-        h = _EPS3 * max(1.0, abs(lam))
-        return (self.matrix(lam + h, values) - self.matrix(lam - h, values)) / (2 * h)
+        return _diff(lambda z: self.matrix(z, values), lam, max(1.0, abs(lam)))
 
     def evaluate(self, lam: complex, values: Mapping[str, float], param: str):
         """``(T, dT/dlam, dT/dparam)`` at ``lam``."""
         return self.matrix(lam, values), self.dlam(lam, values), self.dparam(param, lam, values)
 
     def dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> np.ndarray:
-        """``dT/d(name)`` by central differences."""
-        h = _EPS3 * max(1.0, abs(values[name]))
-        up, down = dict(values), dict(values)
-        up[name] += h
-        down[name] -= h
-        return (self.matrix(lam, up) - self.matrix(lam, down)) / (2 * h)
+        """``dT/d(name)`` (from ``dT_dparam``, else fourth-order central differences)."""
+        if self._dTp is not None:
+            return np.atleast_2d(np.asarray(self._dTp(name, lam, **values), dtype=complex))
+        return _diff(lambda q: self.matrix(lam, {**values, name: q}), values[name], max(1.0, abs(values[name])))
 
     def dlam2(self, lam: complex, values: Mapping[str, float]) -> np.ndarray:
-        """``d^2 T/dlam^2`` by central differences of :meth:`dlam`."""
-        h = _EPS3 * max(1.0, abs(lam))
-        return (self.dlam(lam + h, values) - self.dlam(lam - h, values)) / (2 * h)
+        """``d^2 T/dlam^2`` by fourth-order central differences of :meth:`dlam`."""
+        return _diff(lambda z: self.dlam(z, values), lam, max(1.0, abs(lam)))
 
     def dlam_dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> np.ndarray:
-        """``d^2 T/(dlam d(name))`` by central differences of :meth:`dlam`."""
-        h = _EPS3 * max(1.0, abs(values[name]))
-        up, down = dict(values), dict(values)
-        up[name] += h
-        down[name] -= h
-        return (self.dlam(lam, up) - self.dlam(lam, down)) / (2 * h)
+        """``d^2 T/(dlam d(name))`` by fourth-order central differences of :meth:`dlam`."""
+        return _diff(lambda q: self.dlam(lam, {**values, name: q}), values[name], max(1.0, abs(values[name])))
 
     def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
         """The model's Krein signature (None without a ``krein`` hook)."""

@@ -111,10 +111,16 @@ def _real_zeros(G: np.ndarray) -> list[tuple[float, float]]:
     scale = np.abs(G).max()
     if scale == 0:
         return []
-    A, B = G.real / scale, G.imag / scale
-    c, s = np.cos(0.6180339887), np.sin(0.6180339887)  # a fixed rotation keeps leading terms from vanishing
-    T = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-    A, B = T.T @ A @ T, T.T @ B @ T
+    # balance x and y, drop rounding noise (a conic that is exactly a line must stay one), then rotate
+    # by a fixed angle so that no leading coefficient of the resultant vanishes by accident
+    diag = np.abs(np.diag(G)[:2])
+    S = np.diag([1 / np.sqrt(g / scale) if g > 1e-12 * scale else 1.0 for g in diag] + [1.0])
+    Gb = S @ (G / scale) @ S
+    Gb = Gb / np.abs(Gb).max()
+    c, s = np.cos(0.6180339887), np.sin(0.6180339887)
+    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    A, B = (R.T @ np.where(np.abs(M) > 1e-13, M, 0.0) @ R for M in (Gb.real, Gb.imag))
+    T = S @ R  # (x, y, 1) = T (x', y', 1)
 
     def coefficients(C):  # C as a quadratic in y with polynomial coefficients in x (highest power first)
         return C[1, 1], np.array([2 * C[0, 1], 2 * C[1, 2]]), np.array([C[0, 0], 2 * C[0, 2], C[2, 2]])
@@ -141,8 +147,8 @@ def _real_zeros(G: np.ndarray) -> list[tuple[float, float]]:
         return [w @ A @ w, w @ B @ w]
 
     # zeros far beyond the scale set by G are roots at infinity of a degenerate conic, not EPs
-    quad = np.abs(G[:2, :2]).max() / scale
-    reach = 1e4 * (1 + max(np.sqrt(abs(G[2, 2]) / scale / quad), np.abs(G[:2, 2]).max() / scale / quad)) if quad else 0
+    quad = np.abs(Gb[:2, :2]).max()
+    reach = 1e4 * (1 + max(np.sqrt(abs(Gb[2, 2]) / quad), np.abs(Gb[:2, 2]).max() / quad)) if quad else 0
     out: list[tuple[float, float]] = []
     for z in candidates:
         if np.hypot(*z) > reach:
@@ -173,15 +179,21 @@ def unfold(family, params: Mapping[str, float], eigenvalue: complex, names: Sequ
     Raises
     ------
     PathfollowError
-        When the eigenvalue is not semisimple double there (``Q`` singular or a third small
-        singular value), so no 2 x 2 model exists.
+        When the eigenvalue is not a semisimple double one there (``L`` has no two-dimensional
+        null space, or ``Q`` is singular), so no 2 x 2 model exists.
     """
     values = family.resolve(params)
     lam0 = complex(eigenvalue)
-    L = family.matrix(lam0, values)
+    L, L1 = family.matrix(lam0, values), family.dlam(lam0, values)
     U = null_space(L, 2)
     V = null_space(L, 2, transpose=True)
-    Q = V.conj().T @ (family.dlam(lam0, values) @ U)
+    defect = np.linalg.norm(L @ U, 2) / (max(1.0, abs(lam0)) * np.linalg.norm(L1 @ U, 2))
+    if defect > 1e-6:
+        raise PathfollowError(
+            f"{lam0:.10g} at {values} is not a double eigenvalue with two eigenvectors (|L U| / |L_lam U| = "
+            f"{defect:.1e}): not a DP; locate the crossing first"
+        )
+    Q = V.conj().T @ (L1 @ U)
     if np.linalg.cond(Q) > 1e8:
         raise PathfollowError(
             f"the double eigenvalue {lam0:.10g} at {values} is not semisimple (V^H L_lam U is singular): "

@@ -46,6 +46,22 @@ def _dT(lam, Omega=0.0, k=0.0, d=0.0, mu=0.0) -> np.ndarray:
     return np.array([de, dr * e + r * de - d / a - mu * dr / a])
 
 
+def _dT_dparam(name, lam, Omega=0.0, k=0.0, d=0.0, mu=0.0) -> np.ndarray:
+    a = 1 - Omega**2
+    r = np.array(_roots(lam, Omega))
+    if name == "k":
+        return np.array([[0, 0], [-1 / a, -1 / a]], dtype=complex)
+    if name == "d":
+        return np.array([[0, 0], [-lam / a, -lam / a]], dtype=complex)
+    if name == "mu":
+        return np.array([np.zeros(2), -r / a], dtype=complex)
+    dr = np.array([lam / (1 - Omega) ** 2, lam / (1 + Omega) ** 2])
+    ex = np.exp(2 * np.pi * r)
+    de = -2 * np.pi * dr * ex
+    row = dr * (1 - ex) + r * de - 2 * Omega * (lam * d + k) / a**2 - mu * (dr / a + 2 * Omega * r / a**2)
+    return np.array([de, row])
+
+
 def unperturbed_eigenvalue(n: int, eps: int, Omega):
     """``lam_n^eps = i n (1 + eps Omega)`` of the string with ``k = d = mu = 0``."""
     return 1j * n * (1 + eps * Omega)
@@ -90,7 +106,8 @@ def family(n_max: int = 6) -> pf.NonlinearFamily:
         return np.array(lams)
 
     return pf.NonlinearFamily(
-        characteristic_matrix, _dT, defaults={"Omega": 0.0, "k": 0.0, "d": 0.0, "mu": 0.0}, guesses=guesses, krein=_krein
+        characteristic_matrix, _dT, defaults={"Omega": 0.0, "k": 0.0, "d": 0.0, "mu": 0.0}, guesses=guesses,
+        krein=_krein, dT_dparam=_dT_dparam,
     )
 
 

@@ -1,0 +1,237 @@
+"""Curves of exceptional points: pseudo-arclength continuation of the Jordan-chain system in one more parameter."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from .continuation import Continuation
+from .errors import InvalidInputError, PathfollowError
+from .exceptional import ExceptionalPoint, _finish, _geometric_gap, _newton
+from .jordan import JordanSystem
+from .linalg import null_space
+from .settings import ContinuationSettings
+
+__all__ = ["EPCurve", "track_ep"]
+
+
+@dataclass
+class EPCurve:
+    """A curve of exceptional points traced in one parameter.
+
+    Attributes
+    ----------
+    param : str
+        The parameter the curve is traced in.
+    params : dict of ndarray
+        Every parameter's values along the curve.
+    eigenvalue : ndarray
+        The double eigenvalue along the curve.
+    residual, geometric_gap : ndarray
+        Relative Jordan-chain residual and geometric-multiplicity indicator at each point.
+    points : list of ExceptionalPoint
+        The full EP at each point (eigenvectors, splitting coefficients, ...).
+    status : str
+        "completed" (reached the end of the span), "dp" (the EP pair merges into a DP: the
+        double eigenvalue becomes semisimple), "higher_order" (the Jordan chain lengthens) or
+        a failure reported by the continuation ("failed", "max_steps", ...).
+    message : str
+    endpoint : dict, optional
+        Where the curve was extrapolated to meet a DP (``status == "dp"``).
+    """
+
+    param: str
+    params: dict
+    eigenvalue: np.ndarray
+    residual: np.ndarray
+    geometric_gap: np.ndarray
+    points: list = field(repr=False)
+    status: str = "completed"
+    message: str = ""
+    endpoint: dict | None = None
+
+    @property
+    def success(self) -> bool:
+        return self.status in ("completed", "dp")
+
+    def __len__(self) -> int:
+        return len(self.eigenvalue)
+
+
+def _follow(
+    family,
+    ep: ExceptionalPoint,
+    path: Callable[[float], dict[str, float]],
+    rate: Mapping[str, float] | Callable[[float], Mapping[str, float]],
+    t_span: tuple[float, float],
+    settings: ContinuationSettings,
+    gap_stop: float = 1e-4,
+    max_segments: int = 40,
+):
+    """Continue ``ep`` along ``t``: the non-free parameters are ``path(t)`` with ``d/dt = rate``.
+
+    Returns ``(points, ts, status, message)``; ``points`` are :class:`ExceptionalPoint` records.
+    """
+    free = ep.free
+    real = len(free) == 1
+    system = JordanSystem(family, real)
+    names = list(free)
+    n = family.n
+    # arclength in the eigenvalue, the parameters and u; not in v, which grows like 1/distance near a DP
+    m = 2 * n + 1
+    weights = np.full(system.size + len(free) + 1, 1e-10 / system.size)
+    weights[system.size :] = 1.0
+    for offset in (0,) if real else (0, m):
+        weights[offset : offset + n] = 1.0 / (n * (1 if real else 2))
+        weights[offset + 2 * n] = 1.0
+    u, v, lam = ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue
+    X = np.r_[system.pack(u, v, lam), [ep.params[k] for k in free]]
+    t0, t1 = t_span
+    direction = 1 if t1 > t0 else -1
+    lo, hi = min(t_span), max(t_span)
+    points: list[ExceptionalPoint] = []
+    ts: list[float] = []
+    t = t0
+    status, message = "failed", f"more than {max_segments} segments"
+    for _ in range(max_segments):
+        u, v, lam = system.unpack(X[: system.size])
+        c = u / np.vdot(u, u)
+
+        def values_at(x, tt, path=path):
+            out = dict(path(tt))
+            out.update({k: float(p) for k, p in zip(free, x[system.size :])})
+            return out
+
+        def F(x, tt, c=c):
+            return system.evaluate(x, values_at(x, tt), c, ())[0]
+
+        def jac(x, tt, c=c):
+            values = values_at(x, tt)
+            dvalues = rate(tt) if callable(rate) else rate
+            extra = [k for k in dvalues if dvalues[k] != 0]
+            R, Jw, Jp = system.evaluate(x, values, c, names + extra)
+            Fx = sp.hstack([Jw, sp.csc_matrix(Jp[:, : len(free)])], format="csc") if sp.issparse(Jw) else np.hstack(
+                [Jw, Jp[:, : len(free)]]
+            )
+            Ft = Jp[:, len(free) :] @ np.array([dvalues[k] for k in extra]) if extra else np.zeros(R.size)
+            return Fx, Ft
+
+        stop: dict[str, Any] = {}
+
+        def monitor(run, c=c, stop=stop):
+            x = run.x
+            uu, vv, ll = system.unpack(x[: system.size])
+            if abs(np.vdot(c, uu)) < 0.5 * np.linalg.norm(c) * np.linalg.norm(uu):
+                stop["why"] = "renormalise"
+                return True
+            values = values_at(x, run.p)
+            L = family.matrix(ll, values)
+            w = null_space(L, 1, transpose=True)[:, 0]
+            gap, _ = _geometric_gap(family, ll, values, L, uu, w)
+            if gap < gap_stop:
+                stop["why"] = "dp"
+                return True
+            return False
+
+        try:
+            run = Continuation(F, X, t, (lo, hi), jac=jac, settings=settings, callback=monitor,
+                               direction=direction, weights=weights)
+        except PathfollowError as exc:
+            status, message = "failed", f"could not continue the EP at t = {t:.12g}: {exc}"
+            break
+        branch = run.run()
+        start = 1 if points else 0
+        for x, tt in zip(branch.x[start:], branch.p[start:]):
+            values = values_at(x, tt)
+            points.append(_finish(system, x, values, free, c, 0, [], "converged", ""))
+            ts.append(float(tt))
+        X, t = branch.x[-1], float(branch.p[-1])
+        if branch.status == "callback" and stop.get("why") == "renormalise":
+            continue
+        if branch.status == "callback":
+            status, message = "dp", "the double eigenvalue becomes semisimple: the EP curve reaches a DP"
+        elif branch.status == "completed":
+            status, message = "completed", "reached the end of the span"
+        else:
+            status, message = branch.status, branch.message
+        break
+    return points, np.array(ts), status, message
+
+
+def track_ep(
+    family,
+    ep: ExceptionalPoint,
+    param: str,
+    span: tuple[float, float],
+    fixed: Mapping[str, float] | None = None,
+    *,
+    gap_stop: float = 1e-4,
+    **changes: Any,
+) -> EPCurve:
+    """Continue an EP in a third parameter ``param`` from ``span[0]`` to ``span[1]``.
+
+    Parameters
+    ----------
+    family : the family ``ep`` belongs to
+    ep : ExceptionalPoint
+        A located EP (``pf.locate_ep`` or ``pf.find_eps``); its free parameters stay free.
+    param : str
+        The parameter to trace the curve in (e.g. the string's damping ``"d"``).
+    span : (float, float)
+        Start and end of ``param``; the EP is first corrected at ``param = span[0]``.
+    fixed : mapping, optional
+        Values of the remaining parameters (default: those of ``ep``).
+    gap_stop : float
+        The curve stops with status "dp" where the geometric gap drops below this (the EP
+        pair merging into its parent DP).
+    **changes
+        Continuation settings (``ds``, ``ds_max``, ``max_steps``, ...).
+
+    Returns
+    -------
+    EPCurve
+        Every point computed; ``status`` and ``message`` say how the curve ended.
+    """
+    if not isinstance(ep, ExceptionalPoint) or not ep.success:
+        raise InvalidInputError("track_ep needs a located ExceptionalPoint (ep.success); locate it first")
+    if param not in family.params:
+        raise InvalidInputError(f"unknown parameter {param!r}; this family has {list(family.params)}")
+    if param in ep.free:
+        raise InvalidInputError(f"{param!r} is a free parameter of the EP; trace the curve in another parameter")
+    a, b = (float(s) for s in span)
+    if a == b or not (np.isfinite(a) and np.isfinite(b)):
+        raise InvalidInputError(f"span must be two different finite numbers, got {span!r}")
+    base = {k: v for k, v in ep.params.items() if k not in ep.free}
+    base.update({k: float(v) for k, v in (fixed or {}).items() if k not in ep.free})
+    base[param] = a
+    start = ep
+    if ep.params[param] != a:
+        system = JordanSystem(family, len(ep.free) == 1)
+        values = {**base, **{k: ep.params[k] for k in ep.free}}
+        c = ep.eigenvector / np.vdot(ep.eigenvector, ep.eigenvector)
+        start = _newton(system, values, ep.free, ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue, c, 1e-13, 30)
+        if not start.success:
+            raise PathfollowError(f"the EP could not be corrected at {param} = {a}: {start.message}")
+    width = abs(b - a)
+    settings = ContinuationSettings(ds=width / 50, ds_min=1e-9 * width, ds_max=width / 10, max_steps=2000,
+                                    detect_branch_points=False, progress=False)
+    settings = settings.updated(**changes)
+    points, ts, status, message = _follow(
+        family, start, lambda t: {**base, param: t}, {param: 1.0}, (a, b), settings, gap_stop
+    )
+    names = family.params
+    params = {k: np.array([pt.params[k] for pt in points]) for k in names}
+    curve = EPCurve(
+        param, params, np.array([pt.eigenvalue for pt in points]), np.array([pt.residual for pt in points]),
+        np.array([pt.geometric_gap for pt in points]), points, status, message,
+    )
+    if status == "dp" and len(points) >= 2:  # extrapolate to where the geometric gap vanishes
+        g = curve.geometric_gap
+        f = g[-1] / (g[-1] - g[-2]) if g[-1] != g[-2] else 0.0
+        curve.endpoint = {k: float(params[k][-1] - f * (params[k][-1] - params[k][-2])) for k in (param, *ep.free)}
+        curve.message += f" at {param} ~ {curve.endpoint[param]:.6g}"
+    return curve
