@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 
 from .branch import Branch, SpecialPoint
+from .branchcuts import BranchCut, branch_cuts
 from .campbell import CampbellDiagram, Crossing, StabilityEvent, campbell
 from .continuation import Continuation, Event, continuation, switch_branch
 from .eigenbranch import EigenBranch, follow_eigenvalue
@@ -14,10 +15,15 @@ from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .exceptional import ExceptionalPoint, locate_ep
 from .families import NonlinearFamily, PolynomialFamily, QuadraticFamily
 from .settings import ContinuationSettings
+from .surfaces import EigenvalueSurfaces, eigenvalue_surfaces
 from .system import System
 from .unfolding import Unfolding, unfold
 
 __all__ = [
+    "BranchCut",
+    "EigenvalueSurfaces",
+    "branch_cuts",
+    "eigenvalue_surfaces",
     "DiabolicalPoint",
     "EPCurve",
     "EPSearch",

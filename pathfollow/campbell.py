@@ -188,7 +188,8 @@ class CampbellDiagram:
                     before, after = ep["before"].real, ep["after"].real
                     if (abs(before) <= tiny) != (abs(after) <= tiny):
                         lam = ep["eigenvalue"]
-                        kind = "divergence" if abs(lam.imag) <= 1e-8 * max(1.0, abs(lam)) else "flutter"
+                        side = ep["after"] if abs(after) > tiny else ep["before"]  # the eigenvalue off the axis
+                        kind = "divergence" if abs(side.imag) <= 1e-8 * max(1.0, abs(side)) else "flutter"
                         sign = np.sign(after) if abs(after) > tiny else -np.sign(before)
                         events.append(StabilityEvent(kind, float(ep["p"]), lam, i, int(sign)))
             self._events = sorted(events, key=lambda e: (e.p, e.branch))

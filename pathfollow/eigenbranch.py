@@ -187,9 +187,10 @@ def follow_eigenvalue(
     )
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
 
-    # arclength weighs the eigenvalue and the parameter fully, the eigenvector (|u| ~ 1) as a whole like one of them
+    # arclength weighs the eigenvalue and the parameter fully and the eigenvector (|u| ~ 1) lightly: where it turns
+    # fast (near an EP) the eigenvector-angle check limits the step, not the arclength
     n = family.n
-    weights = np.r_[np.full(2 * n, 1.0 / (2 * n)), 1.0, 1.0, 1.0]
+    weights = np.r_[np.full(2 * n, 0.01 / (2 * n)), 1.0, 1.0, 1.0]
     segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []
     exceptional_points: list[dict[str, Any]] = []
     lam, u, p = complex(lam0), u0 / np.linalg.norm(u0), a

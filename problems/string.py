@@ -21,7 +21,7 @@ import pathfollow as pf
 
 __all__ = [
     "characteristic_matrix", "family", "fd_family", "unperturbed_eigenvalue", "crossing", "eigenfunction",
-    "c_coefficient", "sensitivity", "exceptional_points", "branch_cut", "ep_eigenvalues",
+    "c_coefficient", "sensitivity", "exceptional_points", "branch_cut", "branch_cut_as_printed", "ep_eigenvalues",
 ]
 
 
@@ -180,8 +180,20 @@ def exceptional_points(n: int, m: int, eps: int, d: float, mu: float = 0.0) -> l
     return [(Omega0 + dO, dk), (Omega0 - dO, -dk)]
 
 
-def branch_cut(n: int, m: int, eps: int, Omega, d: float, mu: float = 0.0) -> float:
-    """``k`` on the line (s17) through the EPs, at ``Omega``."""
+def branch_cut(n: int, m: int, eps: int, Omega, d: float, mu: float = 0.0):
+    """``k`` on the line ``Im c = 0`` of eq. (s15) through the two EPs, at ``Omega``:
+    ``k = 4 pi eps n m (2 eps n m mu - d w0 (m - n)) / (d w0 (m + n)) (Omega - Omega_0)``.
+
+    Eq. (s17) as printed, ``k = 2 pi eps (n + m) (2 eps n m mu - d w0 (m - n)) / (d w0 (m^2 + n^2)) dOmega``,
+    is not the line ``Im c = 0`` of (s15) and misses the EPs (s16) whenever ``m != n`` (see
+    ``branch_cut_as_printed``); solving ``Im c = 0`` for ``k`` gives the slope used here.
+    """
+    Omega0, w0 = _node(n, m, eps)
+    return 4 * np.pi * eps * n * m * (2 * eps * n * m * mu - d * w0 * (m - n)) / (d * w0 * (m + n)) * (Omega - Omega0)
+
+
+def branch_cut_as_printed(n: int, m: int, eps: int, Omega, d: float, mu: float = 0.0):
+    """Eq. (s17) exactly as printed in the paper (kept for comparison; see :func:`branch_cut`)."""
     Omega0, w0 = _node(n, m, eps)
     return 2 * np.pi * eps * (n + m) * (2 * eps * n * m * mu - d * w0 * (m - n)) / (d * w0 * (m**2 + n**2)) * (Omega - Omega0)
 
