@@ -20,7 +20,7 @@ import pathfollow as pf
 __all__ = [
     "K1", "D1", "N1", "FIG1", "family", "matrices", "UnperturbedBranch", "unperturbed_branches", "crossing",
     "coefficients", "sensitivity", "c_coefficient", "bubble_boundaries", "exceptional_points",
-    "exceptional_points_at_rest", "branch_cut",
+    "exceptional_points_at_rest", "circulatory_real_parts", "dissipative_eigenvalues", "branch_cut",
 ]
 
 FIG1 = {"kappa": 0.2, "delta": 0.1, "nu": 0.2}
@@ -249,6 +249,46 @@ def exceptional_points_at_rest(s: int, delta=0.0, nu=0.0, K=None, D=None, N=None
     mu = np.sort(np.linalg.eigvalsh(_block(D, s, s)))[::-1]
     w = delta * (mu[0] - mu[1]) / (4 * s)
     return [(w, 0.0), (-w, 0.0)]
+
+
+def circulatory_real_parts(s: int, Omega, kappa, nu, K=None, N=None, n=3, omega=(1.0, 3.0, 6.0)) -> np.ndarray:
+    """Eqs. (cf4)-(cf6): ``Re lam`` of the two eigenvalues from the doublet ``i omega_s`` under
+    ``kappa K + nu N`` at small ``Omega``: crossing linearly in ``Omega`` on the branch cut
+    (cf4, ``kappa^2 > kappa_EP^2``), avoided crossing (cf5, ``kappa^2 < kappa_EP^2``), touching
+    like ``sqrt(Omega)`` at the EP (cf6, ``kappa = kappa_EP``)."""
+    K, _, N = _perturbation(K, None, N, n)
+    ws, n12 = float(omega[s - 1]), N[2 * s - 2, 2 * s - 1]
+    rho = np.sort(np.linalg.eigvalsh(_block(K, s, s)))[::-1]
+    gap = kappa**2 - (2 * nu * n12 / (rho[0] - rho[1])) ** 2
+    if gap > 0:
+        re = 2 * nu * s * n12 / ((rho[0] - rho[1]) * np.sqrt(gap)) * Omega
+    elif gap < 0:
+        re = (rho[0] - rho[1]) / (4 * ws) * np.sqrt(-gap)
+    else:
+        re = 0.5 * np.sqrt(abs(2 * nu * s * n12 * Omega / ws))
+    return np.array([re, -re])
+
+
+def dissipative_eigenvalues(s: int, Omega, kappa, delta, K=None, D=None, n=3, omega=(1.0, 3.0, 6.0)) -> np.ndarray:
+    """Eqs. (cf7)-(cf9): the two eigenvalues from the doublet ``i omega_s`` under
+    ``kappa K + delta D`` at small ``kappa``: real parts crossing on the branch cut
+    ``Omega^2 > Omega_EP^2`` (cf7), imaginary parts crossing for ``Omega^2 < Omega_EP^2`` (cf8),
+    both touching like ``sqrt(kappa)`` at ``Omega = Omega_EP`` (cf9)."""
+    K, D, _ = _perturbation(K, D, None, n)
+    ws, Kss, Dss = float(omega[s - 1]), _block(K, s, s), _block(D, s, s)
+    mu = np.sort(np.linalg.eigvalsh(Dss))[::-1]
+    gamma = 2 * np.trace(Kss @ Dss) - np.trace(Kss) * np.trace(Dss)
+    gap = Omega**2 - (delta * (mu[0] - mu[1]) / (4 * s)) ** 2
+    decay = -delta * np.trace(Dss) / 4
+    if gap > 0:
+        re = gamma * delta * kappa / (16 * s * ws * np.sqrt(gap))
+        return decay + 1j * ws + np.array([-re + 1j * s * np.sqrt(gap), re - 1j * s * np.sqrt(gap)])
+    shift = 1j * (ws + np.trace(Kss) * kappa / (4 * ws))
+    if gap < 0:
+        im = gamma * delta * kappa / (16 * s * ws * np.sqrt(-gap))
+        return decay + shift + np.array([s * np.sqrt(-gap) - 1j * im, -s * np.sqrt(-gap) + 1j * im])
+    root = (1 + 1j) / 4 * np.sqrt(complex(-delta * kappa * gamma / ws))
+    return decay + shift + np.array([root, -root])
 
 
 def branch_cut(b1, b2, Omega, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> float:

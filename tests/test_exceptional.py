@@ -73,10 +73,7 @@ def test_shaft_eps_converge_to_cf3(kind):
             ep = pf.locate_ep(fam, {"Omega": Omega, "kappa": kappa, "lambda": 2j}, ("Omega", "kappa"), fixed)
             assert_is_ep(fam, ep)
             errors.append(abs(ep.params["Omega"] - Omega) + abs(ep.params["kappa"] - kappa))
-    errors = np.array(errors).reshape(3, 2).max(axis=1)
-    if errors.max() <= 1e-12:  # the closed form is exact for this model
-        return
-    assert slope(amplitudes, errors) == pytest.approx(2.0, abs=0.2)
+    assert max(errors) <= 1e-12  # (cf3) is exact for the two-mode shaft; tests/test_rest_expansions.py has the orders
 
 
 @pytest.mark.parametrize("n, m, mu_ratio", [(1, 2, 0.0), (1, 3, 0.0), (2, 3, 0.1), (1, 2, 0.2)])
