@@ -14,6 +14,8 @@ from .epsearch import DiabolicalPoint, EPSearch, find_eps
 from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .exceptional import ExceptionalPoint, locate_ep
 from .families import NonlinearFamily, PolynomialFamily, QuadraticFamily
+from .graph import singularity_graph
+from .graphio import read_graph, write_graph
 from .settings import ContinuationSettings
 from .surfaces import EigenvalueSurfaces, eigenvalue_surfaces
 from .system import System
@@ -33,6 +35,9 @@ __all__ = [
     "locate_ep",
     "track_ep",
     "unfold",
+    "singularity_graph",
+    "read_graph",
+    "write_graph",
     "Branch",
     "CampbellDiagram",
     "Crossing",

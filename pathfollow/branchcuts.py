@@ -40,6 +40,8 @@ class BranchCut:
         The two eigenvalues along the cut.
     start, end : ExceptionalPoint or None
     status, message : str
+        "completed" when the cut left the window or reached another coalescence of the pair
+        (``message`` says which), else the continuation's failure.
     """
 
     coincide: str
@@ -176,6 +178,10 @@ def branch_cuts(
         ds=min(1e-3, 0.02 * max(x1 - x0, y1 - y0)), ds_min=1e-10, ds_max=0.02 * max(x1 - x0, y1 - y0), max_steps=max_steps, detect_branch_points=False,
         detect_folds=False, progress=False,
     ).updated(**changes)
+    def near(other: ExceptionalPoint, x: float, y: float, pair) -> bool:
+        close = abs(other.params[plane[0]] - x) + abs(other.params[plane[1]] - y) <= 0.05 * max(x1 - x0, y1 - y0)
+        return close and np.min(np.abs(np.asarray(pair) - other.eigenvalue)) <= 1e-2 * scale
+
     cuts = []
     for sign in (1, -1):
         point, pairs, coincide = _start(ep, plane, sign, 1e-5 * scale)
@@ -194,12 +200,16 @@ def branch_cuts(
 
             def monitor(run, system=system, why=why):
                 u1_, l1_, u2_, l2_, y = system.unpack(run.x)
-                gap, last = abs(l1_ - l2_), closing["last"]
-                closing["max"], closing["last"] = max(closing["max"], gap), gap
+                gap, last, far = abs(l1_ - l2_), closing["last"], closing["max"]
+                closing["max"], closing["last"] = max(far, gap), gap
                 if not y0 <= y <= y1:
                     why["stop"] = "left the window"
-                elif closing["max"] > 3 * closing["start"] and (gap < 1.5 * closing["start"] or last < min(gap, 0.05 * closing["max"])):
-                    why["stop"] = "reached another coalescence of the pair"  # (the path folds back at it)
+                elif far > 3 * closing["start"] and (
+                    gap < 1.5 * closing["start"]
+                    or last < min(gap, 0.05 * far)
+                    or last < min(gap, 0.25 * far) and any(near(o, run.p, y, (l1_, l2_)) for o in others if o is not ep)
+                ):  # the gap passed a minimum at a coalescence (the path folds back at it, the labels swapped)
+                    why["stop"] = "reached another coalescence of the pair"
                 elif any(abs(np.vdot(c, u)) < 0.5 * np.linalg.norm(c) * np.linalg.norm(u) for c, u in zip(system.c, (u1_, u2_))):
                     why["renormalise"] = True
                 return bool(why)
@@ -227,20 +237,25 @@ def branch_cuts(
             if why.get("renormalise"):
                 tangent = None
                 continue
-            status, message = branch.status, why.get("stop", branch.message)
+            if "stop" in why or branch.status == "completed":  # stopped by the monitor, or at an end of the window
+                status, message = "completed", why.get("stop", "left the window")
+            else:
+                status, message = branch.status, branch.message
             break
         xs, ys, lams = np.array(xs), np.array(ys), np.array(lams).reshape(-1, 2)
         if message == "reached another coalescence of the pair":  # drop the points past it
-            stop = int(np.argmin(np.abs(lams[:, 0] - lams[:, 1])[1:])) + 2
+            gaps = np.abs(lams[:, 0] - lams[:, 1])
+            top = int(np.argmax(gaps))
+            stop = top + int(np.argmin(gaps[top:])) + 1
             xs, ys, lams = xs[:stop], ys[:stop], lams[:stop]
         end = None
         if len(xs):
             for other in others:
-                if other is ep:
-                    continue
-                near = abs(other.params[plane[0]] - xs[-1]) + abs(other.params[plane[1]] - ys[-1])
-                if near <= 0.05 * max(x1 - x0, y1 - y0) and np.min(np.abs(lams[-1] - other.eigenvalue)) <= 1e-2 * scale:
+                if other is not ep and near(other, xs[-1], ys[-1], lams[-1]):
                     end = other
+            if end is not None:  # the segment ends exactly at the other EP
+                xs, ys = np.r_[xs, end.params[plane[0]]], np.r_[ys, end.params[plane[1]]]
+                lams = np.vstack([lams, [end.eigenvalue, end.eigenvalue]])
         keep = (ys >= y0) & (ys <= y1)
         cuts.append(BranchCut(
             coincide, "segment" if end is not None else "ray", plane, {plane[0]: xs[keep], plane[1]: ys[keep]},

@@ -20,7 +20,7 @@ import pathfollow as pf
 __all__ = [
     "K1", "D1", "N1", "FIG1", "family", "matrices", "UnperturbedBranch", "unperturbed_branches", "crossing",
     "coefficients", "sensitivity", "c_coefficient", "bubble_boundaries", "exceptional_points",
-    "exceptional_points_at_rest", "circulatory_real_parts", "dissipative_eigenvalues", "branch_cut",
+    "exceptional_points_at_rest", "circulatory_real_parts", "dissipative_eigenvalues", "branch_cut", "indices",
 ]
 
 FIG1 = {"kappa": 0.2, "delta": 0.1, "nu": 0.2}
@@ -125,6 +125,20 @@ def crossing(b1: UnperturbedBranch, b2: UnperturbedBranch) -> tuple[float, float
     Omega0 = (alpha * b1.omega_s - beta * b2.omega_s) / (sig * t - eps * s)
     omega0 = (alpha * sig * b1.omega_s * t - beta * eps * b2.omega_s * s) / (sig * t - eps * s)
     return Omega0, omega0
+
+
+def indices(dp, n: int = 3, omega=(1.0, 3.0, 6.0), tol: float = 1e-6) -> dict:
+    """The indices ``s, t, alpha, beta, epsilon, sigma`` of eq. (p5) of the unperturbed crossing at a
+    DP (anything with ``params["Omega"]`` and ``eigenvalue``, e.g. a :class:`pathfollow.DiabolicalPoint`);
+    empty if no two branches of (i5) cross there."""
+    Omega, lam = dp.params["Omega"], complex(dp.eigenvalue)
+    branches = unperturbed_branches(n, omega)
+    for i, b1 in enumerate(branches):
+        for b2 in branches[i + 1:]:
+            node = crossing(b1, b2)
+            if node is not None and abs(node[0] - Omega) <= tol and abs(1j * node[1] - lam) <= tol * max(1.0, abs(lam)):
+                return {"s": b1.s, "t": b2.s, "alpha": b1.alpha, "beta": b2.alpha, "epsilon": b1.epsilon, "sigma": b2.epsilon}
+    return {}
 
 
 # ---------------------------------------------------------------------------------------------- the paper's closed forms

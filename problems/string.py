@@ -20,7 +20,7 @@ import scipy.sparse as sp
 import pathfollow as pf
 
 __all__ = [
-    "characteristic_matrix", "family", "fd_family", "unperturbed_eigenvalue", "crossing", "eigenfunction",
+    "characteristic_matrix", "family", "fd_family", "unperturbed_eigenvalue", "crossing", "indices", "eigenfunction",
     "c_coefficient", "sensitivity", "exceptional_points", "branch_cut", "branch_cut_as_printed", "ep_eigenvalues",
 ]
 
@@ -72,6 +72,20 @@ def crossing(n: int, eps: int, m: int, delta: int) -> tuple[float, float] | None
     if m * delta - n * eps == 0:
         return None
     return (n - m) / (m * delta - n * eps), n * m * (delta - eps) / (m * delta - n * eps)
+
+
+def indices(dp, n_max: int = 12, tol: float = 1e-6) -> dict:
+    """The indices ``n, epsilon, m, delta`` of the crossing (s11) of ``lam_n^eps`` and ``lam_m^delta``
+    at a DP (anything with ``params["Omega"]`` and ``eigenvalue``), ``|n| <= |m|``; empty if none."""
+    Omega, lam = dp.params["Omega"], complex(dp.eigenvalue)
+    modes = [(n, e) for k in range(1, n_max + 1) for n in (k, -k) for e in (1, -1)]
+    on = [(n, e) for n, e in modes if abs(unperturbed_eigenvalue(n, e, Omega) - lam) <= tol * max(1.0, abs(lam))]
+    for i, (n, e) in enumerate(on):
+        for m, d in on[i + 1:]:
+            if crossing(n, e, m, d) is not None:
+                (n, e), (m, d) = sorted([(n, e), (m, d)], key=lambda q: (abs(q[0]), -q[0], -q[1]))
+                return {"n": n, "epsilon": e, "m": m, "delta": d}
+    return {}
 
 
 def eigenfunction(lam, Omega, coefficients, phi):

@@ -25,11 +25,13 @@ def test_string_cuts_a_segment_of_coinciding_frequencies_between_the_eps_and_two
     segment = next(c for c in cuts if c.kind == "segment")
     ray = next(c for c in cuts if c.kind == "ray")
     assert segment.coincide == "Im" and segment.end is eps[1]  # the coffee filter's cut joins the pair
-    assert ray.coincide == "Re" and ray.status in ("callback", "completed")  # the viaduct's cut runs outward
+    assert segment.params["Omega"][-1] == eps[1].params["Omega"] and segment.eigenvalues[-1, 0] == eps[1].eigenvalue
+    assert ray.coincide == "Re" and ray.status == "completed"  # the viaduct's cut runs outward
     for cut, part in ((segment, np.imag), (ray, np.real)):
         lam = cut.eigenvalues
         assert np.max(np.abs(part(lam[:, 0] - lam[:, 1]))) <= 1e-10
-        assert np.min(np.abs(lam[1:, 0] - lam[1:, 1])) > 0  # off the EPs the pair is split
+        inner = lam[1:-1] if cut.kind == "segment" else lam[1:]
+        assert np.min(np.abs(inner[:, 0] - inner[:, 1])) > 0  # off the EPs the pair is split
         for x, y, pair in zip(cut.params["Omega"], cut.params["k"], lam):
             for z in pair:
                 assert abs(np.linalg.det(fam.matrix(z, {"Omega": x, "k": y, "d": d}))) <= 1e-10

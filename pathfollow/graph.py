@@ -1,0 +1,121 @@
+"""The singularity graph: DPs, the EPs they unfold to, and the branch cuts and EP curves joining them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import networkx as nx
+import numpy as np
+from tqdm.auto import tqdm
+
+from .branchcuts import branch_cuts
+from .epcurves import track_ep
+from .epsearch import DiabolicalPoint, EPSearch, find_eps
+from .errors import InvalidInputError
+
+__all__ = ["singularity_graph"]
+
+
+def _ep_attributes(ep) -> dict[str, Any]:
+    return {
+        "kind": "EP", "params": dict(ep.params), "eigenvalue": complex(ep.eigenvalue), "residual": float(ep.residual),
+        "iterations": int(ep.iterations), "geometric_gap": float(ep.geometric_gap), "found_by": ep.found_by,
+        "splitting": {k: complex(v) for k, v in ep.splitting.items()}, "status": ep.status,
+    }
+
+
+def singularity_graph(
+    family,
+    plane: tuple[str, str],
+    fixed: Mapping[str, float] | None = None,
+    window: Mapping[str, tuple[float, float]] | None = None,
+    *,
+    cuts: bool = True,
+    cut_window: Mapping[str, tuple[float, float]] | None = None,
+    track: tuple[str, float] | None = None,
+    labels: Callable[[DiabolicalPoint], Mapping[str, Any]] | None = None,
+    search: EPSearch | None = None,
+    progress: bool | None = None,
+    **find_options: Any,
+) -> nx.MultiDiGraph:
+    """The DPs of the base family in ``window``, their EPs in ``plane`` and how they connect.
+
+    Parameters
+    ----------
+    family, plane, fixed, window
+        As for :func:`pathfollow.find_eps` (``window = {plane[0]: (a, b), "frequency": (f0, f1)}``).
+    cuts : bool
+        Continue the two branch cuts of every EP (:func:`pathfollow.branch_cuts`).
+    cut_window : mapping, optional
+        The box in ``plane`` the cuts are followed in; a cut leaving it is a ray. Default: the
+        window's ``plane[0]`` range widened to hold every EP (10 % margin), and twice the EPs'
+        ``plane[1]`` extent.
+    track : (str, float), optional
+        ``(param, end)``: trace every EP's curve in a third parameter down to ``end``
+        (:func:`pathfollow.track_ep`), e.g. ``("d", 0.0)``.
+    labels : callable, optional
+        ``labels(dp) -> dict`` of model indices stored on the DP node (``problems.rotor6.indices``
+        gives s, t, alpha, beta, epsilon, sigma; ``problems.string.indices`` n, m, epsilon, delta).
+    search : EPSearch, optional
+        A result of :func:`pathfollow.find_eps` to reuse instead of searching again.
+    progress : bool, optional
+        A progress bar over the EPs (default: only on a terminal).
+
+    Returns
+    -------
+    networkx.MultiDiGraph
+        Nodes "DP0", "DP1", ... and "EP0", ... with ``kind`` "DP" or "EP" and their data;
+        edges of ``kind`` "unfolds_to" (DP -> EP), "branch_cut" (EP -> EP, a segment with
+        ``coincide`` "Im" or "Re"), "ray" (a self-loop: an outward cut leaving ``cut_window``)
+        and "ep_curve" (EP -> DP where the tracked curve ends at a DP, else a self-loop).
+        Curves carry their points (``params`` dict of arrays, ``eigenvalues``) and ``status``.
+        Graph attributes: ``plane``, ``fixed``, ``base``, ``window``.
+    """
+    if search is None:
+        search = find_eps(family, plane, fixed, window, **find_options)
+    plane = tuple(search.plane)
+    g = nx.MultiDiGraph(plane=list(plane), fixed=dict(search.fixed), base=dict(search.base), window={k: list(v) for k, v in (window or {}).items()})
+    dp_ids, ep_ids = {}, {}
+    for i, dp in enumerate(search.diabolical_points):
+        dp_ids[id(dp)] = node = f"DP{i}"
+        g.add_node(node, kind="DP", params=dict(dp.params), eigenvalue=complex(dp.eigenvalue), branches=list(dp.branches),
+                   krein=[0 if k is None else int(k) for k in dp.krein], signature=dp.signature or "", note=dp.note,
+                   **dict(labels(dp) if labels else {}))
+    for j, ep in enumerate([*search, *search.flagged]):
+        ep_ids[id(ep)] = node = f"EP{j}"
+        g.add_node(node, flagged=ep.parent is None, **_ep_attributes(ep))
+        if ep.parent is not None:
+            g.add_edge(dp_ids[id(ep.parent)], node, key="unfolds_to", kind="unfolds_to")
+    eps = list(search)
+    if cuts and eps:
+        if cut_window is None:  # the window and every EP, with a margin
+            xs, ys = ([ep.params[k] for ep in eps] for k in plane)
+            a, b = min(*xs, window[plane[0]][0]), max(*xs, window[plane[0]][1])
+            span = max(abs(y) for y in ys) or 1.0
+            cut_window = {plane[0]: (a - 0.1 * (b - a), b + 0.1 * (b - a)), plane[1]: (-2 * span, 2 * span)}
+        for ep in tqdm(eps, desc="branch cuts", disable=None if progress is None else not progress, leave=False):
+            for cut in branch_cuts(family, ep, plane, cut_window, others=eps):
+                a = ep_ids[id(ep)]
+                b = ep_ids[id(cut.end)] if cut.end is not None else a
+                key = f"{cut.kind}_{cut.coincide}"
+                if cut.kind == "segment" and (g.has_edge(b, a, key) or g.has_edge(a, b, key)):
+                    continue  # the same segment, found from its other end
+                g.add_edge(a, b, key=key, kind="branch_cut" if cut.kind == "segment" else "ray", coincide=cut.coincide,
+                           params={k: np.asarray(v) for k, v in cut.params.items()}, eigenvalues=np.asarray(cut.eigenvalues),
+                           status=cut.status, message=cut.message)
+    if track is not None:
+        param, end = track
+        if param in plane or param not in family.params:
+            raise InvalidInputError(f"track must name a parameter of the family outside the plane {plane}, got {param!r}")
+        for ep in eps:
+            curve = track_ep(family, ep, param, (ep.params[param], float(end)))
+            a = ep_ids[id(ep)]
+            target = a
+            if curve.status == "dp" and ep.parent is not None:  # it ends at its parent when it reaches the DP's coordinates
+                gap = max(abs(curve.endpoint[k] - ep.parent.params[k]) for k in curve.endpoint)
+                target = dp_ids[id(ep.parent)] if gap <= 1e-3 * (1 + max(abs(v) for v in curve.endpoint.values())) else a
+            g.add_edge(a, target, key=f"ep_curve_{param}", kind="ep_curve", param=param,
+                       params={k: np.asarray(v) for k, v in curve.params.items()}, eigenvalues=np.asarray(curve.eigenvalue),
+                       status=curve.status, message=curve.message)
+    return g

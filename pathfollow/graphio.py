@@ -1,0 +1,174 @@
+"""Exact GraphML and JSON round trips of networkx graphs whose attributes hold complex numbers and arrays.
+
+Attributes that GraphML and JSON cannot hold natively (complex numbers, numpy arrays, tuples,
+dicts with non-string keys, numpy scalars) are encoded as tagged JSON objects — in GraphML as
+strings with the prefix ``pf-json:`` — and decoded on reading: every node, edge, key and
+attribute comes back equal, arrays with their dtype and shape. Floats are written with
+``repr`` and so are exact.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = ["write_graph", "read_graph"]
+
+_TAG = "__pf__"
+_PREFIX = "pf-json:"
+_FORMAT = "pathfollow-graph"
+
+
+def _encode(v: Any) -> Any:
+    """A JSON-ready value that :func:`_decode` turns back into ``v``."""
+    if v is None or isinstance(v, (bool, str)):
+        return v
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    if isinstance(v, (complex, np.complexfloating)):
+        return {_TAG: "complex", "re": float(v.real), "im": float(v.imag)}
+    if isinstance(v, np.ndarray):
+        if v.dtype.kind not in "biufc":
+            raise InvalidInputError(f"cannot write an array of dtype {v.dtype}: use numbers")
+        out = {_TAG: "ndarray", "dtype": v.dtype.str, "shape": list(v.shape), "re": v.real.ravel().tolist()}
+        if v.dtype.kind == "c":
+            out["im"] = v.imag.ravel().tolist()
+        return out
+    if isinstance(v, tuple):
+        return {_TAG: "tuple", "items": [_encode(x) for x in v]}
+    if isinstance(v, list):
+        return [_encode(x) for x in v]
+    if isinstance(v, dict):
+        if all(isinstance(k, str) for k in v) and _TAG not in v:
+            return {k: _encode(x) for k, x in v.items()}
+        return {_TAG: "dict", "items": [[_encode(k), _encode(x)] for k, x in v.items()]}
+    raise InvalidInputError(f"cannot write an attribute of type {type(v).__name__}: use numbers, strings, arrays, lists or dicts")
+
+
+def _decode(v: Any) -> Any:
+    if isinstance(v, list):
+        return [_decode(x) for x in v]
+    if not isinstance(v, dict):
+        return v
+    tag = v.get(_TAG)
+    if tag is None:
+        return {k: _decode(x) for k, x in v.items()}
+    if tag == "complex":
+        return complex(v["re"], v["im"])
+    if tag == "ndarray":
+        dtype = np.dtype(v["dtype"])
+        if dtype.kind != "c":
+            return np.array(v["re"], dtype=dtype).reshape(v["shape"])
+        data = np.empty(len(v["re"]), dtype=dtype)
+        data.real, data.imag = v["re"], v["im"]  # (re + 1j * im would turn an infinite im into nan + inf j)
+        return data.reshape(v["shape"])
+    if tag == "tuple":
+        return tuple(_decode(x) for x in v["items"])
+    if tag == "dict":
+        return {_decode(k): _decode(x) for k, x in v["items"]}
+    raise InvalidInputError(f"unknown encoded value {tag!r} in the graph file")
+
+
+_XML_UNSAFE = re.compile("[\x00-\x08\x0b-\x1f\ud800-\udfff\ufffe\uffff]")  # lost or refused by XML text (\r included)
+_ID_UNSAFE = re.compile("[\t\n]")  # ids are XML attributes: whitespace there is normalised
+
+
+def _plain(v: str) -> bool:
+    return bool(v) and not v.startswith(_PREFIX) and not _XML_UNSAFE.search(v)
+
+
+def _id(n: Any) -> str:
+    return n if isinstance(n, str) and _plain(n) and not _ID_UNSAFE.search(n) else _PREFIX + json.dumps(_encode(n))
+
+
+def _to_graphml(v: Any) -> Any:
+    """Native GraphML types stay; anything else (and strings XML would not keep) becomes a tagged string."""
+    if isinstance(v, (bool, int, float)) and not isinstance(v, np.generic) or (isinstance(v, str) and _plain(v)):
+        return v
+    if isinstance(v, np.generic) and v.dtype.kind in "biuf":
+        return v.item()
+    return _PREFIX + json.dumps(_encode(v))
+
+
+def _from_graphml(v: Any) -> Any:
+    return _decode(json.loads(v[len(_PREFIX):])) if isinstance(v, str) and v.startswith(_PREFIX) else v
+
+
+def _suffix(path) -> str:
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".json", ".graphml"):
+        raise InvalidInputError(f"graph files end in .json or .graphml, got {str(path)!r}")
+    return suffix
+
+
+def write_graph(g: nx.Graph, path) -> None:
+    """Write ``g`` (any networkx graph) to ``path``: GraphML (``.graphml``) or JSON (``.json``)."""
+    if _suffix(path) == ".json":
+        data = {
+            "format": _FORMAT, "version": 1, "directed": g.is_directed(), "multigraph": g.is_multigraph(),
+            "graph": _encode(dict(g.graph)),
+            "nodes": [[_encode(n), _encode(dict(a))] for n, a in g.nodes(data=True)],
+            "edges": [[_encode(u), _encode(v), _encode(k), _encode(dict(a))] for u, v, k, a in g.edges(keys=True, data=True)]
+            if g.is_multigraph() else [[_encode(u), _encode(v), None, _encode(dict(a))] for u, v, a in g.edges(data=True)],
+        }
+        Path(path).write_text(json.dumps(data, indent=1))
+        return
+    h = nx.MultiDiGraph() if g.is_directed() else nx.MultiGraph()
+    h.graph.update({k: _to_graphml(v) for k, v in g.graph.items()})
+    h.graph["pf_multigraph"] = g.is_multigraph()
+    for n, a in g.nodes(data=True):
+        h.add_node(_id(n), **{k: _to_graphml(v) for k, v in a.items()})
+    edges = g.edges(keys=True, data=True) if g.is_multigraph() else ((u, v, None, a) for u, v, a in g.edges(data=True))
+    for i, (u, v, k, a) in enumerate(edges):
+        h.add_edge(_id(u), _id(v), key=f"e{i}" if k is None else _PREFIX + json.dumps(_encode(k)),
+                   **{key: _to_graphml(x) for key, x in a.items()})
+    nx.write_graphml(h, path)
+
+
+def read_graph(path) -> nx.Graph:
+    """Read a graph written by :func:`write_graph` (suffix ``.graphml`` or ``.json``)."""
+    if not Path(path).exists():
+        raise InvalidInputError(f"no graph file {str(path)!r}")
+    if _suffix(path) == ".json":
+        data = json.loads(Path(path).read_text())
+        if data.get("format") != _FORMAT:
+            raise InvalidInputError(f"{str(path)!r} is not a pathfollow graph file")
+        cls = {(False, False): nx.Graph, (True, False): nx.DiGraph, (False, True): nx.MultiGraph, (True, True): nx.MultiDiGraph}
+        g = cls[data["directed"], data["multigraph"]]()
+        g.graph.update(_decode(data["graph"]))
+        for n, a in data["nodes"]:
+            g.add_node(_decode(n), **_decode(a))
+        for u, v, k, a in data["edges"]:
+            if g.is_multigraph():
+                g.add_edge(_decode(u), _decode(v), key=_decode(k), **_decode(a))
+            else:
+                g.add_edge(_decode(u), _decode(v), **_decode(a))
+        return g
+    h = nx.read_graphml(path, force_multigraph=True)
+    multigraph = h.graph.pop("pf_multigraph", True)
+    for key in ("node_default", "edge_default"):  # added by networkx's reader
+        if h.graph.get(key) == {}:
+            del h.graph[key]
+    directed = h.is_directed()
+    g = {(False, False): nx.Graph, (True, False): nx.DiGraph, (False, True): nx.MultiGraph, (True, True): nx.MultiDiGraph}[directed, multigraph]()
+    g.graph.update({k: _from_graphml(v) for k, v in h.graph.items()})
+    for n, a in h.nodes(data=True):
+        g.add_node(_from_graphml(n), **{k: _from_graphml(v) for k, v in a.items()})
+    for u, v, k, a in h.edges(keys=True, data=True):
+        attrs = {key: _from_graphml(x) for key, x in a.items()}
+        if multigraph:
+            g.add_edge(_from_graphml(u), _from_graphml(v), key=_from_graphml(k), **attrs)
+        else:
+            g.add_edge(_from_graphml(u), _from_graphml(v), **attrs)
+    return g
