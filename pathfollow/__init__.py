@@ -16,6 +16,7 @@ from .exceptional import ExceptionalPoint, locate_ep
 from .families import NonlinearFamily, PolynomialFamily, QuadraticFamily
 from .graph import singularity_graph
 from .graphio import read_graph, write_graph
+from .plots import plot_campbell, plot_plane, plot_surfaces, plot_trajectories
 from .settings import ContinuationSettings
 from .surfaces import EigenvalueSurfaces, eigenvalue_surfaces
 from .system import System
@@ -38,6 +39,10 @@ __all__ = [
     "singularity_graph",
     "read_graph",
     "write_graph",
+    "plot_campbell",
+    "plot_plane",
+    "plot_surfaces",
+    "plot_trajectories",
     "Branch",
     "CampbellDiagram",
     "Crossing",

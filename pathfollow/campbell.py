@@ -288,25 +288,14 @@ class CampbellDiagram:
         """
         import matplotlib.pyplot as plt
 
+        from .plots import plot_campbell
+
         fig = fig or plt.figure(figsize=(7, 7))
         top, bottom = fig.subplots(2, 1, sharex=True)
-        colours = plt.get_cmap("tab20")
-        shown = [i for i, b in enumerate(self.branches) if frequencies == "all" or np.any(b.eigenvalue.imag >= -1e-9)]
-        for i in shown:
-            b = self.branches[i]
-            top.plot(b.p, b.eigenvalue.imag, color=colours(i % 20), lw=1.2, label=b.label)
-            bottom.plot(b.p, b.eigenvalue.real, color=colours(i % 20), lw=1.2)
-        if self.family is not None:
-            for c in self.crossings:
-                if c.kind == "crossing" and set(c.branches) <= set(shown):
-                    top.plot(c.p, c.eigenvalue.imag, "o", color="k", ms=3)
-            for e in self.stability_events:
-                if e.branch in shown:
-                    bottom.plot(e.p, e.eigenvalue.real, "^" if e.direction > 0 else "v", color="r", ms=5)
-        top.set_ylabel("Im λ")
-        bottom.set_ylabel("Re λ")
-        bottom.set_xlabel(self.param)
-        bottom.axhline(0, color="grey", lw=0.5)
+        marks = self.family is not None
+        plot_campbell(self, "imag", top, frequencies, marks)
+        plot_campbell(self, "real", bottom, frequencies, marks)
+        top.set_xlabel("")
         return fig
 
 
@@ -347,7 +336,7 @@ def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int 
 def _refined_guesses(family, values, guesses, tol: float = 1e-10):
     """Eigenpairs of a nonlinear family from approximate eigenvalues (multiple ones repeated).
 
-    Each guess is refined by Newton on ``det T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
+    Guesses that converge onto an eigenvalue found already are dropped. Each guess is refined by Newton on ``det T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
     basins are wide for analytic characteristic functions; eigenvectors span the null space.
     """
     lams, vectors = [], []
@@ -364,6 +353,9 @@ def _refined_guesses(family, values, guesses, tol: float = 1e-10):
                 break
         else:
             raise PathfollowError(f"no eigenvalue found near the guess {z}")
+        if any(abs(lam - z0) <= 1e-8 * max(1.0, abs(lam)) for z0 in lams):
+            log.info("the guess %s converged onto the eigenvalue %s, found already", z, lam)
+            continue  # (its multiplicity is counted from the null space below, once)
         _, sigma, vh = np.linalg.svd(family.matrix(lam, values))
         k = max(1, int(np.sum(sigma <= 1e-8 * max(1.0, sigma[0]))))
         for row in vh[-k:]:

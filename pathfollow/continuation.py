@@ -211,6 +211,9 @@ class Continuation:
                     raise StepFailure(f"the corrector moved more than max_correction={cfg.max_correction} * ds")
                 B = corr.point(X, A.t, iterations, residual)
                 reason = self._rejection(A, B)
+                if reason is None:
+                    B.s, B.ds = A.s + ds, ds
+                    reason = self._accept(A, B, d, ds, retry=ds / 2 >= cfg.ds_min)
             except StepFailure as exc:
                 reason = str(exc)
             if reason is None:
@@ -221,9 +224,7 @@ class Continuation:
             if self.ds < cfg.ds_min:
                 self._finish("failed", f"step size fell below ds_min={cfg.ds_min:g} at p = {A.p:.12g}: {reason}")
                 return
-        B.s, B.ds = A.s + ds, ds
         self.n_steps += 1
-        self._accept(A, B, d, ds)
         A.lu = None  # only the newest point's factorisation is reused
         if iterations < cfg.newton_target:
             factor = cfg.max_growth
@@ -266,10 +267,15 @@ class Continuation:
             changes.append("closure")
         return changes
 
-    def _accept(self, A: Point, B: Point, d: np.ndarray, ds: float) -> None:
+    def _accept(self, A: Point, B: Point, d: np.ndarray, ds: float, retry: bool = False) -> str | None:
+        """Take the step to B, locating what it brackets; with ``retry``, a failed location
+        rejects the step instead (returns why), so a smaller step brackets it more tightly."""
         cfg = self.settings
         lo, hi = self.p_span
         found = [self._locate(A, B, d, ds, key) for key in self._sign_changes(A, B)]
+        failed = [key for _, key, P in found if P is None]
+        if failed and retry:
+            return f"could not locate the {failed[0]} in the step"
         if not lo <= B.p <= hi:
             found.append(self._locate(A, B, d, ds, "end", bound=hi if B.p > hi else lo))
         found.sort(key=lambda item: item[0])
@@ -281,14 +287,14 @@ class Continuation:
                     P.s, P.ds = A.s + sigma, sigma
                     self._points.append(P)
                     self._finish("closed", f"the branch closed on itself after arclength {P.s:.6g}")
-                    return
+                    return None
                 continue
             if key == "end":
                 P = self._on_bound(P, hi if B.p > hi else lo)
                 P.s, P.ds = A.s + sigma, sigma
                 self._points.append(P)
                 self._finish("completed", f"reached the end of p_span at p = {P.p:.12g}")
-                return
+                return None
             event = self.events[int(key[6:])] if key.startswith("event:") else None
             kind = event.name if event else key
             if P is None:  # location failed: the step's end stands in for the point it brackets
@@ -306,10 +312,11 @@ class Continuation:
             log.info("%s at p = %.12g (%s)", kind, point.p, status)
             if key in cfg.stop_at or (event is not None and event.terminal):
                 self._finish("stopped", f"stopped at the {kind} at p = {point.p:.12g}")
-                return
+                return None
         self._previous = A
         if not B_appended:
             self._points.append(B)
+        return None
 
     def _on_bound(self, P: Point, bound: float) -> Point:
         """P moved onto ``p = bound`` exactly (it is there to the location tolerance already)."""
@@ -338,6 +345,8 @@ class Continuation:
             P = cache[near]
             guess = P.X + (sigma - near) / float(row @ P.t) * P.t
             X, iterations, residual = corr.newton(guess, row, row @ A.X + sigma, 3 * self.settings.max_newton, guard=False)
+            if corr.norm(X - guess) > 2 * ds:  # converged onto another branch crossing the hyperplane
+                raise StepFailure(f"the corrector left the step between p = {A.p:.12g} and {B.p:.12g}")
             return corr.point(X, P.t, iterations, residual)
 
         def point_at(sigma: float) -> Point:

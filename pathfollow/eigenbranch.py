@@ -20,6 +20,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from .continuation import Continuation, other_branch_start
 from .corrector import Corrector, StepFailure
@@ -264,7 +265,7 @@ def _through_ep(system, run, branch, lam, lam_before, settings, direction):
 
     The other branch leaves along ``i`` times the ``(u, lam)`` part of the arriving
     branch's tangent (taken at the last regular point), tried with shrinking steps until
-    the first point lies beyond the EP.
+    the first point lies beyond the EP and within a few steps of it.
     """
     n = system.n
     outgoing = 1j * (lam_before - lam)
@@ -280,14 +281,14 @@ def _through_ep(system, run, branch, lam, lam_before, settings, direction):
     du, dlam = system.unpack(arriving[:-1])
     phi = np.r_[system.pack(1j * du, 1j * dlam), 0.0]  # orthogonal to ``arriving`` in the weighted norm
     X = np.r_[branch.x[-1], branch.p[-1]]
-    for ds in (1e-3, 1e-4, 1e-5):  # a smaller step when the first landed back on the arriving branch
+    for ds in (1e-3, 1e-4, 1e-5):  # a smaller step when the first landed back on the arriving branch or far away
+        step = min(settings.ds, ds)
         try:
-            first = other_branch_start(
-                run.system, settings.updated(ds=min(settings.ds, ds)), X, arriving, orient, phi, run.corrector.weights
-            )
+            first = other_branch_start(run.system, settings.updated(ds=step), X, arriving, orient, phi, run.corrector.weights)
         except PathfollowError:
             continue
-        if direction * (first.p - X[-1]) >= 0:  # the other branch goes on in the same direction
+        near = run.corrector.norm(first.X - X) <= 3 * step  # not a point of some other branch on the hyperplane
+        if near and direction * (first.p - X[-1]) >= 0:  # the other branch goes on in the same direction
             return first
     return None
 
@@ -351,7 +352,9 @@ def _dense(segments, p_eval: np.ndarray, status: str, message: str):
                 try:
                     X = corr.newton(np.r_[guess, pv], e_p, pv, max_iter=20)[0]
                 except StepFailure as exc:
-                    return ps, lams, us, "failed", f"dense output failed at p = {pv:.12g}: {exc}"
+                    X = _on_semisimple(system, guess, pv)  # exactly at a DP the fixed-p system is singular
+                    if X is None:
+                        return ps, lams, us, "failed", f"dense output failed at p = {pv:.12g}: {exc}"
             u, lam = system.unpack(X[:-1])
             ps.append(pv)
             lams.append(lam)
@@ -362,6 +365,23 @@ def _dense(segments, p_eval: np.ndarray, status: str, message: str):
                 status, message = "failed", f"the branch does not reach p = {pv:.12g}"
             return ps, lams, us, status, message
     return ps, lams, us, status, message
+
+
+def _on_semisimple(system: EigenSystem, x: np.ndarray, p: float, tol: float = 1e-12) -> np.ndarray | None:
+    """Minimum-norm Gauss-Newton at fixed ``p`` from ``x``, for a ``p`` at a semisimple multiple eigenvalue.
+
+    There the eigenpairs with ``c^H u = 1`` form an affine family sharing one eigenvalue, and
+    the minimum-norm steps converge to the member nearest the (interpolated) guess: the
+    eigenvalue exact, the eigenvector the branch's to the interpolation error.
+    """
+    for _ in range(20):
+        r = system.F(x, p)
+        if np.linalg.norm(r) <= tol * max(1.0, np.linalg.norm(x)):
+            return np.r_[x, p]
+        J = system.jac(x, p)[0]
+        step = spla.lsqr(J, r, atol=1e-15, btol=1e-15)[0] if sp.issparse(J) else np.linalg.lstsq(J, r, rcond=None)[0]
+        x = x - step
+    return None
 
 
 def _hermite(x0, x1, tangents, h: float, w: float) -> np.ndarray:

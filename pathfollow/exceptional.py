@@ -249,7 +249,10 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
             break
         step = np.linalg.norm(dx)
         if it >= 3 and step > 2 * previous and history[-1] > history[-2]:
-            status, message = "diverged", "Newton corrections grew: the guess is too far from an EP"
+            if history[-1] <= 1e-10:  # rounding noise, not divergence
+                status, message = "converged", "residual at rounding level"
+            else:
+                status, message = "diverged", "Newton corrections grew: the guess is too far from an EP"
             break
         x = x + dx
         previous = step

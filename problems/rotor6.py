@@ -19,7 +19,7 @@ import pathfollow as pf
 
 __all__ = [
     "K1", "D1", "N1", "FIG1", "family", "matrices", "UnperturbedBranch", "unperturbed_branches", "crossing",
-    "coefficients", "sensitivity", "c_coefficient", "bubble_boundaries", "exceptional_points",
+    "coefficients", "sensitivity", "c_coefficient", "bubble_boundaries", "cf2", "exceptional_points",
     "exceptional_points_at_rest", "circulatory_real_parts", "dissipative_eigenvalues", "branch_cut", "indices",
 ]
 
@@ -226,23 +226,31 @@ def bubble_boundaries(b1, b2, K=None, n=3) -> tuple[float, float] | None:
     return tuple(sorted(4 * (s * eps - t * sig) / (base + r) for r in (root, -root)))
 
 
-def exceptional_points(b1, b2, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> list[tuple[float, float]]:
-    """The EPs ``(Omega_EP, kappa_EP)`` of eq. (cf1)-(cf2) unfolding from the crossing of ``b1`` and ``b2``
-    (empty when ``N/D < 0`` or ``D = 0``: the crossing produces no EP)."""
+def cf2(b1, b2, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> tuple[float, float, float]:
+    """``(U, D, N)`` of eq. (cf2) at the crossing of ``b1`` and ``b2``: EPs exist iff ``N/D > 0``."""
     K, D, N = _perturbation(K, D, N, n)
     s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
-    Omega0, _ = crossing(b1, b2)
     A1, A2, B1, B2 = coefficients(b1, b2, delta, 0.0, nu, K, D, N, n)
     I, J = _IJ(eps, sig)
     Kst = _block(K, s, t)
-    trKss, trKtt = np.trace(_block(K, s, s)), np.trace(_block(K, t, t))
     tKJ, tKI = np.trace(Kst @ J), np.trace(Kst @ I)
     mix = alpha * ws * B1.imag - beta * wt * A1.imag
     U = (A2.real * tKJ - B2.real * tKI) / mix
     Dn = U**2 + alpha * beta * ((tKJ / (2 * np.sqrt(ws * wt))) ** 2 + (tKI / (2 * np.sqrt(ws * wt))) ** 2)
     Nn = (mix / (4 * ws * wt)) ** 2 + alpha * beta * ((A2.real / (2 * np.sqrt(ws * wt))) ** 2 + (B2.real / (2 * np.sqrt(ws * wt))) ** 2)
+    return float(U), float(Dn), float(Nn)
+
+
+def exceptional_points(b1, b2, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> list[tuple[float, float]]:
+    """The EPs ``(Omega_EP, kappa_EP)`` of eq. (cf1)-(cf2) unfolding from the crossing of ``b1`` and ``b2``
+    (empty when ``N/D < 0`` or ``D = 0``: the crossing produces no EP)."""
+    U, Dn, Nn = cf2(b1, b2, delta, nu, K, D, N, n)
     if Dn == 0 or Nn / Dn < 0:
         return []  # a vanishing coupling block (D = 0) or N/D < 0: no EP
+    K = _perturbation(K, None, None, n)[0]
+    s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
+    Omega0, _ = crossing(b1, b2)
+    trKss, trKtt = np.trace(_block(K, s, s)), np.trace(_block(K, t, t))
     r = np.sqrt(Nn / Dn)
     slope = (4 * ws * wt * U - beta * ws * trKtt + alpha * wt * trKss) / (4 * ws * wt * (t * sig - s * eps))
     return [(Omega0 + slope * r, r), (Omega0 - slope * r, -r)]

@@ -84,7 +84,7 @@ def test_string_eps_converge_to_s16_and_s18_as_damping_vanishes(n, m, mu_ratio):
     errors, lam_errors = [], []
     for d in ds:
         mu = mu_ratio * d
-        for (Omega, k), lam in zip(sorted(string.exceptional_points(n, m, 1, d, mu)), [None, None]):
+        for Omega, k in sorted(string.exceptional_points(n, m, 1, d, mu)):
             ep = pf.locate_ep(fam, {"Omega": Omega, "k": k, "lambda": 1j * omega0}, ("Omega", "k"), {"d": d, "mu": mu})
             assert ep.success and ep.residual <= 1e-10
             errors.append(abs(ep.params["Omega"] - Omega) + abs(ep.params["k"] - k))

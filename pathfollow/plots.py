@@ -1,0 +1,137 @@
+"""Figures: Campbell and decay-rate diagrams, eigenvalue surfaces, the parameter plane, complex-plane trajectories.
+
+Every function draws into a given matplotlib ``Axes`` (or makes one) and returns it, so
+figures compose into panels. DPs are filled dots, EPs open circles, branch cuts bold lines:
+the paper's conventions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+__all__ = ["plot_campbell", "plot_surfaces", "plot_plane", "plot_trajectories"]
+
+_PART = {"imag": (np.imag, "Im λ"), "real": (np.real, "Re λ")}
+_CUT_STYLE = {"Im": {"color": "k", "lw": 2.5}, "Re": {"color": "tab:red", "lw": 2.5}}
+
+
+def _part(part: str):
+    if part not in _PART:
+        raise ValueError(f"part must be 'imag' or 'real', got {part!r}")
+    return _PART[part]
+
+
+def _axes(ax, projection=None):
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    return plt.figure(figsize=(6, 5)).add_subplot(projection=projection)
+
+
+def plot_campbell(diagram, part: str = "imag", ax=None, frequencies: str = "positive", marks: bool = True,
+                  colours: Sequence | None = None, **line):
+    """One panel of a Campbell diagram: ``Im lam`` (``part="imag"``) or the decay rates ``Re lam``
+    of every branch against the parameter, one colour per branch (the same in both panels);
+    crossings (DPs) marked on the ``Im`` panel, stability events on the ``Re`` panel."""
+    import matplotlib.pyplot as plt
+
+    f, label = _part(part)
+    ax = _axes(ax)
+    cmap = plt.get_cmap("tab20")
+    shown = [i for i, b in enumerate(diagram.branches) if frequencies == "all" or np.any(b.eigenvalue.imag >= -1e-9)]
+    for i in shown:
+        b = diagram.branches[i]
+        ax.plot(b.p, f(b.eigenvalue), color=colours[i] if colours is not None else cmap(i % 20), **{"lw": 1.2, **line})
+    if marks and part == "imag":
+        for c in diagram.crossings:
+            if c.kind == "crossing" and set(c.branches) <= set(shown):
+                ax.plot(c.p, c.eigenvalue.imag, "o", color="k", ms=3)
+    if marks and part == "real":
+        for e in diagram.stability_events:
+            if e.branch in shown:
+                ax.plot(e.p, e.eigenvalue.real, "^" if e.direction > 0 else "v", color="r", ms=5)
+        ax.axhline(0, color="grey", lw=0.5)
+    ax.set_xlabel(diagram.param)
+    ax.set_ylabel(label)
+    return ax
+
+
+def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cuts: Iterable = (), cmap: str = "viridis",
+                  alpha: float = 0.75, sort: bool = True):
+    """The sheets of :class:`pathfollow.EigenvalueSurfaces` as 3-D surfaces of ``Im lam`` or ``Re lam``
+    over the plane, with EPs (``ExceptionalPoint`` or singularity-graph node dicts) as open circles
+    and branch cuts (``BranchCut`` or graph edge dicts) as bold lines on the surface.
+
+    ``sort`` draws the plotted part sorted pointwise: the same surfaces as a set, without the
+    walls a continued sheet shows where its identity changes across a branch cut.
+    """
+    f, label = _part(part)
+    ax = _axes(ax, "3d")
+    X, Y = np.meshgrid(surfaces.x, surfaces.y)
+    Z = f(surfaces.eigenvalues)
+    if sort:
+        Z = np.sort(Z, axis=2)
+    for s in range(Z.shape[2]):
+        ax.plot_surface(X, Y, Z[:, :, s], cmap=cmap, alpha=alpha, linewidth=0, antialiased=True)
+    px, py = surfaces.plane
+    for ep in eps:
+        params, lam = (ep["params"], ep["eigenvalue"]) if isinstance(ep, dict) else (ep.params, ep.eigenvalue)
+        ax.scatter([params[px]], [params[py]], [f(lam)], s=40, facecolors="white", edgecolors="k", depthshade=False, zorder=10)
+    for cut in cuts:
+        coincide, params, lams = (cut["coincide"], cut["params"], cut["eigenvalues"]) if isinstance(cut, dict) else (
+            cut.coincide, cut.params, cut.eigenvalues)
+        if len(lams):
+            ax.plot(params[px], params[py], f(lams[:, 0]), zorder=9, **_CUT_STYLE[coincide])
+    ax.set_xlabel(px)
+    ax.set_ylabel(py)
+    ax.set_zlabel(label)
+    return ax
+
+
+def plot_plane(graph, ax=None, kinds: Sequence[str] = ("branch_cut", "ray"), where=None):
+    """The parameter plane of a singularity graph: DPs (dots), EPs (open circles) and the projections
+    of the branch cuts (black: imaginary parts coincide, red: real parts). ``where(node_attrs)``
+    selects the nodes drawn (default all)."""
+    ax = _axes(ax)
+    px, py = graph.graph["plane"]
+    keep = {n for n, a in graph.nodes(data=True) if where is None or where(a)}
+    for u, v, a in graph.edges(data=True):
+        if a["kind"] in kinds and u in keep and len(a["params"][px]):
+            ax.plot(a["params"][px], a["params"][py], **{**_CUT_STYLE[a["coincide"]], "lw": 1.8})
+    for n in keep:
+        a = graph.nodes[n]
+        x, y = a["params"][px], a["params"].get(py, 0.0)
+        if a["kind"] == "DP":
+            ax.plot(x, y, "o", color="tab:red", ms=5, zorder=5)
+        else:
+            ax.plot(x, y, "o", mfc="white", mec="k", ms=6, zorder=6)
+    ax.set_xlabel(px)
+    ax.set_ylabel(py)
+    return ax
+
+
+def plot_trajectories(branches, ax=None, points: Iterable = (), colours: Sequence | None = None, **line):
+    """Eigenvalue trajectories ``lam(p)`` in the complex plane (``Re lam`` across, ``Im lam`` up) for
+    branches (``EigenBranch`` or a ``CampbellDiagram``), with ``points`` (DPs as dots, EPs as open
+    circles: objects or graph node dicts with ``kind``/``eigenvalue``)."""
+    import matplotlib.pyplot as plt
+
+    ax = _axes(ax)
+    branches = getattr(branches, "branches", branches)
+    cmap = plt.get_cmap("tab20")
+    for i, b in enumerate(branches):
+        ax.plot(b.eigenvalue.real, b.eigenvalue.imag, color=colours[i] if colours is not None else cmap(i % 20),
+                **{"lw": 1.0, **line})
+    for q in points:
+        kind = q["kind"] if isinstance(q, dict) else ("EP" if hasattr(q, "generalized_eigenvector") else "DP")
+        lam = q["eigenvalue"] if isinstance(q, dict) else q.eigenvalue
+        if kind == "DP":
+            ax.plot(lam.real, lam.imag, "o", color="tab:red", ms=5, zorder=5)
+        else:
+            ax.plot(lam.real, lam.imag, "o", mfc="white", mec="k", ms=6, zorder=6)
+    ax.set_xlabel("Re λ")
+    ax.set_ylabel("Im λ")
+    return ax
