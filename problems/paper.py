@@ -76,6 +76,7 @@ def fig1(span=(0.0, 3.0), n_eval: int = 301):
     panels[3].set_xlabel("Omega")
     panels[3].set_ylabel("Re λ")
     panels[3].set_zlabel("Im λ")
+    panels[3].set_zlim(0, 10)
     pf.plot_campbell(cds["perturbed"], "imag", panels[4])
     pf.plot_campbell(cds["perturbed"], "real", panels[5])
     for ax, letter, text in zip(panels, "abcdef", ["unperturbed (i5)", "kappa = 0.2", "kappa = 0.2",
