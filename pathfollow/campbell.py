@@ -288,15 +288,37 @@ class CampbellDiagram:
         """
         import matplotlib.pyplot as plt
 
-        from .plots import plot_campbell
-
         fig = fig or plt.figure(figsize=(7, 7))
         top, bottom = fig.subplots(2, 1, sharex=True)
         marks = self.family is not None
-        plot_campbell(self, "imag", top, frequencies, marks)
-        plot_campbell(self, "real", bottom, frequencies, marks)
+        self.panel("imag", top, frequencies, marks)
+        self.panel("real", bottom, frequencies, marks)
         top.set_xlabel("")
         return fig
+
+    def panel(self, part: str, ax, frequencies: str = "positive", marks: bool = True, colours=None, **line):
+        """Draw ``Im lam`` (``part="imag"``, crossings marked) or ``Re lam`` (``"real"``, stability
+        events marked) of the branches against the parameter into ``ax``, one colour per branch."""
+        import matplotlib.pyplot as plt
+
+        f = np.imag if part == "imag" else np.real
+        cmap = plt.get_cmap("tab20")
+        shown = [i for i, b in enumerate(self.branches) if frequencies == "all" or np.any(b.eigenvalue.imag >= -1e-9)]
+        for i in shown:
+            b = self.branches[i]
+            ax.plot(b.p, f(b.eigenvalue), color=colours[i] if colours is not None else cmap(i % 20), **{"lw": 1.2, **line})
+        if marks and part == "imag":
+            for c in self.crossings:
+                if c.kind == "crossing" and set(c.branches) <= set(shown):
+                    ax.plot(c.p, c.eigenvalue.imag, "o", color="k", ms=3)
+        if marks and part == "real":
+            for e in self.stability_events:
+                if e.branch in shown:
+                    ax.plot(e.p, e.eigenvalue.real, "^" if e.direction > 0 else "v", color="r", ms=5)
+            ax.axhline(0, color="grey", lw=0.5)
+        ax.set_xlabel(self.param)
+        ax.set_ylabel("Im λ" if part == "imag" else "Re λ")
+        return ax
 
 
 def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list[tuple[float, float]]:

@@ -34,29 +34,9 @@ def _axes(ax, projection=None):
 def plot_campbell(diagram, part: str = "imag", ax=None, frequencies: str = "positive", marks: bool = True,
                   colours: Sequence | None = None, **line):
     """One panel of a Campbell diagram: ``Im lam`` (``part="imag"``) or the decay rates ``Re lam``
-    of every branch against the parameter, one colour per branch (the same in both panels);
-    crossings (DPs) marked on the ``Im`` panel, stability events on the ``Re`` panel."""
-    import matplotlib.pyplot as plt
-
-    f, label = _part(part)
-    ax = _axes(ax)
-    cmap = plt.get_cmap("tab20")
-    shown = [i for i, b in enumerate(diagram.branches) if frequencies == "all" or np.any(b.eigenvalue.imag >= -1e-9)]
-    for i in shown:
-        b = diagram.branches[i]
-        ax.plot(b.p, f(b.eigenvalue), color=colours[i] if colours is not None else cmap(i % 20), **{"lw": 1.2, **line})
-    if marks and part == "imag":
-        for c in diagram.crossings:
-            if c.kind == "crossing" and set(c.branches) <= set(shown):
-                ax.plot(c.p, c.eigenvalue.imag, "o", color="k", ms=3)
-    if marks and part == "real":
-        for e in diagram.stability_events:
-            if e.branch in shown:
-                ax.plot(e.p, e.eigenvalue.real, "^" if e.direction > 0 else "v", color="r", ms=5)
-        ax.axhline(0, color="grey", lw=0.5)
-    ax.set_xlabel(diagram.param)
-    ax.set_ylabel(label)
-    return ax
+    (see :meth:`pathfollow.CampbellDiagram.panel`)."""
+    _part(part)
+    return diagram.panel(part, _axes(ax), frequencies, marks, colours, **line)
 
 
 def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cuts: Iterable = (), cmap: str = "viridis",

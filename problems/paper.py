@@ -8,6 +8,8 @@ these functions; :func:`graphs` builds one singularity graph per model.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 import pathfollow as pf
@@ -26,7 +28,8 @@ MODELS = {
     "rotor6": dict(family=rotor6.family, plane=("Omega", "kappa"), fixed={"delta": 0.1, "nu": 0.2},
                    window={"Omega": (0.0, 2.5), "frequency": (0.0, 10.0)}, labels=rotor6.indices),
     "shaft": dict(family=shaft.family, plane=("Omega", "kappa"), fixed={"mu1": 0.1, "mu2": 0.2, "beta": 0.2},
-                  window={"Omega": (-3.0, 3.0), "frequency": (0.0, 5.0)}, labels=None),
+                  window={"Omega": (-3.0, 3.0), "frequency": (0.0, 5.0)},
+                  labels=partial(rotor6.indices, n=1, omega=(2.0,))),  # (e1) is (i1) with n = 1, omega_1 = 2
     "string": dict(family=string.family, plane=("Omega", "k"), fixed={"d": 0.3, "mu": 0.0},
                    window={"Omega": (0.0, 0.99), "frequency": (0.0, 4.0)}, labels=string.indices),
 }
