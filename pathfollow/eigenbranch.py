@@ -182,9 +182,13 @@ def follow_eigenvalue(
         raise InvalidInputError(f"u0 must be a finite non-zero vector of {family.n} entries")
     direction = 1 if b > a else -1
     width = abs(b - a)
+    # the residual of a unit eigenvector cannot drop below rounding in ||L||: large stiff
+    # matrices (a fine mesh, ||L|| ~ 1/h^2) need a tolerance relative to it
+    L0 = family.matrix(complex(lam0), {**values, param: a})
+    scale = float(abs(L0).sum(axis=1).max()) if sp.issparse(L0) else float(np.abs(L0).sum(axis=1).max())
     settings = ContinuationSettings(
         ds=min(0.02, width / 40), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
-        detect_branch_points=False,
+        detect_branch_points=False, newton_tol=max(1e-10, 1e3 * np.finfo(float).eps * scale),
     )
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
 
