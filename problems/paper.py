@@ -239,11 +239,11 @@ def fig5(d: float = 0.3, graph=None):
     for node in n1_eps:
         a = g.nodes[node]
         axes[1].plot(a["params"]["Omega"], a["params"]["k"], "o", mfc="white", mec="tab:red", ms=6, zorder=7)
-    paper = []
+    s16 = []
     for _, a in g.nodes(data=True):
         if a["kind"] == "DP" and a.get("n"):
             for Omega, k in string.exceptional_points(a["n"], a["m"], a["epsilon"], d):
-                paper.append((Omega, k))
+                s16.append((Omega, k))
                 axes[1].plot(Omega, k, "x", color="0.5", ms=4)
     for ax, part in ((axes[2], "Im"), (axes[3], "Re")):
         for u, v, a in g.edges(data=True):
@@ -258,7 +258,7 @@ def fig5(d: float = 0.3, graph=None):
         ax.set_ylim(-1, 1)
     for ax, letter, text in zip(axes, "abcd", ["unperturbed (s11)", f"EPs, d = {d}", "cuts of Im λ, n = 1", "cuts of Re λ, n = 1"]):
         _label(ax, letter, text)
-    return fig, {"campbell": cds, "graph": g, "n1_dps": n1, "n1_eps": sorted(n1_eps), "s16": paper}
+    return fig, {"campbell": cds, "graph": g, "n1_dps": n1, "n1_eps": sorted(n1_eps), "s16": s16}
 
 
 # ------------------------------------------------------------------------------------------------------------ Fig. 6
