@@ -72,6 +72,8 @@ def singularity_graph(
         Curves carry their points (``params`` dict of arrays, ``eigenvalues``) and ``status``.
         Graph attributes: ``plane``, ``fixed``, ``base``, ``window``.
     """
+    if track is not None and (track[0] in plane or track[0] not in family.params):
+        raise InvalidInputError(f"track must name a parameter of the family outside the plane {tuple(plane)}, got {track[0]!r}")
     if search is None:
         search = find_eps(family, plane, fixed, window, **find_options)
     plane = tuple(search.plane)
@@ -106,8 +108,6 @@ def singularity_graph(
                            status=cut.status, message=cut.message)
     if track is not None:
         param, end = track
-        if param in plane or param not in family.params:
-            raise InvalidInputError(f"track must name a parameter of the family outside the plane {plane}, got {param!r}")
         for ep in eps:
             curve = track_ep(family, ep, param, (ep.params[param], float(end)))
             a = ep_ids[id(ep)]

@@ -121,3 +121,8 @@ def test_bad_graph_paths_are_named(tmp_path):
         pf.read_graph(tmp_path / "missing.json")
     with pytest.raises(pf.InvalidInputError, match="type object"):
         pf.write_graph(nx.Graph(x=object()), tmp_path / "g.json")
+
+
+def test_a_bad_track_parameter_is_refused_before_any_work():
+    with pytest.raises(pf.InvalidInputError, match="track must name"):
+        pf.singularity_graph(string.family(), ("Omega", "k"), {"d": 0.1}, {"Omega": (0.3, 0.4)}, track=("k", 0.0))
