@@ -24,6 +24,8 @@ __all__ = ["write_graph", "read_graph"]
 _TAG = "__pf__"
 _PREFIX = "pf-json:"
 _FORMAT = "pathfollow-graph"
+_CLASSES = {(False, False): nx.Graph, (True, False): nx.DiGraph, (False, True): nx.MultiGraph, (True, True): nx.MultiDiGraph}
+"""The networkx class for ``(directed, multigraph)``."""
 
 
 def _encode(v: Any) -> Any:
@@ -144,8 +146,7 @@ def read_graph(path) -> nx.Graph:
         data = json.loads(Path(path).read_text())
         if data.get("format") != _FORMAT:
             raise InvalidInputError(f"{str(path)!r} is not a pathfollow graph file")
-        cls = {(False, False): nx.Graph, (True, False): nx.DiGraph, (False, True): nx.MultiGraph, (True, True): nx.MultiDiGraph}
-        g = cls[data["directed"], data["multigraph"]]()
+        g = _CLASSES[data["directed"], data["multigraph"]]()
         g.graph.update(_decode(data["graph"]))
         for n, a in data["nodes"]:
             g.add_node(_decode(n), **_decode(a))
@@ -161,7 +162,7 @@ def read_graph(path) -> nx.Graph:
         if h.graph.get(key) == {}:
             del h.graph[key]
     directed = h.is_directed()
-    g = {(False, False): nx.Graph, (True, False): nx.DiGraph, (False, True): nx.MultiGraph, (True, True): nx.MultiDiGraph}[directed, multigraph]()
+    g = _CLASSES[directed, multigraph]()
     g.graph.update({k: _from_graphml(v) for k, v in h.graph.items()})
     for n, a in h.nodes(data=True):
         g.add_node(_from_graphml(n), **{k: _from_graphml(v) for k, v in a.items()})

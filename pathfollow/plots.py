@@ -11,6 +11,8 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from .errors import InvalidInputError
+
 __all__ = ["plot_campbell", "plot_surfaces", "plot_plane", "plot_trajectories"]
 
 _PART = {"imag": (np.imag, "Im λ"), "real": (np.real, "Re λ")}
@@ -19,7 +21,7 @@ _CUT_STYLE = {"Im": {"color": "k", "lw": 2.5}, "Re": {"color": "tab:red", "lw": 
 
 def _part(part: str):
     if part not in _PART:
-        raise ValueError(f"part must be 'imag' or 'real', got {part!r}")
+        raise InvalidInputError(f"part must be 'imag' or 'real', got {part!r}")
     return _PART[part]
 
 

@@ -82,8 +82,9 @@ def eigenvalue_surfaces(
         the DP or EP of interest, where the interacting eigenvalues are easy to pick, but not on
         it (there the guesses of a nonlinear family coincide).
     pairs : sequence of (complex, ndarray), optional
-        The starting eigenpairs at the start node (then ``center`` and ``sheets`` are not used;
-        method "arclength"), e.g. continued there from an unperturbed problem.
+        The starting eigenpairs at the start node, one sheet each in this order (then ``center``
+        and ``sheets`` are not used; method "arclength"), e.g. continued there from an
+        unperturbed problem.
     **changes
         Continuation settings for :func:`follow_eigenvalue`.
     """
@@ -106,7 +107,7 @@ def eigenvalue_surfaces(
         sheets = lam.size
     else:
         lam, U = initial_eigenpairs(family, values, k=max(sheets, 6) if family.sparse else None, shift=center)
-    order = np.argsort(np.abs(lam - center))[:sheets]
+    order = np.arange(lam.size) if pairs is not None else np.argsort(np.abs(lam - center))[:sheets]
     if order.size < sheets:
         raise InvalidInputError(f"found only {order.size} eigenvalues near {center}; ask for fewer sheets")
     out = np.full((y.size, x.size, sheets), np.nan + 0j)
@@ -122,8 +123,6 @@ def eigenvalue_surfaces(
             lams[part[: len(b.p)]], vecs[part[: len(b.p)]] = b.eigenvalue, b.eigenvector
             if b.status != "completed":
                 failures.append(f"{where}: {b.message}")
-        if grid.size == 1:
-            lams[0], vecs[0] = lam0, u0
         return lams, vecs
 
     for s, k in enumerate(order):
