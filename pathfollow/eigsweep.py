@@ -5,8 +5,10 @@ predictor the first-order Taylor step ``lam + dp dlam/dp`` from left and right e
 Consecutive values are matched by the Hungarian method on the distance to the predicted
 eigenvalues plus ``1 - MAC``; a match that is not clear-cut (second-best cost within a
 factor of the best) is refined by inserting midpoints, so identity is decided where the
-first-order prediction is accurate. Values on a multiple eigenvalue get the eigenvector
-basis that continues smoothly. Cost: about one eigensolve per value.
+prediction is accurate. Refinement stops where halving the step no longer sharpens the
+match: near an exceptional point, where two eigenvectors are nearly parallel and identity
+is a convention. Values on a multiple eigenvalue get the eigenvector basis that continues
+smoothly. Cost: about one eigensolve per value.
 """
 
 from __future__ import annotations
@@ -78,45 +80,50 @@ def _clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:
     return out
 
 
-def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, margin: float = 2.0):
-    """Assignment of ``b``'s eigenpairs to the predicted eigenvalues of ``a``'s branches, and whether it is clear-cut."""
+def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum) -> tuple[np.ndarray, float]:
+    """Assignment of ``b``'s eigenpairs to the predicted eigenvalues of ``a``'s branches, and its
+    ambiguity: the largest ratio of a branch's assigned cost to its second-best one."""
     scale = max(1.0, np.max(np.abs(a.lam)))
     cost = np.abs(predicted[:, None] - b.lam[None, :]) / scale + (1 - np.abs(a.U.conj().T @ b.U) ** 2)
     rows, cols = linear_sum_assignment(cost)
-    best = cost[rows, cols]
-    second = np.partition(cost, 1, axis=1)[rows, 1] if cost.shape[1] > 1 else np.full(len(rows), np.inf)
-    return cols, bool(np.all(second >= margin * best + 1e-12))
+    if cost.shape[1] < 2:
+        return cols, 0.0
+    second = np.partition(cost, 1, axis=1)[rows, 1]
+    return cols, float(np.max(cost[rows, cols] / np.maximum(second, 1e-300)))
 
 
-def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], max_depth: int = 12):
+def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], max_depth: int = 12,
+                margin: float = 2.0):
     """Eigenvalues ``(len(p_eval), N)`` and unit eigenvectors ``(len(p_eval), n, N)``, columns in branch
     order, the start sorted by ``(Im, Re)``.
 
     The prediction is the first-order Taylor step at the start and the secant through the
-    two previous values afterwards (both second-order accurate).
+    two previous values afterwards (both second-order accurate). A match is clear-cut when
+    every branch's second-best cost is at least ``margin`` times its assigned one.
     """
     p_eval = np.asarray(p_eval, dtype=float)
     first = _Spectrum(family, param, values, p_eval[0], slopes=True)
     first.take(np.lexsort((first.lam.real, first.lam.imag)))
     out = [first]
 
-    def advance(prev: _Spectrum | None, a: _Spectrum, p: float, depth: int) -> _Spectrum:
+    def advance(prev: _Spectrum | None, a: _Spectrum, b: _Spectrum, depth: int, parent: float) -> _Spectrum:
         if prev is not None:
-            predicted = a.lam + (a.lam - prev.lam) * (p - a.p) / (a.p - prev.p)
+            predicted = a.lam + (a.lam - prev.lam) * (b.p - a.p) / (a.p - prev.p)
         else:
             if a.slope is None:
                 a = _with_slopes(family, param, values, a)
-            predicted = a.lam + (p - a.p) * a.slope
-        b = _Spectrum(family, param, values, p, slopes=False)
-        cols, clear = _match(predicted, a, b)
-        if not clear and depth < max_depth:
-            mid = advance(prev, a, (a.p + p) / 2, depth + 1)
-            return advance(a, mid, p, depth + 1)
+            predicted = a.lam + (b.p - a.p) * a.slope
+        cols, ambiguity = _match(predicted, a, b)
+        # refine while halving sharpens the match (second-order prediction: the ratio drops ~4x per halving)
+        if ambiguity * margin > 1 and depth < max_depth and ambiguity < 0.8 * parent:
+            mid = advance(prev, a, _Spectrum(family, param, values, (a.p + b.p) / 2, slopes=False), depth + 1, ambiguity)
+            return advance(a, mid, b, depth + 1, ambiguity)
         b.take(cols)
         return b
 
     for k, p in enumerate(p_eval[1:]):
-        out.append(advance(out[-2] if k > 0 else None, out[-1], p, 0))
+        b = _Spectrum(family, param, values, p, slopes=False)
+        out.append(advance(out[-2] if k > 0 else None, out[-1], b, 0, np.inf))
     return np.array([s.lam for s in out]), np.array([s.U for s in out])
 
 
