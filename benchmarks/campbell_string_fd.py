@@ -31,8 +31,8 @@ def arpack_sweep(fam, grid, k=10):
     def solve(Omega):
         K, C, M = fam.matrices(fam.resolve({**FIXED, "Omega": Omega}))
         n = M.shape[0]
-        A = sp.bmat([[None, sp.identity(n)], [-K, -C]], format="csc")
-        B = sp.bmat([[sp.identity(n), None], [None, M]], format="csc")
+        A = sp.bmat([[None, sp.identity(n)], [-K, -C]], format="csc", dtype=complex)  # complex: only eigenvalues near SHIFT
+        B = sp.bmat([[sp.identity(n), None], [None, M]], format="csc", dtype=complex)
         lam, Z = spla.eigs(A, k=k, M=B, sigma=SHIFT)
         return lam, Z[:n]
 
@@ -46,7 +46,7 @@ def main(N: int = 4000) -> None:
     base = arpack_sweep(fam, grid)
     t_base = time.perf_counter() - t0
     t0 = time.perf_counter()
-    cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=FIXED, k=10, shift=SHIFT, p_eval=grid, progress=False)
+    cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=FIXED, k=10, shift=SHIFT, p_eval=grid, method="track", progress=False)
     t_ours = time.perf_counter() - t0
     ours = np.array([b.eigenvalue for b in cd.branches]).T
     tol = 1e-6 * abs(SHIFT)

@@ -19,6 +19,7 @@ from .eigenbranch import EigenBranch, EigenSystem, _continuous_phase, _fixed_p, 
 from .eigsweep import sweep_dense
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
+from .tracking import track_branches
 
 __all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "CampbellDiagram", "campbell", "initial_eigenpairs"]
 
@@ -343,7 +344,9 @@ def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int 
     if family.sparse or k is not None:
         A, B = _companion(mats, sparse=True)
         k = k or min(20, d * n - 2)
-        lam, Z = spla.eigs(A.tocsc(), k=k, M=B.tocsc(), sigma=shift)
+        # complex operators: for a real family ARPACK would otherwise take the real part of the
+        # shift-inverted operator and return eigenvalues near conj(shift) as well
+        lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=shift)
     else:
         A, B = _companion(mats, sparse=False)
         lam, Z = sla.eig(A, B)
@@ -452,15 +455,21 @@ def campbell(
         The ``k`` eigenvalues nearest ``shift`` (shift-invert ARPACK; large sparse families).
     start : list of (lam, u), optional
         Starting eigenpairs (required for a :class:`NonlinearFamily` without guesses).
-    method : {"arclength", "eig"}
+    method : {"arclength", "track", "eig"}
         "arclength" (default): pseudo-arclength continuation of each branch, through
-        crossings, veerings and exceptional points, which it records. "eig": for small dense
-        polynomial families with ``p_eval``, a full eigensolve at each value matched to the
-        first-order prediction from the previous one, refined where the match is not
-        clear-cut (:mod:`pathfollow.eigsweep`); much faster, but EPs on the path are not
-        recorded (nor the stability onsets at them).
+        crossings, veerings and exceptional points, which it records. "track": for
+        polynomial families with ``p_eval``, above all large sparse ones: each branch steps
+        from value to value by a nonlinear Arnoldi corrector with a reused shift-invert
+        factorisation (a band LU for one-dimensional meshes), halving where its eigenvector
+        turns fast, and hands intervals with an EP to the arclength method, so EPs are
+        passed by the same convention and recorded (:mod:`pathfollow.tracking`). "eig": for
+        small dense polynomial families with ``p_eval``, a full eigensolve at each value
+        matched to the first-order prediction from the previous one, refined where the
+        match is not clear-cut (:mod:`pathfollow.eigsweep`); the fastest for them, but EPs
+        on the path are not recorded (nor the stability onsets at them).
     **changes
-        Continuation settings for each branch.
+        Continuation settings for each branch (for "track": ``max_angle``, ``progress``,
+        and the settings of the intervals handed to the arclength method).
     """
     fixed = dict(fixed or {})
     if param not in family.params:
@@ -476,8 +485,16 @@ def campbell(
     fixed_others = {k2: v for k2, v in fixed.items() if k2 != param}
     if method == "eig":
         return _eig_campbell(family, param, (a, b), fixed_others, p_eval)
+    if method == "track":
+        if p_eval is None:
+            raise InvalidInputError('method="track" needs p_eval (the values to track the branches to)')
+        outside = [q for q in np.ravel(p_eval) if not min(a, b) <= q <= max(a, b)]
+        if outside:
+            raise InvalidInputError(f"p_eval has values outside the span {span!r}: {outside[:3]}")
+        branches = track_branches(family, param, values, a, p_eval, start, **changes)
+        return CampbellDiagram(family, param, (a, b), fixed_others, branches)
     if method != "arclength":
-        raise InvalidInputError(f"method must be 'arclength' or 'eig', got {method!r}")
+        raise InvalidInputError(f"method must be 'arclength', 'track' or 'eig', got {method!r}")
     branches = [
         follow_eigenvalue(family, param, (a, b), lam0, u0, fixed_others, p_eval=p_eval, label=f"branch {i}", **changes)
         for i, (lam0, u0) in enumerate(start)

@@ -21,12 +21,13 @@ def _random_gyroscopic(seed: int, n: int, perturbed: bool):
     return pf.QuadraticFamily(M, lambda Omega: Omega * G + 0.05 * D, lambda Omega: K0 + Omega**2 * np.eye(n))
 
 
+@pytest.mark.parametrize("method", ["arclength", "track", "eig"])
 @settings(max_examples=10, deadline=None, derandomize=True)
 @given(st.integers(0, 2**31 - 1), st.integers(2, 4), st.booleans())
-def test_random_gyroscopic_branches(seed, n, perturbed):
+def test_random_gyroscopic_branches(method, seed, n, perturbed):
     fam = _random_gyroscopic(seed, n, perturbed)
     p_eval = np.linspace(0.0, 1.5, 31)
-    cd = pf.campbell(fam, "Omega", (0.0, 1.5), p_eval=p_eval)
+    cd = pf.campbell(fam, "Omega", (0.0, 1.5), p_eval=p_eval, method=method)
     assert len(cd.branches) == 2 * n
     for br in cd.branches:
         assert br.status == "completed" and np.array_equal(br.p, p_eval)

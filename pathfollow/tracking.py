@@ -1,0 +1,433 @@
+"""Eigenvalue branches tracked to given parameter values: the fast path for large sparse families.
+
+Each branch steps from one requested value to the next. The corrector is a nonlinear
+Arnoldi iteration (Voss, BIT 44, 2004): the search space starts from the branch's last two
+eigenvectors (it holds the secant prediction), the polynomial eigenproblem projected onto
+it gives the Ritz pair nearest the prediction, and the space grows by ``L(sigma)^-1 r``
+for the Ritz residual ``r``, with a factorisation of ``L`` at a shift ``sigma`` that is
+kept over many values and renewed only when convergence slows. A regular branch thus
+costs a few sparse solves per value and an LU now and then; the coefficient matrices are
+evaluated once per value for all branches.
+
+Identity is kept as by the arclength method: a step whose eigenvector turns by more than
+``max_angle`` is halved. An interval where stepping in the parameter is not safe is handed
+to :func:`~pathfollow.eigenbranch.follow_eigenvalue` (pseudo-arclength), which passes
+exceptional points by its documented convention and records them: where the eigenvalue
+reaches or leaves the real axis of a real family or the imaginary axis of a gyroscopic one
+(only an EP on the path can do that), where two branches land on one eigenpair, where
+halving reaches its floor, and the first interval from a multiple starting eigenvalue.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.linalg.lapack as lapack
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+from tqdm.auto import tqdm
+
+from .eigenbranch import EigenBranch, _continuous_phase, follow_eigenvalue
+from .errors import InvalidInputError, PathfollowError
+from .families import PolynomialFamily, _polynomial
+
+__all__ = ["track_branches"]
+
+log = logging.getLogger(__name__)
+
+
+class _Band:
+    """A reordering of a sparse family's pattern by reverse Cuthill-McKee into a narrow band, where there is
+    one: then ``L(sigma)`` is factorised by LAPACK's band LU (``gbtrf``), far cheaper than a general sparse LU
+    for the one-dimensional meshes of strings, beams and rotors."""
+
+    def __init__(self, samples, max_width: int = 32) -> None:
+        pattern = sum(abs(sp.csr_matrix(A)) for mats in samples for A in mats).tocsr()
+        self.perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)
+        self.inv = np.argsort(self.perm)
+        coo = pattern.tocoo()
+        offset = self.inv[coo.row] - self.inv[coo.col]
+        self.kl, self.ku = max(int(offset.max()), 0), max(int(-offset.min()), 0)
+        self.rows = 2 * self.kl + self.ku + 1  # LAPACK band storage, with room for the fill of pivoting
+        self.narrow = max(self.kl, self.ku) <= max_width
+        self._layout: tuple | None = None  # the last patterns seen, and where their entries go
+
+    def entries(self, mats) -> tuple[np.ndarray, np.ndarray] | None:
+        """Flat positions of the coefficients' entries in the band storage (transposed: a row per column) and
+        their values, one row per coefficient; None if an entry falls outside the band."""
+        mats = [sp.csr_matrix(A) for A in mats]
+        for A in mats:
+            A.sum_duplicates()
+        patterns = [(A.indptr, A.indices) for A in mats]
+        if self._layout is None or not all(
+            np.array_equal(a, c) and np.array_equal(b, d) for (a, b), (c, d) in zip(patterns, self._layout[0])
+        ):
+            where = []
+            for A in mats:
+                i = self.inv[np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))]
+                j = self.inv[A.indices]
+                if np.any(i - j > self.kl) or np.any(j - i > self.ku):
+                    return None
+                where.append(j * self.rows + (self.kl + self.ku + i - j))
+            union, index = np.unique(np.concatenate(where), return_inverse=True)
+            self._layout = (patterns, union, np.split(index, np.cumsum([A.nnz for A in mats])[:-1]))
+        _, union, index = self._layout
+        data = np.zeros((len(mats), union.size), dtype=complex)
+        for k, A in enumerate(mats):
+            data[k, index[k]] = A.data  # the positions of one coefficient are distinct
+        return union, data
+
+    def factor(self, entries, powers: np.ndarray, n: int):
+        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients' ``entries``."""
+        where, data = entries
+        ab = np.zeros((n, self.rows), dtype=complex)
+        ab.flat[where] = powers @ data
+        lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku)
+        if info != 0:
+            raise PathfollowError(f"L(sigma) is singular (band LU pivot {info})")
+        perm, inv, kl, ku = self.perm, self.inv, self.kl, self.ku
+        return lambda b: lapack.zgbtrs(lu, kl, ku, b[perm], ipiv)[0][inv]
+
+
+class _At:
+    """A polynomial family at one parameter value: its coefficients stacked for block products."""
+
+    def __init__(self, family, values: Mapping[str, float], band: _Band | None) -> None:
+        self.mats = family.matrices(values)
+        self.n, self.d = family.n, family.degree
+        dense = [A.toarray() if sp.issparse(A) else np.asarray(A) for A in self.mats] if not family.sparse else None
+        stack = sp.vstack(self.mats, format="csr") if family.sparse else np.vstack(dense)
+        self.stack = stack.astype(complex)  # products with complex vectors, without casting each time
+        self.entries = band.entries(self.mats) if band is not None else None
+        self.band = band if self.entries is not None else None  # else a general sparse LU here
+
+    def products(self, v: np.ndarray) -> np.ndarray:
+        """``A_j v`` for every coefficient, shape ``(d + 1, n)``."""
+        return np.asarray(self.stack @ v).reshape(self.d + 1, self.n)
+
+    def shift(self, sigma: complex):
+        """A solver of ``L(sigma) x = b``."""
+        if self.band is not None:
+            return self.band.factor(self.entries, sigma ** np.arange(self.d + 1), self.n)
+        L = _polynomial(self.mats, sigma)
+        try:
+            if sp.issparse(L):
+                return spla.splu(L.tocsc()).solve
+            lu = sla.lu_factor(L, check_finite=True)
+        except (RuntimeError, ValueError) as exc:
+            raise PathfollowError(f"L(sigma) is singular at sigma = {sigma}: {exc}") from exc
+        return lambda b: sla.lu_solve(lu, b)
+
+
+def _projected_eig(G: np.ndarray):
+    """Finite eigenpairs of the small polynomial ``sum_j lam^j G[j]`` (companion form)."""
+    d, k = G.shape[0] - 1, G.shape[1]
+    A = np.zeros((d * k, d * k), dtype=complex)
+    A[: (d - 1) * k, k:] = np.eye((d - 1) * k)
+    if np.linalg.cond(G[d]) < 1e8:
+        A[(d - 1) * k :] = -np.linalg.solve(G[d], np.concatenate(G[:d], axis=1))
+        theta, Z = np.linalg.eig(A)
+    else:  # a (nearly) singular projected leading coefficient: the generalised problem
+        A[(d - 1) * k :] = -np.concatenate(G[:d], axis=1)
+        B = np.eye(d * k, dtype=complex)
+        B[(d - 1) * k :, (d - 1) * k :] = G[d]
+        theta, Z = sla.eig(A, B, check_finite=False)
+        keep = np.isfinite(theta)
+        theta, Z = theta[keep], Z[:, keep]
+    return theta, Z[:k]
+
+
+class _Space:
+    """An orthonormal search space ``V`` (rows) with ``A_j V`` and the projections ``V^H A_j V``.
+
+    ``AV[k, j]`` is ``A_j V[k]``, stored by row so that combinations are single matrix products.
+    """
+
+    def __init__(self, at: _At, capacity: int) -> None:
+        self.at, self.m = at, 0
+        self.V = np.empty((capacity, at.n), dtype=complex)
+        self.Vc = np.empty((capacity, at.n), dtype=complex)  # conjugates
+        self.AV = np.empty((capacity, at.d + 1, at.n), dtype=complex)
+        self.G = np.empty((at.d + 1, capacity, capacity), dtype=complex)
+
+    def add(self, T: np.ndarray) -> int:
+        """Append the rows of ``T`` orthogonalised against the space (those it holds already dropped)."""
+        m, V, Vc, n, d1 = self.m, self.V, self.Vc, self.at.n, self.at.d + 1
+        for _ in range(2):  # block classical Gram-Schmidt, twice
+            T = T - (T @ Vc[:m].T) @ V[:m]
+        Q, R = np.linalg.qr(T.T)
+        T = Q[:, np.abs(np.diag(R)) > 1e-10 * np.sqrt(np.sum(np.abs(T) ** 2, axis=1))].T
+        b = len(T)
+        if not b or m + b > len(V):
+            return 0
+        V[m : m + b], Vc[m : m + b] = T, T.conj()
+        self.AV[m : m + b] = np.asarray(self.at.stack @ T.T).reshape(d1, n, b).transpose(2, 0, 1)
+        AV = self.AV[: m + b].reshape((m + b) * d1, n)
+        self.G[:, :m, m : m + b] = (Vc[:m] @ AV[m * d1 :].T).reshape(m, b, d1).transpose(2, 0, 1)
+        self.G[:, m : m + b, : m + b] = (AV @ Vc[m : m + b].T).reshape(m + b, d1, b).transpose(1, 2, 0)
+        self.m += b
+        return b
+
+    def combine(self, y: np.ndarray) -> np.ndarray:
+        """``A_j V^T y`` for every coefficient, shape ``(d + 1, n)``."""
+        m = len(y)
+        return (y @ self.AV[:m].reshape(m, -1)).reshape(self.at.d + 1, self.at.n)
+
+
+def _refine(at: _At, basis: Sequence[np.ndarray], lam_pred: complex, u_pred: np.ndarray, solve, tol: float,
+            max_rounds: int = 10):
+    """Nonlinear Arnoldi from the span of ``basis``: the eigenpair nearest ``(lam_pred, u_pred)``.
+
+    Each round projects the polynomial eigenproblem onto the space, takes the Ritz pair
+    nearest the prediction (distance to the predicted eigenvalue plus ``1 - MAC`` with the
+    predicted eigenvector) and grows the space by ``solve(r)`` for its residual ``r``.
+    Returns ``(lam, u, solves)`` with ``|L(lam) u| <= tol`` and ``|u| = 1``, or None.
+    """
+    d = at.d
+    space = _Space(at, len(basis) + max_rounds)
+    space.add(np.asarray(basis, dtype=complex))
+    u_pred = u_pred / np.linalg.norm(u_pred)
+    scale = max(1.0, abs(lam_pred))
+    for rounds in range(max_rounds + 1):
+        m = space.m
+        try:
+            theta, Y = _projected_eig(space.G[:, :m, :m])
+        except np.linalg.LinAlgError:
+            return None
+        Y = Y / np.linalg.norm(Y, axis=0)  # V is orthonormal: |V y| = |y|
+        mac = np.abs((space.Vc[:m] @ u_pred).conj() @ Y) ** 2
+        i = int(np.argmin(np.abs(theta - lam_pred) / scale + 1 - mac))
+        lam, y = complex(theta[i]), Y[:, i]
+        products = space.combine(y)
+        r = products[d]
+        for j in range(d - 1, -1, -1):  # Horner
+            r = lam * r + products[j]
+        if np.linalg.norm(r) <= tol:
+            return lam, y @ space.V[:m], rounds
+        if rounds == max_rounds or not np.all(np.isfinite(r)) or not space.add(solve(r)[None, :]):
+            return None
+    return None
+
+
+def _axes(family, ends: Sequence[Mapping[str, float]]) -> tuple[bool, bool]:
+    """Whether eigenvalues can only reach or leave (real axis, imaginary axis) at an EP: a real family
+    (spectrum closed under conjugation), a gyroscopic one (also under ``lam -> -conj(lam)``)."""
+    def real(values) -> bool:
+        return not any(np.any((A.data if sp.issparse(A) else np.asarray(A)).imag) for A in family.matrices(values))
+
+    gyroscopic = getattr(family, "is_gyroscopic", lambda values: False)
+    return all(real(v) for v in ends), all(gyroscopic(v) for v in ends)
+
+
+def _shift(lam_pred: complex, lam_last: complex) -> complex:
+    """The shift of a new factorisation: the predicted eigenvalue, or near the last one when no prediction."""
+    if abs(lam_pred - lam_last) > 1e-8 * max(1.0, abs(lam_last)):
+        return lam_pred
+    return lam_last + 1e-6 * max(1.0, abs(lam_last)) * (1 + 1j)
+
+
+def _on_axes(lam: complex) -> tuple[bool, bool]:
+    tiny = 1e-8 * max(1.0, abs(lam))
+    return abs(lam.imag) <= tiny, abs(lam.real) <= tiny
+
+
+class _Branch:
+    """The state of one tracked branch."""
+
+    def __init__(self, lam: complex, u: np.ndarray, p: float, multiple: bool) -> None:
+        u = u / np.linalg.norm(u)
+        self.p, self.lam, self.u = [p], [complex(lam)], [u]
+        self.history = [(p, complex(lam), u)]  # the last accepted points, substeps included
+        self.solve = None  # L(sigma)^-1
+        self.handover = multiple  # the next interval goes to arclength continuation
+        self.by_arclength = False  # the last interval went there
+        self.level = 0  # the last accepted substep was 2^-level of an interval
+        self.eps: list[dict[str, Any]] = []
+        self.status, self.message = "completed", ""
+
+    def predict(self, p: float) -> tuple[complex, np.ndarray, list[np.ndarray]]:
+        """Secant prediction at ``p`` and the search space (the last two eigenvectors, which span it)."""
+        p1, lam1, u1 = self.history[-1]
+        if len(self.history) < 2:
+            return lam1, u1, [u1]
+        p0, lam0, u0 = self.history[-2]
+        phase = np.vdot(u0, u1)
+        u0 = u0 * (phase / abs(phase)) if phase != 0 else u0
+        w = (p - p1) / (p1 - p0)
+        return lam1 + w * (lam1 - lam0), u1 + w * (u1 - u0), [u1, u0]
+
+    def accept(self, p: float, lam: complex, u: np.ndarray, output: bool) -> None:
+        self.history = [*self.history[-1:], (p, lam, u)]
+        if output:
+            self.p.append(p)
+            self.lam.append(lam)
+            self.u.append(u)
+
+
+def track_branches(
+    family,
+    param: str,
+    values: Mapping[str, float],
+    p0: float,
+    p_eval: Sequence[float],
+    starts: Sequence[tuple[complex, np.ndarray]],
+    *,
+    max_angle: float = 0.2,
+    max_halvings: int = 12,
+    renew_after: int | None = None,
+    progress: bool | None = None,
+    labels: Sequence[str] | None = None,
+    **changes: Any,
+) -> list[EigenBranch]:
+    """Branches from the eigenpairs ``starts`` at ``p0``, each at exactly ``p_eval`` (all on one side of ``p0``).
+
+    ``changes`` are continuation settings for the intervals handed to arclength continuation.
+    A branch whose handed-over interval fails keeps its points, with status and message.
+    """
+    if not isinstance(family, PolynomialFamily):
+        raise InvalidInputError('tracking needs a polynomial family; use method="arclength" for this one')
+    wanted = np.asarray(p_eval, dtype=float)
+    side = np.sign(wanted - p0)
+    if np.any(side * side[np.argmax(np.abs(side))] < 0):
+        raise InvalidInputError(f"p_eval must lie on one side of the start {param} = {p0:g}")
+    p_eval = np.unique(np.r_[p0, wanted])
+    if p_eval[0] != p0:
+        p_eval = p_eval[::-1]
+    values = {k: v for k, v in values.items() if k != param}
+    at_cache: dict[float, _At] = {}
+    band = None
+    if family.sparse:  # the pattern at both ends and in between
+        band = _Band([family.matrices({**values, param: p}) for p in (p_eval[0], np.mean(p_eval[[0, -1]]), p_eval[-1])])
+        band = band if band.narrow else None
+    if renew_after is None:  # band LUs are cheap: a fresh shift at every value converges in a solve or two
+        renew_after = 0 if band is not None else 3
+
+    def at(p: float) -> _At:
+        if p not in at_cache:
+            if len(at_cache) > 64:
+                at_cache.pop(next(iter(at_cache)))
+            at_cache[p] = _At(family, {**values, param: p}, band)
+        return at_cache[p]
+
+    lam0 = np.array([complex(lam) for lam, _ in starts])
+    multiple = [bool(np.sum(np.abs(lam0 - z) <= 1e-7 * max(1.0, abs(z))) > 1) for z in lam0]
+    branches = [_Branch(lam, u, p_eval[0], m) for (lam, u), m in zip(starts, multiple)]
+    # the tolerance of the arclength method: a unit residual down to rounding in ||L||
+    L0 = _polynomial(at(p_eval[0]).mats, complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0)
+    tol = max(1e-10, 1e3 * np.finfo(float).eps * float(abs(L0).sum(axis=1).max()))
+    cos_max = np.cos(max_angle)
+    symmetric = _axes(family, [{**values, param: p_eval[0]}, {**values, param: p_eval[-1]}])
+
+    def step(br: _Branch, p_to: float) -> bool:
+        """Advance ``br`` from its last output value to ``p_to``; False to hand the interval over.
+
+        Substeps are dyadic fractions of the interval (values shared by the branches, whose
+        matrices are cached); a rejected step is halved, an accepted one doubled, starting
+        from twice the substep that last worked.
+        """
+        p_from, done = br.p[-1], 0
+        level = max(br.level - 1, 0)
+        while done < 2**level:
+            q = p_to if done + 1 == 2**level else p_from + (p_to - p_from) * (done + 1) / 2**level
+            lam_pred, u_pred, basis = br.predict(q)
+            _, lam_last, u_last = br.history[-1]
+            got = None
+            for renew in (br.solve is None, True):  # a failure with an old shift: renew it and retry
+                try:
+                    if renew:
+                        br.solve = at(q).shift(_shift(lam_pred, lam_last))
+                    got = _refine(at(q), basis, lam_pred, u_pred, br.solve, tol)
+                except PathfollowError:
+                    got = None
+                if got is not None or renew:
+                    break
+            if got is None or abs(np.vdot(u_last, got[1])) < cos_max:
+                if level == max_halvings:
+                    return False
+                level, done = level + 1, 2 * done
+                continue
+            lam, u, solves = got
+            if any(np.logical_and(symmetric, np.not_equal(_on_axes(lam), _on_axes(lam_last)))):
+                return False  # an EP on the path: arclength passes it by its convention
+            if solves > renew_after:  # slow convergence: a shift nearer the branch for the next values
+                br.solve = None
+            br.accept(q, lam, u, output=q == p_to)
+            done += 1
+            br.level = level
+            if level and done % 2 == 0:
+                level, done = level - 1, done // 2
+        return True
+
+    def hand_over(i: int, br: _Branch, p_to: float) -> None:
+        p_from = br.p[-1]
+        arc = follow_eigenvalue(family, param, (p_from, p_to), br.lam[-1], br.u[-1], values, p_eval=[p_from, p_to],
+                                max_angle=max_angle, label=br_label(i), **changes)
+        if arc.status != "completed":
+            br.status, br.message = arc.status, arc.message
+            return
+        br.eps.extend(arc.exceptional_points)
+        br.by_arclength = True
+        br.history, br.solve = [(p_from, br.lam[-1], br.u[-1])], None
+        br.accept(p_to, complex(arc.eigenvalue[-1]), arc.eigenvector[-1] / np.linalg.norm(arc.eigenvector[-1]), output=True)
+        br.history = br.history[-1:]  # no secant across an EP
+
+    def br_label(i: int) -> str:
+        return labels[i] if labels is not None else f"branch {i}"
+
+    for k in tqdm(range(1, len(p_eval)), desc="tracking", disable=None if progress is None else not progress, leave=False):
+        p_to = p_eval[k]
+        active = [i for i, br in enumerate(branches) if br.status == "completed"]
+        for i in active:
+            br = branches[i]
+            if br.handover or not step(br, p_to):
+                br.handover = False
+                hand_over(i, br, p_to)
+            else:
+                br.by_arclength = False
+        # two branches on one eigenpair: one of them jumped; redo by arclength those that stepped here
+        done = [i for i in active if branches[i].status == "completed"]
+        for pair in _duplicates([branches[i] for i in done], cos_max):
+            for m in (done[pair[0]], done[pair[1]]):
+                br = branches[m]
+                if not br.by_arclength:
+                    for seq in (br.p, br.lam, br.u):
+                        seq.pop()
+                    hand_over(m, br, p_to)
+    out = []
+    for i, br in enumerate(branches):
+        if br.status != "completed":
+            log.warning("%s: %s", br_label(i), br.message)
+        keep = np.isin(br.p, wanted)
+        br.p, br.lam, br.u = (list(np.asarray(seq, dtype=object)[keep]) for seq in (br.p, br.lam, br.u))
+        if br.status == "completed":  # in the order asked for, repeats included
+            at_p = {p: k for k, p in enumerate(br.p)}
+            order = [at_p[p] for p in wanted]
+            br.p, br.lam, br.u = ([seq[k] for k in order] for seq in (br.p, br.lam, br.u))
+        out.append(_assemble(family, param, values, br, br_label(i)))
+    return out
+
+
+def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]]:
+    """Pairs of branches whose last points are one eigenpair (same eigenvalue, parallel eigenvectors)."""
+    if len(branches) < 2:
+        return []
+    lam = np.array([br.lam[-1] for br in branches])
+    tiny = 1e-8 * max(1.0, float(np.max(np.abs(lam))))
+    out = []
+    for i, j in zip(*np.nonzero(np.triu(np.abs(lam[:, None] - lam[None, :]) <= tiny, 1))):
+        if abs(np.vdot(branches[i].u[-1], branches[j].u[-1])) >= cos_max:
+            out.append((int(i), int(j)))
+    return out
+
+
+def _assemble(family, param: str, values: Mapping[str, float], br: _Branch, label: str) -> EigenBranch:
+    p = np.asarray(br.p, dtype=float)
+    lam = np.asarray(br.lam, dtype=complex)
+    vectors = np.array(br.u, dtype=complex).reshape(len(p), -1)
+    _continuous_phase(vectors)
+    krein = np.array([family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam, vectors)], dtype=object)
+    return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)

@@ -1,0 +1,131 @@
+"""method="track" (pathfollow.tracking) against independent references: closed forms, fine dense sweeps, direct solves."""
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.optimize import linear_sum_assignment
+
+import pathfollow as pf
+from pathfollow.tracking import _Band
+from problems import rotor6, string
+
+
+def _fine_tracks(fam, fixed, grid, keep=None, shift=0.0):
+    """numpy eig of the companion matrix at every value of a fine grid, matched by the Hungarian method
+    on eigenvalue distance plus (1 - MAC); ``keep`` eigenvalues nearest ``shift`` (all by default)."""
+    base = fam.resolve(fixed, free=("Omega",))
+    tracks, previous = [], None
+    for p in grid:
+        K, C, M = (A.toarray() if sp.issparse(A) else A for A in fam.matrices({**base, "Omega": p}))
+        n = len(K)
+        lam, Z = sla.eig(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
+        order = np.argsort(np.abs(lam - shift))[:keep]
+        lam, U = lam[order], Z[:n, order] / np.linalg.norm(Z[:n, order], axis=0)
+        if previous is not None:
+            cost = np.abs(previous[0][:, None] - lam[None, :]) + 1 - np.abs(previous[1].conj().T @ U) ** 2
+            col = linear_sum_assignment(cost)[1]
+            lam, U = lam[col], U[:, col]
+        tracks.append(lam)
+        previous = (lam, U)
+    return np.array(tracks)
+
+
+def _track_changes(cd, reference, fine, p_eval):
+    """(branch, p) where a branch moves to another reference track between two of its values."""
+    idx = np.searchsorted(fine, p_eval)
+    changes = []
+    for i, br in enumerate(cd.branches):
+        track = [int(np.argmin(np.abs(reference[k] - br.eigenvalue[j]))) for j, k in enumerate(idx)]
+        changes += [(i, p_eval[j]) for j in range(1, len(track)) if track[j] != track[j - 1]]
+    return changes
+
+
+def _worst_residual(cd, fam, fixed):
+    base = fam.resolve(fixed, free=("Omega",))
+    worst = 0.0
+    for br in cd.branches:
+        for p, lam, u in zip(br.p, br.eigenvalue, br.eigenvector):
+            L = fam.matrix(lam, {**base, "Omega": p})
+            L = L.toarray() if sp.issparse(L) else L
+            worst = max(worst, np.linalg.norm(L @ u) / np.linalg.norm(L))
+    return worst
+
+
+def test_string_fd_branches_keep_identity_against_a_fine_sweep():
+    fam, fixed = string.fd_family(40), {"d": 0.1, "k": 0.5}
+    fine = np.linspace(0.0, 0.5, 2001)
+    reference = _fine_tracks(fam, fixed, fine, keep=24, shift=5j)
+    p_eval = fine[::40]
+    cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=fixed, p_eval=p_eval, k=8, shift=5j, method="track")
+    assert len(cd.branches) == 8 and all(br.status == "completed" and np.array_equal(br.p, p_eval) for br in cd.branches)
+    assert _track_changes(cd, reference, fine, p_eval) == []
+    for j, k in enumerate(np.searchsorted(fine, p_eval)):  # each value one of the reference eigenvalues
+        ours = np.array([br.eigenvalue[j] for br in cd.branches])
+        assert np.max(np.min(np.abs(ours[:, None] - reference[k][None, :]), axis=1)) <= 1e-9
+    assert _worst_residual(cd, fam, fixed) <= 1e-10
+
+
+def test_rotor_passes_the_real_eps_by_the_arclength_convention():
+    fam, fixed = rotor6.family(), rotor6.FIG1
+    fine = np.linspace(0.0, 3.0, 3001)
+    reference = _fine_tracks(fam, fixed, fine)
+    p_eval = fine[::20]
+    cd = pf.campbell(fam, "Omega", (0.0, 3.0), fixed=fixed, p_eval=p_eval, method="track")
+    assert all(br.status == "completed" for br in cd.branches)
+    eps = sorted({round(ep["p"], 6) for br in cd.branches for ep in br.exceptional_points})
+    assert len(eps) == 6 and 0.9 <= eps[0] and eps[-1] <= 2.1  # the six real EPs of the Fig. 1 rotor
+    for i, p in _track_changes(cd, reference, fine, p_eval):  # identity changes only across a recorded EP
+        assert any(p - 0.02 - 1e-9 <= ep["p"] <= p + 1e-9 for ep in cd.branches[i].exceptional_points)
+    assert _worst_residual(cd, fam, fixed) <= 1e-10
+    # the same convention as the arclength method, which decides every EP interval
+    slow = pf.campbell(fam, "Omega", (0.0, 3.0), fixed=fixed, p_eval=p_eval[:40])
+    for a, b in zip(cd.branches, slow.branches):
+        assert np.max(np.abs(a.eigenvalue[:40] - b.eigenvalue)) <= 1e-8
+
+
+def test_unperturbed_rotor_from_its_doublets_follows_i5():
+    p_eval = np.linspace(0.0, 8.0, 81)
+    cd = pf.campbell(rotor6.family(), "Omega", (0.0, 8.0), p_eval=p_eval, method="track")
+    lines = rotor6.unperturbed_branches()
+    matched = []
+    for br in cd.branches:
+        errors = [np.max(np.abs(br.eigenvalue - line.eigenvalue(br.p))) for line in lines]
+        assert min(errors) <= 1e-10
+        matched.append(int(np.argmin(errors)))
+    assert sorted(matched) == list(range(12))
+
+
+def test_band_lu_solves_like_a_general_sparse_lu():
+    rng = np.random.default_rng(7)
+    n = 300
+    periodic = sp.diags([rng.standard_normal(n - 1), 4 + rng.standard_normal(n), rng.standard_normal(n - 1)], [-1, 0, 1],
+                        format="lil")
+    periodic[0, n - 1], periodic[n - 1, 0] = 1.0, -1.0
+    shuffle = rng.permutation(n)
+    mats = [sp.csr_matrix(periodic)[shuffle][:, shuffle], sp.identity(n, format="csr")]
+    band = _Band([mats])
+    assert band.narrow and max(band.kl, band.ku) <= 4
+    sigma = 0.3 + 2.0j
+    solve = band.factor(band.entries(mats), sigma ** np.arange(2), n)
+    b = rng.standard_normal(n) + 1j * rng.standard_normal(n)
+    expected = spla.spsolve((mats[0] + sigma * mats[1]).tocsc().astype(complex), b)
+    assert np.allclose(solve(b), expected, rtol=1e-12, atol=1e-12)
+    # a pattern outside the band is refused (the tracker then uses a general sparse LU there)
+    wider = sp.csr_matrix(([1.0], ([0], [n // 2])), shape=(n, n))
+    assert band.entries([mats[0] + wider, mats[1]]) is None
+    # a two-dimensional mesh has no narrow band
+    second = sp.diags([1.0, -2.0, 1.0], [-1, 0, 1], shape=(60, 60))
+    lap = sp.kronsum(second, second)
+    assert not _Band([[lap.tocsr()]]).narrow
+
+
+def test_track_refuses_what_it_cannot_do():
+    fam = rotor6.family()
+    with pytest.raises(pf.InvalidInputError, match="p_eval"):
+        pf.campbell(fam, "Omega", (0.0, 1.0), method="track")
+    with pytest.raises(pf.InvalidInputError, match="outside the span"):
+        pf.campbell(fam, "Omega", (0.0, 1.0), p_eval=[0.0, 0.5, 1.5], method="track")
+    with pytest.raises(pf.InvalidInputError, match="polynomial family"):
+        pf.campbell(string.family(), "Omega", (0.0, 0.2), p_eval=[0.0, 0.1, 0.2], method="track")
