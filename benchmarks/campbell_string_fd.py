@@ -1,9 +1,11 @@
 """Benchmark: the 10 branches of ``string.fd_family(N)`` nearest a frequency over 100 speeds.
 
-Baseline (same run): ARPACK shift-invert (``scipy.sparse.linalg.eigs`` on the companion
-pencil, ``sigma`` at the frequency) at every speed, matched speed to speed by the Hungarian
-method. Prints both times, their ratio, pathfollow's identity errors (two branches on one
-eigenvalue) and the baseline's (its column following a pathfollow branch changes).
+pathfollow: ``campbell(..., k=10, shift=5j, method="track")``. Baseline (same run): ARPACK
+shift-invert (``scipy.sparse.linalg.eigs`` on the complex companion pencil, ``sigma`` at the
+frequency) at every speed, matched speed to speed by the Hungarian method. Prints both
+times, their ratio, pathfollow's identity errors (two branches on one eigenvalue) and the
+baseline's (its column following a pathfollow branch changes). Identity against an
+independent fine dense sweep is tested at small N in ``tests/test_tracking.py``.
 Run: ``python benchmarks/campbell_string_fd.py [N]`` (default N = 4000).
 """
 

@@ -434,7 +434,7 @@ def campbell(
     k: int | None = None,
     shift: complex = 0.0,
     start: Sequence[tuple[complex, np.ndarray]] | None = None,
-    method: str = "arclength",
+    method: str = "auto",
     **changes: Any,
 ) -> CampbellDiagram:
     """Follow every eigenvalue branch of ``family`` over ``param`` from ``span[0]`` to ``span[1]``.
@@ -455,8 +455,9 @@ def campbell(
         The ``k`` eigenvalues nearest ``shift`` (shift-invert ARPACK; large sparse families).
     start : list of (lam, u), optional
         Starting eigenpairs (required for a :class:`NonlinearFamily` without guesses).
-    method : {"arclength", "track", "eig"}
-        "arclength" (default): pseudo-arclength continuation of each branch, through
+    method : {"auto", "arclength", "track", "eig"}
+        "auto" (default): "track" for a sparse polynomial family with ``p_eval``, else
+        "arclength". "arclength": pseudo-arclength continuation of each branch, through
         crossings, veerings and exceptional points, which it records. "track": for
         polynomial families with ``p_eval``, above all large sparse ones: each branch steps
         from value to value by a nonlinear Arnoldi corrector with a reused shift-invert
@@ -483,6 +484,8 @@ def campbell(
         U = _smooth_start(family, param, values, lam, U, 1e-7)
         start = [(complex(lam[i]), U[:, i]) for i in range(len(lam))]
     fixed_others = {k2: v for k2, v in fixed.items() if k2 != param}
+    if method == "auto":
+        method = "track" if p_eval is not None and isinstance(family, PolynomialFamily) and family.sparse else "arclength"
     if method == "eig":
         return _eig_campbell(family, param, (a, b), fixed_others, p_eval)
     if method == "track":
@@ -494,7 +497,7 @@ def campbell(
         branches = track_branches(family, param, values, a, p_eval, start, **changes)
         return CampbellDiagram(family, param, (a, b), fixed_others, branches)
     if method != "arclength":
-        raise InvalidInputError(f"method must be 'arclength', 'track' or 'eig', got {method!r}")
+        raise InvalidInputError(f"method must be 'auto', 'arclength', 'track' or 'eig', got {method!r}")
     branches = [
         follow_eigenvalue(family, param, (a, b), lam0, u0, fixed_others, p_eval=p_eval, label=f"branch {i}", **changes)
         for i, (lam0, u0) in enumerate(start)

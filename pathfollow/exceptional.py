@@ -239,6 +239,9 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
         if history[-1] <= tol:
             status, message = "converged", "residual below tolerance"
             break
+        if len(history) > 1 and 0.5 * history[-2] <= history[-1] <= 1e-10:  # no longer decreasing: rounding
+            status, message = "converged", "residual at rounding level"
+            break
         if it == max_iter:
             break
         J = sp.hstack([Jw, sp.csc_matrix(Jp)], format="csc") if sp.issparse(Jw) else np.hstack([Jw, Jp])

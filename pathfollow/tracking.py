@@ -335,6 +335,9 @@ def track_branches(
             q = p_to if done + 1 == 2**level else p_from + (p_to - p_from) * (done + 1) / 2**level
             lam_pred, u_pred, basis = br.predict(q)
             _, lam_last, u_last = br.history[-1]
+            if level < max_halvings and abs(np.vdot(u_last, u_pred)) < cos_max * np.linalg.norm(u_pred):
+                level, done = level + 1, 2 * done  # the prediction itself turns too far: shorter, unsolved
+                continue
             got = None
             for renew in (br.solve is None, True):  # a failure with an old shift: renew it and retry
                 try:

@@ -1,7 +1,7 @@
 """Property tests on random gyroscopic families: unfolding order, EP location and the Jordan structure."""
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import pathfollow as pf
@@ -49,6 +49,7 @@ def test_unfolding_at_the_doublets_is_first_order(seed, n, s):
 
 @settings(max_examples=15, deadline=None)
 @given(st.integers(0, 10_000), st.integers(1, 3), st.integers(0, 2))
+@example(4685, 1, 0)  # quadratic to 1e-13 in 2 steps, then 7 more at the rounding floor before the fix
 def test_predicted_eps_of_random_rotors_are_located_and_defective(seed, n, s):
     fam, w = random_rotor(seed, n)
     s = s % n
