@@ -5,9 +5,10 @@ Arnoldi iteration (Voss, BIT 44, 2004): the search space starts from the branch'
 eigenvectors (it holds the secant prediction), the polynomial eigenproblem projected onto
 it gives the Ritz pair nearest the prediction, and the space grows by ``L(sigma)^-1 r``
 for the Ritz residual ``r``, with a factorisation of ``L`` at a shift ``sigma`` that is
-kept over many values and renewed only when convergence slows. A regular branch thus
-costs a few sparse solves per value and an LU now and then; the coefficient matrices are
-evaluated once per value for all branches.
+kept over many values and renewed when convergence slows (at every value when reverse
+Cuthill-McKee finds a narrow band, whose LU is cheap). A regular branch thus costs a few
+sparse solves per value and an LU now and then; the coefficient matrices are evaluated
+once per value for all branches.
 
 Identity is kept as by the arclength method: a step whose eigenvector turns by more than
 ``max_angle`` is halved. An interval where stepping in the parameter is not safe is handed
@@ -213,14 +214,12 @@ def _refine(at: _At, basis: Sequence[np.ndarray], lam_pred: complex, u_pred: np.
     return None
 
 
-def _axes(family, ends: Sequence[Mapping[str, float]]) -> tuple[bool, bool]:
+def _axes(family, values: Mapping[str, float]) -> tuple[bool, bool]:
     """Whether eigenvalues can only reach or leave (real axis, imaginary axis) at an EP: a real family
-    (spectrum closed under conjugation), a gyroscopic one (also under ``lam -> -conj(lam)``)."""
-    def real(values) -> bool:
-        return not any(np.any((A.data if sp.issparse(A) else np.asarray(A)).imag) for A in family.matrices(values))
-
-    gyroscopic = getattr(family, "is_gyroscopic", lambda values: False)
-    return all(real(v) for v in ends), all(gyroscopic(v) for v in ends)
+    (spectrum closed under conjugation), a gyroscopic one (also under ``lam -> -conj(lam)``); at the start."""
+    real = not any(np.any((A.data if sp.issparse(A) else np.asarray(A)).imag) for A in family.matrices(values))
+    gyroscopic = getattr(family, "is_gyroscopic", lambda values: False)(values)
+    return real, gyroscopic
 
 
 def _shift(lam_pred: complex, lam_last: complex) -> complex:
@@ -300,8 +299,14 @@ def track_branches(
     values = {k: v for k, v in values.items() if k != param}
     at_cache: dict[float, _At] = {}
     band = None
-    if family.sparse:  # the pattern at both ends and in between
-        band = _Band([family.matrices({**values, param: p}) for p in (p_eval[0], np.mean(p_eval[[0, -1]]), p_eval[-1])])
+    if family.sparse:  # the pattern at both ends and in between (where the model is defined there)
+        samples = [family.matrices({**values, param: p_eval[0]})]
+        for p in (np.mean(p_eval[[0, -1]]), p_eval[-1]):
+            try:
+                samples.append(family.matrices({**values, param: p}))
+            except PathfollowError:
+                pass
+        band = _Band(samples)
         band = band if band.narrow else None
     if renew_after is None:  # band LUs are cheap: a fresh shift at every value converges in a solve or two
         renew_after = 0 if band is not None else 3
@@ -320,7 +325,7 @@ def track_branches(
     L0 = _polynomial(at(p_eval[0]).mats, complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0)
     tol = max(1e-10, 1e3 * np.finfo(float).eps * float(abs(L0).sum(axis=1).max()))
     cos_max = np.cos(max_angle)
-    symmetric = _axes(family, [{**values, param: p_eval[0]}, {**values, param: p_eval[-1]}])
+    symmetric = _axes(family, {**values, param: p_eval[0]})
 
     def step(br: _Branch, p_to: float) -> bool:
         """Advance ``br`` from its last output value to ``p_to``; False to hand the interval over.

@@ -99,17 +99,19 @@ def test_bad_input_is_named():
         pf.QuadraticFamily(np.eye(2), np.zeros((2, 2)), raises)
 
 
-def test_branch_failing_midway_keeps_its_points():
+@pytest.mark.parametrize("method", ["arclength", "track"])
+def test_branch_failing_midway_keeps_its_points(method):
     def K(Omega):
         if Omega > 0.5:
             raise RuntimeError("model undefined beyond 0.5")
         return np.diag([1.0, 4.0])
 
     fam = pf.QuadraticFamily(np.eye(2), lambda Omega: Omega * np.array([[0, -1], [1, 0.0]]), K)
-    cd = pf.campbell(fam, "Omega", (0.0, 1.0))
+    p_eval = np.linspace(0.0, 1.0, 21)
+    cd = pf.campbell(fam, "Omega", (0.0, 1.0), p_eval=p_eval, method=method)
     for br in cd.branches:
         assert br.status == "failed" and "undefined beyond 0.5" in br.message
-        assert len(br.p) > 3 and br.p.max() <= 0.5
+        assert np.array_equal(br.p, p_eval[: len(br.p)]) and br.p[-1] >= 0.45  # the values up to the failure
 
 
 def test_critical_speeds_of_the_unperturbed_rotor():
