@@ -1,9 +1,9 @@
 """Eigenvalue branches tracked to given parameter values: the fast path for large sparse families.
 
 Each branch steps from one requested value to the next. The corrector is a nonlinear
-Arnoldi iteration (Voss, BIT 44, 2004): the search space starts from the branch's last two
-eigenvectors (it holds the secant prediction), the polynomial eigenproblem projected onto
-it gives the Ritz pair nearest the prediction, and the space grows by ``L(sigma)^-1 r``
+Arnoldi iteration (Voss, BIT 44, 2004): the search space starts from the secant prediction
+of the eigenvector, the polynomial eigenproblem projected onto it gives the Ritz pair
+nearest the prediction, and the space grows by ``L(sigma)^-1 r``
 for the Ritz residual ``r``, with a factorisation of ``L`` at a shift ``sigma`` that is
 kept over many values and renewed when convergence slows (at every value when reverse
 Cuthill-McKee finds a narrow band, whose LU is cheap). A regular branch thus costs a few
@@ -129,17 +129,20 @@ def _projected_eig(G: np.ndarray):
     d, k = G.shape[0] - 1, G.shape[1]
     A = np.zeros((d * k, d * k), dtype=complex)
     A[: (d - 1) * k, k:] = np.eye((d - 1) * k)
-    if np.linalg.cond(G[d]) < 1e8:
+    try:
         A[(d - 1) * k :] = -np.linalg.solve(G[d], np.concatenate(G[:d], axis=1))
         theta, Z = np.linalg.eig(A)
-    else:  # a (nearly) singular projected leading coefficient: the generalised problem
-        A[(d - 1) * k :] = -np.concatenate(G[:d], axis=1)
-        B = np.eye(d * k, dtype=complex)
-        B[(d - 1) * k :, (d - 1) * k :] = G[d]
-        theta, Z = sla.eig(A, B, check_finite=False)
-        keep = np.isfinite(theta)
-        theta, Z = theta[keep], Z[:, keep]
-    return theta, Z[:k]
+        if np.all(np.isfinite(theta)) and np.max(np.abs(theta), initial=0.0) < 1e8 * max(1.0, np.abs(G).max()):
+            return theta, Z[:k]
+    except np.linalg.LinAlgError:
+        pass
+    # a (nearly) singular projected leading coefficient: the generalised problem, finite eigenvalues
+    A[(d - 1) * k :] = -np.concatenate(G[:d], axis=1)
+    B = np.eye(d * k, dtype=complex)
+    B[(d - 1) * k :, (d - 1) * k :] = G[d]
+    theta, Z = sla.eig(A, B, check_finite=False)
+    keep = np.isfinite(theta)
+    return theta[keep], Z[:k, keep]
 
 
 class _Space:
@@ -158,10 +161,15 @@ class _Space:
     def add(self, T: np.ndarray) -> int:
         """Append the rows of ``T`` orthogonalised against the space (those it holds already dropped)."""
         m, V, Vc, n, d1 = self.m, self.V, self.Vc, self.at.n, self.at.d + 1
+        size = np.sqrt(np.einsum("ij,ij->i", T.conj(), T).real)
         for _ in range(2):  # block classical Gram-Schmidt, twice
             T = T - (T @ Vc[:m].T) @ V[:m]
-        Q, R = np.linalg.qr(T.T)
-        T = Q[:, np.abs(np.diag(R)) > 1e-10 * np.sqrt(np.sum(np.abs(T) ** 2, axis=1))].T
+        if len(T) == 1:
+            norm = np.sqrt(np.vdot(T[0], T[0]).real)
+            T = T / norm if norm > 1e-10 * size[0] else T[:0]
+        else:
+            Q, R = np.linalg.qr(T.T)
+            T = Q[:, np.abs(np.diag(R)) > 1e-10 * size].T
         b = len(T)
         if not b or m + b > len(V):
             return 0
@@ -179,9 +187,8 @@ class _Space:
         return (y @ self.AV[:m].reshape(m, -1)).reshape(self.at.d + 1, self.at.n)
 
 
-def _refine(at: _At, basis: Sequence[np.ndarray], lam_pred: complex, u_pred: np.ndarray, solve, tol: float,
-            max_rounds: int = 10):
-    """Nonlinear Arnoldi from the span of ``basis``: the eigenpair nearest ``(lam_pred, u_pred)``.
+def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, max_rounds: int = 10):
+    """Nonlinear Arnoldi from ``u_pred``: the eigenpair nearest the prediction ``(lam_pred, u_pred)``.
 
     Each round projects the polynomial eigenproblem onto the space, takes the Ritz pair
     nearest the prediction (distance to the predicted eigenvalue plus ``1 - MAC`` with the
@@ -189,9 +196,9 @@ def _refine(at: _At, basis: Sequence[np.ndarray], lam_pred: complex, u_pred: np.
     Returns ``(lam, u, solves)`` with ``|L(lam) u| <= tol`` and ``|u| = 1``, or None.
     """
     d = at.d
-    space = _Space(at, len(basis) + max_rounds)
-    space.add(np.asarray(basis, dtype=complex))
     u_pred = u_pred / np.linalg.norm(u_pred)
+    space = _Space(at, 1 + max_rounds)
+    space.add(u_pred[None, :])
     scale = max(1.0, abs(lam_pred))
     for rounds in range(max_rounds + 1):
         m = space.m
@@ -248,16 +255,16 @@ class _Branch:
         self.eps: list[dict[str, Any]] = []
         self.status, self.message = "completed", ""
 
-    def predict(self, p: float) -> tuple[complex, np.ndarray, list[np.ndarray]]:
-        """Secant prediction at ``p`` and the search space (the last two eigenvectors, which span it)."""
+    def predict(self, p: float) -> tuple[complex, np.ndarray]:
+        """Secant prediction of the eigenpair at ``p`` (the last one after a single point)."""
         p1, lam1, u1 = self.history[-1]
         if len(self.history) < 2:
-            return lam1, u1, [u1]
+            return lam1, u1
         p0, lam0, u0 = self.history[-2]
         phase = np.vdot(u0, u1)
         u0 = u0 * (phase / abs(phase)) if phase != 0 else u0
         w = (p - p1) / (p1 - p0)
-        return lam1 + w * (lam1 - lam0), u1 + w * (u1 - u0), [u1, u0]
+        return lam1 + w * (lam1 - lam0), u1 + w * (u1 - u0)
 
     def accept(self, p: float, lam: complex, u: np.ndarray, output: bool) -> None:
         self.history = [*self.history[-1:], (p, lam, u)]
@@ -338,7 +345,7 @@ def track_branches(
         level = max(br.level - 1, 0)
         while done < 2**level:
             q = p_to if done + 1 == 2**level else p_from + (p_to - p_from) * (done + 1) / 2**level
-            lam_pred, u_pred, basis = br.predict(q)
+            lam_pred, u_pred = br.predict(q)
             _, lam_last, u_last = br.history[-1]
             if level < max_halvings and abs(np.vdot(u_last, u_pred)) < cos_max * np.linalg.norm(u_pred):
                 level, done = level + 1, 2 * done  # the prediction itself turns too far: shorter, unsolved
@@ -348,7 +355,7 @@ def track_branches(
                 try:
                     if renew:
                         br.solve = at(q).shift(_shift(lam_pred, lam_last))
-                    got = _refine(at(q), basis, lam_pred, u_pred, br.solve, tol)
+                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol)
                 except PathfollowError:
                     got = None
                 if got is not None or renew:
