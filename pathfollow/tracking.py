@@ -158,28 +158,23 @@ class _Space:
         self.AV = np.empty((capacity, at.d + 1, at.n), dtype=complex)
         self.G = np.empty((at.d + 1, capacity, capacity), dtype=complex)
 
-    def add(self, T: np.ndarray) -> int:
-        """Append the rows of ``T`` orthogonalised against the space (those it holds already dropped)."""
+    def add(self, t: np.ndarray) -> bool:
+        """Append ``t`` orthogonalised against the space; False if the space holds it already (or is full)."""
         m, V, Vc, n, d1 = self.m, self.V, self.Vc, self.at.n, self.at.d + 1
-        size = np.sqrt(np.einsum("ij,ij->i", T.conj(), T).real)
-        for _ in range(2):  # block classical Gram-Schmidt, twice
-            T = T - (T @ Vc[:m].T) @ V[:m]
-        if len(T) == 1:
-            norm = np.sqrt(np.vdot(T[0], T[0]).real)
-            T = T / norm if norm > 1e-10 * size[0] else T[:0]
-        else:
-            Q, R = np.linalg.qr(T.T)
-            T = Q[:, np.abs(np.diag(R)) > 1e-10 * size].T
-        b = len(T)
-        if not b or m + b > len(V):
-            return 0
-        V[m : m + b], Vc[m : m + b] = T, T.conj()
-        self.AV[m : m + b] = np.asarray(self.at.stack @ T.T).reshape(d1, n, b).transpose(2, 0, 1)
-        AV = self.AV[: m + b].reshape((m + b) * d1, n)
-        self.G[:, :m, m : m + b] = (Vc[:m] @ AV[m * d1 :].T).reshape(m, b, d1).transpose(2, 0, 1)
-        self.G[:, m : m + b, : m + b] = (AV @ Vc[m : m + b].T).reshape(m + b, d1, b).transpose(1, 2, 0)
-        self.m += b
-        return b
+        size = np.sqrt(np.vdot(t, t).real)
+        for _ in range(2):  # classical Gram-Schmidt, twice
+            t = t - (Vc[:m] @ t) @ V[:m]
+        norm = np.sqrt(np.vdot(t, t).real)
+        if not norm > 1e-10 * size or m == len(V):
+            return False
+        V[m] = t / norm
+        Vc[m] = V[m].conj()
+        self.AV[m] = np.asarray(self.at.stack @ V[m]).reshape(d1, n)
+        AV = self.AV[: m + 1].reshape((m + 1) * d1, n)
+        self.G[:, :m, m] = (Vc[:m] @ AV[m * d1 :].T).T
+        self.G[:, m, : m + 1] = (AV @ Vc[m]).reshape(m + 1, d1).T
+        self.m += 1
+        return True
 
     def combine(self, y: np.ndarray) -> np.ndarray:
         """``A_j V^T y`` for every coefficient, shape ``(d + 1, n)``."""
@@ -198,7 +193,7 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
     d = at.d
     u_pred = u_pred / np.linalg.norm(u_pred)
     space = _Space(at, 1 + max_rounds)
-    space.add(u_pred[None, :])
+    space.add(u_pred)
     scale = max(1.0, abs(lam_pred))
     for rounds in range(max_rounds + 1):
         m = space.m
@@ -216,7 +211,7 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
             r = lam * r + products[j]
         if np.linalg.norm(r) <= tol:
             return lam, y @ space.V[:m], rounds
-        if rounds == max_rounds or not np.all(np.isfinite(r)) or not space.add(solve(r)[None, :]):
+        if rounds == max_rounds or not np.all(np.isfinite(r)) or not space.add(solve(r)):
             return None
     return None
 
