@@ -1,37 +1,17 @@
 """Branch identity of the perturbed Fig. 1 rotor against an independent fine dense sweep."""
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.optimize import linear_sum_assignment
 
 import pathfollow as pf
 from problems import rotor6
-
-
-def _reference_tracks(fam, grid, fixed):
-    """numpy eig at every speed of a fine grid, matched step to step by the Hungarian method on eigenvalue distance and MAC."""
-    tracks, previous = [], None
-    for Omega in grid:
-        K, C, M = fam.matrices({**fam.resolve(fixed, free=("Omega",)), "Omega": Omega})
-        n = M.shape[0]
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
-        lam, Z = sla.eig(A)
-        U = Z[:n] / np.linalg.norm(Z[:n], axis=0)
-        if previous is not None:
-            plam, pU = previous
-            mac = np.abs(pU.conj().T @ U) ** 2
-            cost = np.abs(plam[:, None] - lam[None, :]) + (1 - mac)
-            _, col = linear_sum_assignment(cost)
-            lam, U = lam[col], U[:, col]
-        tracks.append(lam)
-        previous = (lam, U)
-    return np.array(tracks)
+from references import fine_tracks
 
 
 def test_fig1_branches_follow_the_reference_without_jumps():
     fam = rotor6.family()
     fine = np.linspace(0.0, 8.0, 8001)
-    reference = _reference_tracks(fam, fine, rotor6.FIG1)
+    reference = fine_tracks(fam, rotor6.FIG1, fine)
     p_eval = fine[::20]
     cd = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=p_eval)
     ours = np.array([br.eigenvalue for br in cd.branches]).T  # (points, branches)

@@ -2,34 +2,13 @@
 
 import numpy as np
 import pytest
-import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.optimize import linear_sum_assignment
 
 import pathfollow as pf
 from pathfollow.tracking import _Band
 from problems import rotor6, string
-
-
-def _fine_tracks(fam, fixed, grid, keep=None, shift=0.0):
-    """numpy eig of the companion matrix at every value of a fine grid, matched by the Hungarian method
-    on eigenvalue distance plus (1 - MAC); ``keep`` eigenvalues nearest ``shift`` (all by default)."""
-    base = fam.resolve(fixed, free=("Omega",))
-    tracks, previous = [], None
-    for p in grid:
-        K, C, M = (A.toarray() if sp.issparse(A) else A for A in fam.matrices({**base, "Omega": p}))
-        n = len(K)
-        lam, Z = sla.eig(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
-        order = np.argsort(np.abs(lam - shift))[:keep]
-        lam, U = lam[order], Z[:n, order] / np.linalg.norm(Z[:n, order], axis=0)
-        if previous is not None:
-            cost = np.abs(previous[0][:, None] - lam[None, :]) + 1 - np.abs(previous[1].conj().T @ U) ** 2
-            col = linear_sum_assignment(cost)[1]
-            lam, U = lam[col], U[:, col]
-        tracks.append(lam)
-        previous = (lam, U)
-    return np.array(tracks)
+from references import fine_tracks
 
 
 def _track_changes(cd, reference, fine, p_eval):
@@ -56,7 +35,7 @@ def _worst_residual(cd, fam, fixed):
 def test_string_fd_branches_keep_identity_against_a_fine_sweep():
     fam, fixed = string.fd_family(40), {"d": 0.1, "k": 0.5}
     fine = np.linspace(0.0, 0.5, 2001)
-    reference = _fine_tracks(fam, fixed, fine, keep=24, shift=5j)
+    reference = fine_tracks(fam, fixed, fine, keep=24, shift=5j)
     p_eval = fine[::40]
     cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=fixed, p_eval=p_eval, k=8, shift=5j, method="track")
     assert len(cd.branches) == 8 and all(br.status == "completed" and np.array_equal(br.p, p_eval) for br in cd.branches)
@@ -70,7 +49,7 @@ def test_string_fd_branches_keep_identity_against_a_fine_sweep():
 def test_rotor_passes_the_real_eps_by_the_arclength_convention():
     fam, fixed = rotor6.family(), rotor6.FIG1
     fine = np.linspace(0.0, 3.0, 3001)
-    reference = _fine_tracks(fam, fixed, fine)
+    reference = fine_tracks(fam, fixed, fine)
     p_eval = fine[::20]
     cd = pf.campbell(fam, "Omega", (0.0, 3.0), fixed=fixed, p_eval=p_eval, method="track")
     assert all(br.status == "completed" for br in cd.branches)
