@@ -57,9 +57,9 @@ class _Band:
         self.narrow = max(self.kl, self.ku) <= max_width
         self._layout: tuple | None = None  # the last patterns seen, and where their entries go
 
-    def entries(self, mats) -> tuple[np.ndarray, np.ndarray] | None:
-        """Flat positions of the coefficients' entries in the band storage (transposed: a row per column) and
-        their values, one row per coefficient; None if an entry falls outside the band."""
+    def entries(self, mats) -> np.ndarray | None:
+        """The coefficients in LAPACK band storage (transposed: a row per column), flattened, one row per
+        coefficient; None if an entry falls outside the band."""
         mats = [sp.csr_matrix(A) for A in mats]
         for A in mats:
             A.sum_duplicates()
@@ -74,19 +74,15 @@ class _Band:
                 if np.any(i - j > self.kl) or np.any(j - i > self.ku):
                     return None
                 where.append(j * self.rows + (self.kl + self.ku + i - j))
-            union, index = np.unique(np.concatenate(where), return_inverse=True)
-            self._layout = (patterns, union, np.split(index, np.cumsum([A.nnz for A in mats])[:-1]))
-        _, union, index = self._layout
-        data = np.zeros((len(mats), union.size), dtype=complex)
-        for k, A in enumerate(mats):
-            data[k, index[k]] = A.data  # the positions of one coefficient are distinct
-        return union, data
+            self._layout = (patterns, where)
+        dense = np.zeros((len(mats), self.rows * mats[0].shape[0]), dtype=complex)
+        for k, (A, where) in enumerate(zip(mats, self._layout[1])):
+            dense[k, where] = A.data  # the positions of one coefficient are distinct
+        return dense
 
-    def factor(self, entries, powers: np.ndarray, n: int):
-        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients' ``entries``."""
-        where, data = entries
-        ab = np.zeros((n, self.rows), dtype=complex)
-        ab.flat[where] = powers @ data
+    def factor(self, dense: np.ndarray, powers: np.ndarray, n: int):
+        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients in band storage (``entries``)."""
+        ab = (powers @ dense).reshape(n, self.rows)
         lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku)
         if info != 0:
             raise PathfollowError(f"L(sigma) is singular (band LU pivot {info})")
@@ -127,12 +123,19 @@ class _At:
 def _projected_eig(G: np.ndarray):
     """Finite eigenpairs of the small polynomial ``sum_j lam^j G[j]`` (companion form)."""
     d, k = G.shape[0] - 1, G.shape[1]
+    big = 1e8 * max(1.0, float(np.abs(G).max()))
+    if k == 1 and d == 2 and abs(G[2, 0, 0]) * big > abs(G[1, 0, 0]) + abs(G[0, 0, 0]):  # a scalar quadratic
+        c, b, a = G[:, 0, 0]
+        root = np.sqrt(b * b - 4 * a * c)
+        q = -0.5 * (b + root if (b.conjugate() * root).real >= 0 else b - root)  # no cancellation
+        theta = np.array([q / a, c / q if q != 0 else 0j])
+        return theta, np.ones((1, 2), dtype=complex)
     A = np.zeros((d * k, d * k), dtype=complex)
     A[: (d - 1) * k, k:] = np.eye((d - 1) * k)
     try:
         A[(d - 1) * k :] = -np.linalg.solve(G[d], np.concatenate(G[:d], axis=1))
         theta, Z = np.linalg.eig(A)
-        if np.all(np.isfinite(theta)) and np.max(np.abs(theta), initial=0.0) < 1e8 * max(1.0, np.abs(G).max()):
+        if np.isfinite(theta).all() and np.abs(theta).max() < big:
             return theta, Z[:k]
     except np.linalg.LinAlgError:
         pass
@@ -161,14 +164,16 @@ class _Space:
     def add(self, t: np.ndarray) -> bool:
         """Append ``t`` orthogonalised against the space; False if the space holds it already (or is full)."""
         m, V, Vc, n, d1 = self.m, self.V, self.Vc, self.at.n, self.at.d + 1
-        size = np.sqrt(np.vdot(t, t).real)
-        for _ in range(2):  # classical Gram-Schmidt, twice
+        size = norm = np.sqrt(np.vdot(t, t).real)
+        for _ in range(2 if m else 0):  # classical Gram-Schmidt, repeated once if it cancelled (Kahan)
             t = t - (Vc[:m] @ t) @ V[:m]
-        norm = np.sqrt(np.vdot(t, t).real)
+            previous, norm = norm, np.sqrt(np.vdot(t, t).real)
+            if norm > 0.7 * previous:
+                break
         if not norm > 1e-10 * size or m == len(V):
             return False
-        V[m] = t / norm
-        Vc[m] = V[m].conj()
+        np.multiply(t, 1 / norm, out=V[m])
+        np.conjugate(V[m], out=Vc[m])
         self.AV[m] = np.asarray(self.at.stack @ V[m]).reshape(d1, n)
         AV = self.AV[: m + 1].reshape((m + 1) * d1, n)
         self.G[:, :m, m] = (Vc[:m] @ AV[m * d1 :].T).T
@@ -176,10 +181,11 @@ class _Space:
         self.m += 1
         return True
 
-    def combine(self, y: np.ndarray) -> np.ndarray:
-        """``A_j V^T y`` for every coefficient, shape ``(d + 1, n)``."""
+    def residual(self, lam: complex, y: np.ndarray) -> np.ndarray:
+        """``L(lam) V^T y``."""
         m = len(y)
-        return (y @ self.AV[:m].reshape(m, -1)).reshape(self.at.d + 1, self.at.n)
+        weights = np.multiply.outer(y, lam ** np.arange(self.at.d + 1))
+        return weights.ravel() @ self.AV[:m].reshape(m * (self.at.d + 1), self.at.n)
 
 
 def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, max_rounds: int = 10):
@@ -190,10 +196,8 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
     predicted eigenvector) and grows the space by ``solve(r)`` for its residual ``r``.
     Returns ``(lam, u, solves)`` with ``|L(lam) u| <= tol`` and ``|u| = 1``, or None.
     """
-    d = at.d
-    u_pred = u_pred / np.linalg.norm(u_pred)
     space = _Space(at, 1 + max_rounds)
-    space.add(u_pred)
+    space.add(u_pred)  # the first basis vector: MAC with the prediction is |y_0|^2 / |y|^2
     scale = max(1.0, abs(lam_pred))
     for rounds in range(max_rounds + 1):
         m = space.m
@@ -201,15 +205,12 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
             theta, Y = _projected_eig(space.G[:, :m, :m])
         except np.linalg.LinAlgError:
             return None
-        Y = Y / np.linalg.norm(Y, axis=0)  # V is orthonormal: |V y| = |y|
-        mac = np.abs((space.Vc[:m] @ u_pred).conj() @ Y) ** 2
+        size = (Y.real**2 + Y.imag**2).sum(axis=0)
+        mac = (Y[0].real ** 2 + Y[0].imag ** 2) / size
         i = int(np.argmin(np.abs(theta - lam_pred) / scale + 1 - mac))
-        lam, y = complex(theta[i]), Y[:, i]
-        products = space.combine(y)
-        r = products[d]
-        for j in range(d - 1, -1, -1):  # Horner
-            r = lam * r + products[j]
-        if np.linalg.norm(r) <= tol:
+        lam, y = complex(theta[i]), Y[:, i] / np.sqrt(size[i])  # V is orthonormal: |V y| = |y|
+        r = space.residual(lam, y)
+        if np.sqrt(np.vdot(r, r).real) <= tol:
             return lam, y @ space.V[:m], rounds
         if rounds == max_rounds or not np.all(np.isfinite(r)) or not space.add(solve(r)):
             return None
@@ -251,18 +252,20 @@ class _Branch:
         self.status, self.message = "completed", ""
 
     def predict(self, p: float) -> tuple[complex, np.ndarray]:
-        """Secant prediction of the eigenpair at ``p`` (the last one after a single point)."""
-        p1, lam1, u1 = self.history[-1]
-        if len(self.history) < 2:
-            return lam1, u1
-        p0, lam0, u0 = self.history[-2]
-        phase = np.vdot(u0, u1)
-        u0 = u0 * (phase / abs(phase)) if phase != 0 else u0
-        w = (p - p1) / (p1 - p0)
-        return lam1 + w * (lam1 - lam0), u1 + w * (u1 - u0)
+        """Prediction of the eigenpair at ``p``: Lagrange extrapolation through the last points (up to
+        three; eigenvector phases aligned with the last)."""
+        ps = np.array([q for q, _, _ in self.history])
+        w = np.array([np.prod([(p - ps[j]) / (ps[i] - ps[j]) for j in range(len(ps)) if j != i]) for i in range(len(ps))])
+        lam = complex(w @ np.array([lam for _, lam, _ in self.history]))
+        u_last = self.history[-1][2]
+        u = w[-1] * u_last
+        for wi, (_, _, ui) in zip(w[:-1], self.history[:-1]):
+            phase = np.vdot(ui, u_last)
+            u = u + wi * (phase / abs(phase) if phase != 0 else 1.0) * ui
+        return lam, u
 
     def accept(self, p: float, lam: complex, u: np.ndarray, output: bool) -> None:
-        self.history = [*self.history[-1:], (p, lam, u)]
+        self.history = [*self.history[-2:], (p, lam, u)]
         if output:
             self.p.append(p)
             self.lam.append(lam)
@@ -342,9 +345,7 @@ def track_branches(
             q = p_to if done + 1 == 2**level else p_from + (p_to - p_from) * (done + 1) / 2**level
             lam_pred, u_pred = br.predict(q)
             _, lam_last, u_last = br.history[-1]
-            if level < max_halvings and abs(np.vdot(u_last, u_pred)) < cos_max * np.linalg.norm(u_pred):
-                level, done = level + 1, 2 * done  # the prediction itself turns too far: shorter, unsolved
-                continue
+            u_pred = u_pred / np.linalg.norm(u_pred)
             got = None
             for renew in (br.solve is None, True):  # a failure with an old shift: renew it and retry
                 try:
@@ -355,7 +356,7 @@ def track_branches(
                     got = None
                 if got is not None or renew:
                     break
-            if got is None or abs(np.vdot(u_last, got[1])) < cos_max:
+            if got is None or abs(np.vdot(u_pred, got[1])) < cos_max:
                 if level == max_halvings:
                     return False
                 level, done = level + 1, 2 * done
@@ -383,7 +384,7 @@ def track_branches(
         br.by_arclength = True
         br.history, br.solve = [(p_from, br.lam[-1], br.u[-1])], None
         br.accept(p_to, complex(arc.eigenvalue[-1]), arc.eigenvector[-1] / np.linalg.norm(arc.eigenvector[-1]), output=True)
-        br.history = br.history[-1:]  # no secant across an EP
+        br.history = br.history[-2:]  # no secant across an EP
 
     def br_label(i: int) -> str:
         return labels[i] if labels is not None else f"branch {i}"
@@ -411,8 +412,8 @@ def track_branches(
     for i, br in enumerate(branches):
         if br.status != "completed":
             log.warning("%s: %s", br_label(i), br.message)
-        keep = np.isin(br.p, wanted)
-        br.p, br.lam, br.u = (list(np.asarray(seq, dtype=object)[keep]) for seq in (br.p, br.lam, br.u))
+        keep = np.flatnonzero(np.isin(br.p, wanted))
+        br.p, br.lam, br.u = ([seq[k] for k in keep] for seq in (br.p, br.lam, br.u))
         if br.status == "completed":  # in the order asked for, repeats included
             at_p = {p: k for k, p in enumerate(br.p)}
             order = [at_p[p] for p in wanted]
@@ -437,7 +438,7 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
 def _assemble(family, param: str, values: Mapping[str, float], br: _Branch, label: str) -> EigenBranch:
     p = np.asarray(br.p, dtype=float)
     lam = np.asarray(br.lam, dtype=complex)
-    vectors = np.array(br.u, dtype=complex).reshape(len(p), -1)
+    vectors = np.array(br.u, dtype=complex).reshape(len(p), family.n)
     _continuous_phase(vectors)
     krein = np.array([family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam, vectors)], dtype=object)
     return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)
