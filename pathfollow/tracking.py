@@ -132,13 +132,13 @@ def _projected_eig(G: np.ndarray):
         return theta, np.ones((1, 2), dtype=complex)
     A = np.zeros((d * k, d * k), dtype=complex)
     A[: (d - 1) * k, k:] = np.eye((d - 1) * k)
-    try:
-        A[(d - 1) * k :] = -np.linalg.solve(G[d], np.concatenate(G[:d], axis=1))
-        theta, Z = np.linalg.eig(A)
-        if np.isfinite(theta).all() and np.abs(theta).max() < big:
+    # LAPACK directly: numpy's checks cost more than these tiny problems
+    _, _, X, info = lapack.zgesv(G[d], np.concatenate(G[:d], axis=1))
+    if info == 0:
+        A[(d - 1) * k :] = -X
+        theta, _, Z, info = lapack.zgeev(A, compute_vl=0)
+        if info == 0 and np.isfinite(theta).all() and np.abs(theta).max() < big:
             return theta, Z[:k]
-    except np.linalg.LinAlgError:
-        pass
     # a (nearly) singular projected leading coefficient: the generalised problem, finite eigenvalues
     A[(d - 1) * k :] = -np.concatenate(G[:d], axis=1)
     B = np.eye(d * k, dtype=complex)
@@ -251,20 +251,26 @@ class _Branch:
         self.eps: list[dict[str, Any]] = []
         self.status, self.message = "completed", ""
 
-    def predict(self, p: float) -> tuple[complex, np.ndarray]:
-        """Prediction of the eigenpair at ``p``: Lagrange extrapolation through the last points (up to
-        three; eigenvector phases aligned with the last)."""
-        ps = np.array([q for q, _, _ in self.history])
-        w = np.array([np.prod([(p - ps[j]) / (ps[i] - ps[j]) for j in range(len(ps)) if j != i]) for i in range(len(ps))])
-        lam = complex(w @ np.array([lam for _, lam, _ in self.history]))
-        u_last = self.history[-1][2]
-        u = w[-1] * u_last
-        for wi, (_, _, ui) in zip(w[:-1], self.history[:-1]):
-            phase = np.vdot(ui, u_last)
-            u = u + wi * (phase / abs(phase) if phase != 0 else 1.0) * ui
-        return lam, u
+    def predict(self, p: float) -> tuple[complex, np.ndarray, float]:
+        """Prediction of the eigenpair at ``p`` (unit eigenvector) by Lagrange extrapolation through the last
+        three points, and its estimated angle error: how far the secant prediction through two lies from it."""
+        ps, lams, us = zip(*self.history)
+        if len(ps) == 1:
+            return lams[0], us[0], 0.0
+        a, b = ps[-2:]
+        secant = np.zeros(len(ps))
+        secant[-2:] = (p - b) / (a - b), (p - a) / (b - a)
+        if len(ps) == 2:
+            u = secant @ np.array(us)
+            return complex(secant @ lams), u / np.linalg.norm(u), 0.0
+        w = np.array([np.prod([(p - ps[j]) / (ps[i] - ps[j]) for j in range(3) if j != i]) for i in range(3)])
+        u, error = np.array([w, w - secant]) @ np.array(us)
+        size = np.linalg.norm(u)
+        return complex(w @ lams), u / size, float(np.linalg.norm(error)) / size
 
     def accept(self, p: float, lam: complex, u: np.ndarray, output: bool) -> None:
+        phase = np.vdot(self.history[-1][2], u)  # phases aligned along the history, for extrapolation
+        u = u * (abs(phase) / phase) if phase != 0 else u
         self.history = [*self.history[-2:], (p, lam, u)]
         if output:
             self.p.append(p)
@@ -329,7 +335,7 @@ def track_branches(
     # the tolerance of the arclength method: a unit residual down to rounding in ||L||
     L0 = _polynomial(at(p_eval[0]).mats, complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0)
     tol = max(1e-10, 1e3 * np.finfo(float).eps * float(abs(L0).sum(axis=1).max()))
-    cos_max = np.cos(max_angle)
+    cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
     symmetric = _axes(family, {**values, param: p_eval[0]})
 
     def step(br: _Branch, p_to: float) -> bool:
@@ -343,9 +349,11 @@ def track_branches(
         level = max(br.level - 1, 0)
         while done < 2**level:
             q = p_to if done + 1 == 2**level else p_from + (p_to - p_from) * (done + 1) / 2**level
-            lam_pred, u_pred = br.predict(q)
-            _, lam_last, u_last = br.history[-1]
-            u_pred = u_pred / np.linalg.norm(u_pred)
+            lam_pred, u_pred, spread = br.predict(q)
+            lam_last = br.history[-1][1]
+            if level < max_halvings and spread > sin_max:  # the prediction is too uncertain: shorter, unsolved
+                level, done = level + 1, 2 * done
+                continue
             got = None
             for renew in (br.solve is None, True):  # a failure with an old shift: renew it and retry
                 try:
@@ -384,7 +392,7 @@ def track_branches(
         br.by_arclength = True
         br.history, br.solve = [(p_from, br.lam[-1], br.u[-1])], None
         br.accept(p_to, complex(arc.eigenvalue[-1]), arc.eigenvector[-1] / np.linalg.norm(arc.eigenvector[-1]), output=True)
-        br.history = br.history[-2:]  # no secant across an EP
+        br.history = br.history[-1:]  # no secant across an EP
 
     def br_label(i: int) -> str:
         return labels[i] if labels is not None else f"branch {i}"
