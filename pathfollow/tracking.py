@@ -96,9 +96,9 @@ class _At:
     def __init__(self, family, values: Mapping[str, float], band: _Band | None) -> None:
         self.mats = family.matrices(values)
         self.n, self.d = family.n, family.degree
-        dense = [A.toarray() if sp.issparse(A) else np.asarray(A) for A in self.mats] if not family.sparse else None
-        stack = sp.vstack(self.mats, format="csr") if family.sparse else np.vstack(dense)
-        self.stack = stack.astype(complex)  # products with complex vectors, without casting each time
+        # complex, for products with complex vectors without casting each time
+        self.stack = _stack([sp.csr_matrix(A) for A in self.mats]) if family.sparse else np.vstack(
+            [A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
         self.entries = band.entries(self.mats) if band is not None else None
         self.band = band if self.entries is not None else None  # else a general sparse LU here
 
@@ -118,6 +118,15 @@ class _At:
         except (RuntimeError, ValueError) as exc:
             raise PathfollowError(f"L(sigma) is singular at sigma = {sigma}: {exc}") from exc
         return lambda b: sla.lu_solve(lu, b)
+
+
+def _stack(mats: list[sp.csr_matrix]) -> sp.csr_matrix:
+    """``vstack(mats)`` as a complex CSR matrix, straight from the CSR arrays (cheaper than scipy's)."""
+    offsets = np.cumsum([0] + [A.nnz for A in mats])
+    indptr = np.concatenate([[0]] + [A.indptr[1:] + k for A, k in zip(mats, offsets)])
+    data = np.concatenate([A.data for A in mats]).astype(complex)
+    n = mats[0].shape[1]
+    return sp.csr_matrix((data, np.concatenate([A.indices for A in mats]), indptr), shape=(len(mats) * n, n))
 
 
 def _projected_eig(G: np.ndarray):
@@ -188,13 +197,16 @@ class _Space:
         return weights.ravel() @ self.AV[:m].reshape(m * (self.at.d + 1), self.at.n)
 
 
-def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, max_rounds: int = 10):
-    """Nonlinear Arnoldi from ``u_pred``: the eigenpair nearest the prediction ``(lam_pred, u_pred)``.
+def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, mac_min: float, max_rounds: int = 10):
+    """Nonlinear Arnoldi from the unit ``u_pred``: the eigenpair nearest the prediction ``(lam_pred, u_pred)``.
 
     Each round projects the polynomial eigenproblem onto the space, takes the Ritz pair
     nearest the prediction (distance to the predicted eigenvalue plus ``1 - MAC`` with the
     predicted eigenvector) and grows the space by ``solve(r)`` for its residual ``r``.
-    Returns ``(lam, u, solves)`` with ``|L(lam) u| <= tol`` and ``|u| = 1``, or None.
+    Returns ``(lam, u, solves)`` with ``|L(lam) u| <= tol`` and ``|u| = 1``, or None. Once the
+    space holds a solve, the Ritz vector's MAC barely changes (by 4e-4 at most along the FD
+    string); a Ritz pair whose MAC is below ``mac_min`` then is returned as it is, unconverged,
+    for the caller to reject.
     """
     space = _Space(at, 1 + max_rounds)
     space.add(u_pred)  # the first basis vector: MAC with the prediction is |y_0|^2 / |y|^2
@@ -209,6 +221,8 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
         mac = (Y[0].real ** 2 + Y[0].imag ** 2) / size
         i = int(np.argmin(np.abs(theta - lam_pred) / scale + 1 - mac))
         lam, y = complex(theta[i]), Y[:, i] / np.sqrt(size[i])  # V is orthonormal: |V y| = |y|
+        if rounds and mac[i] < mac_min:
+            return lam, y @ space.V[:m], rounds
         r = space.residual(lam, y)
         if np.sqrt(np.vdot(r, r).real) <= tol:
             return lam, y @ space.V[:m], rounds
@@ -263,7 +277,7 @@ class _Branch:
         if len(ps) == 2:
             u = secant @ np.array(us)
             return complex(secant @ lams), u / np.linalg.norm(u), 0.0
-        w = np.array([np.prod([(p - ps[j]) / (ps[i] - ps[j]) for j in range(3) if j != i]) for i in range(3)])
+        w = np.array([(p - ps[j]) * (p - ps[k]) / ((ps[i] - ps[j]) * (ps[i] - ps[k])) for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))])
         u, error = np.array([w, w - secant]) @ np.array(us)
         size = np.linalg.norm(u)
         return complex(w @ lams), u / size, float(np.linalg.norm(error)) / size
@@ -336,6 +350,7 @@ def track_branches(
     L0 = _polynomial(at(p_eval[0]).mats, complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0)
     tol = max(1e-10, 1e3 * np.finfo(float).eps * float(abs(L0).sum(axis=1).max()))
     cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
+    mac_min = cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
     symmetric = _axes(family, {**values, param: p_eval[0]})
 
     def step(br: _Branch, p_to: float) -> bool:
@@ -359,7 +374,7 @@ def track_branches(
                 try:
                     if renew:
                         br.solve = at(q).shift(_shift(lam_pred, lam_last))
-                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol)
+                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol, mac_min)
                 except PathfollowError:
                     got = None
                 if got is not None or renew:
