@@ -217,16 +217,18 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
             theta, Y = _projected_eig(space.G[:, :m, :m])
         except np.linalg.LinAlgError:
             return None
-        size = (Y.real**2 + Y.imag**2).sum(axis=0)
-        mac = (Y[0].real ** 2 + Y[0].imag ** 2) / size
+        squares = Y.real**2 + Y.imag**2
+        size = squares.sum(axis=0)
+        mac = squares[0] / size
         i = int(np.argmin(np.abs(theta - lam_pred) / scale + 1 - mac))
         lam, y = complex(theta[i]), Y[:, i] / np.sqrt(size[i])  # V is orthonormal: |V y| = |y|
         if rounds and mac[i] < mac_min:
             return lam, y @ space.V[:m], rounds
         r = space.residual(lam, y)
-        if np.sqrt(np.vdot(r, r).real) <= tol:
+        norm = np.sqrt(np.vdot(r, r).real)
+        if norm <= tol:
             return lam, y @ space.V[:m], rounds
-        if rounds == max_rounds or not np.all(np.isfinite(r)) or not space.add(solve(r)):
+        if rounds == max_rounds or not np.isfinite(norm) or not space.add(solve(r)):
             return None
     return None
 
