@@ -47,7 +47,11 @@ class _Band:
     for the one-dimensional meshes of strings, beams and rotors."""
 
     def __init__(self, samples, max_width: int = 32) -> None:
-        pattern = sum(abs(sp.csr_matrix(A)) for mats in samples for A in mats).tocsr()
+        # stored entries, explicit zeros included: a coefficient may fill them at other parameter values
+        structure = [sp.csr_matrix(A, dtype=float, copy=True) for mats in samples for A in mats]
+        for A in structure:
+            A.data[:] = 1.0
+        pattern = sum(structure).tocsr()
         self.perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)
         self.inv = np.argsort(self.perm)
         coo = pattern.tocoo()
@@ -184,9 +188,9 @@ class _Space:
         np.multiply(t, 1 / norm, out=V[m])
         np.conjugate(V[m], out=Vc[m])
         self.AV[m] = np.asarray(self.at.stack @ V[m]).reshape(d1, n)
-        AV = self.AV[: m + 1].reshape((m + 1) * d1, n)
-        self.G[:, :m, m] = (Vc[:m] @ AV[m * d1 :].T).T
-        self.G[:, m, : m + 1] = (AV @ Vc[m]).reshape(m + 1, d1).T
+        self.G[:, : m + 1, m] = self.AV[m] @ Vc[: m + 1].T
+        if m:
+            self.G[:, m, :m] = (self.AV[:m].reshape(m * d1, n) @ Vc[m]).reshape(m, d1).T
         self.m += 1
         return True
 

@@ -94,6 +94,15 @@ def test_band_lu_solves_like_a_general_sparse_lu():
     # a pattern outside the band is refused (the tracker then uses a general sparse LU there)
     wider = sp.csr_matrix(([1.0], ([0], [n // 2])), shape=(n, n))
     assert band.entries([mats[0] + wider, mats[1]]) is None
+    # an explicit zero is structure: the band holds it, for the values where the entry is filled
+    stored = sp.csr_matrix(mats[0] + wider)
+    stored.data[stored.indices == n // 2] = 0.0
+    assert stored.nnz == mats[0].nnz + 1
+    with_zero = _Band([[stored, mats[1]]])
+    filled = [mats[0] + wider, mats[1]]
+    solve = with_zero.factor(with_zero.entries(filled), sigma ** np.arange(2), n)
+    expected = spla.spsolve((filled[0] + sigma * filled[1]).tocsc().astype(complex), b)
+    assert np.allclose(solve(b), expected, rtol=1e-12, atol=1e-12)
     # a two-dimensional mesh has no narrow band
     second = sp.diags([1.0, -2.0, 1.0], [-1, 0, 1], shape=(60, 60))
     lap = sp.kronsum(second, second)
