@@ -142,11 +142,21 @@ def fd_family(n_nodes: int) -> pf.QuadraticFamily:
     D2 = sp.csr_matrix(D2) / h**2
     E0 = sp.csr_matrix(([1.0 / h], ([0], [0])), shape=(N, N))
     slope0 = sp.csr_matrix(([-3 / (2 * h**2), 4 / (2 * h**2), -1 / (2 * h**2)], ([0, 0, 0], [0, 1, 2])), shape=(N, N))
-    identity = sp.identity(N, format="csr")
+    # the coefficients on one pattern: an evaluation combines data arrays (no sparse arithmetic)
+    pattern = (abs(D1) + abs(D2) + abs(E0) + abs(slope0)).tocsr()
+    pattern.sort_indices()
+    rows, cols = np.repeat(np.arange(N), np.diff(pattern.indptr)), pattern.indices
+    d1, d2, e0, s0 = (np.asarray(A[rows, cols]).ravel() for A in (D1, D2, E0, slope0))
+
+    def on_pattern(data):
+        A = sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=(N, N), copy=True)
+        A.eliminate_zeros()  # the entries of terms switched off (mu = 0: a narrower band)
+        return A
+
     return pf.QuadraticFamily(
-        identity,
-        lambda Omega=0.0, d=0.0: 2 * Omega * D1 + d * E0,
-        lambda Omega=0.0, k=0.0, mu=0.0: -(1 - Omega**2) * D2 + k * E0 + mu * slope0,
+        sp.identity(N, format="csr"),
+        lambda Omega=0.0, d=0.0: on_pattern(2 * Omega * d1 + d * e0),
+        lambda Omega=0.0, k=0.0, mu=0.0: on_pattern((Omega**2 - 1) * d2 + k * e0 + mu * s0),
     )
 
 
