@@ -4,9 +4,12 @@ pathfollow: ``campbell(..., k=10, shift=5j, method="track")``. Baseline (same ru
 shift-invert (``scipy.sparse.linalg.eigs`` on the complex companion pencil, ``sigma`` at the
 frequency) at every speed, matched speed to speed by the Hungarian method. Prints both
 times, their ratio, pathfollow's identity errors (two branches on one eigenvalue) and the
-baseline's (its column following a pathfollow branch changes). Identity against an
-independent fine dense sweep is tested at small N in ``tests/test_tracking.py``.
-Run: ``python benchmarks/campbell_string_fd.py [N]`` (default N = 4000).
+baseline's (its column following a pathfollow branch changes). With ``--verify`` both are
+also compared with an independent reference: ARPACK at 1981 speeds (20 per output speed),
+matched by the Hungarian method (about 10 min at N = 4000); each method's identity changes
+against it are counted. At small N this is tested against fine dense sweeps
+(``tests/test_tracking.py``).
+Run: ``python benchmarks/campbell_string_fd.py [N] [--verify]`` (default N = 4000).
 """
 
 from __future__ import annotations
@@ -41,7 +44,13 @@ def arpack_sweep(fam, grid, k=10):
     return hungarian_sweep(solve, grid)
 
 
-def main(N: int = 4000) -> None:
+def track_changes(tracks: np.ndarray, reference: np.ndarray) -> int:
+    """How often a column of ``tracks`` moves to another column of ``reference`` (nearest eigenvalue)."""
+    nearest = np.argmin(np.abs(tracks[:, :, None] - reference[:, None, :]), axis=2)
+    return int(np.sum(nearest[1:] != nearest[:-1]))
+
+
+def main(N: int = 4000, verify: bool = False) -> None:
     fam = string.fd_family(N)
     grid = np.linspace(0.0, 0.5, 100)
     t0 = time.perf_counter()
@@ -67,6 +76,12 @@ def main(N: int = 4000) -> None:
     print(f"pathfollow: {shared} points with two branches on one eigenvalue; branches completed "
           f"{sum(b.status == 'completed' for b in cd.branches)} of {len(cd.branches)}")
     print(f"baseline: {switches} column switches along pathfollow's branches (identity errors of eigs + matching)")
+    if verify:
+        fine = np.linspace(0.0, 0.5, 20 * (len(grid) - 1) + 1)
+        reference = arpack_sweep(fam, fine, k=24)[::20]
+        print(f"identity changes against ARPACK at {len(fine)} speeds, matched: pathfollow "
+              f"{track_changes(ours, reference)}, baseline {track_changes(base, reference)}")
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 4000)
+    numbers = [a for a in sys.argv[1:] if a != "--verify"]
+    main(int(numbers[0]) if numbers else 4000, verify="--verify" in sys.argv)

@@ -462,8 +462,8 @@ def campbell(
         polynomial families with ``p_eval``, above all large sparse ones: each branch steps
         from value to value by a nonlinear Arnoldi corrector with a reused shift-invert
         factorisation (a band LU for one-dimensional meshes), halving where its eigenvector
-        turns fast, and hands intervals with an EP to the arclength method, so EPs are
-        passed by the same convention and recorded (:mod:`pathfollow.tracking`). "eig": for
+        strays from the prediction, and hands intervals with an EP to the arclength method,
+        so EPs are passed by the same convention and recorded (:mod:`pathfollow.tracking`). "eig": for
         small dense polynomial families with ``p_eval``, a full eigensolve at each value
         matched to the first-order prediction from the previous one, refined where the
         match is not clear-cut (:mod:`pathfollow.eigsweep`); the fastest for them, but EPs

@@ -1,18 +1,23 @@
 """Eigenvalue branches tracked to given parameter values: the fast path for large sparse families.
 
 Each branch steps from one requested value to the next. The corrector is a nonlinear
-Arnoldi iteration (Voss, BIT 44, 2004): the search space starts from the secant prediction
-of the eigenvector, the polynomial eigenproblem projected onto it gives the Ritz pair
-nearest the prediction, and the space grows by ``L(sigma)^-1 r``
-for the Ritz residual ``r``, with a factorisation of ``L`` at a shift ``sigma`` that is
-kept over many values and renewed when convergence slows (at every value when reverse
-Cuthill-McKee finds a narrow band, whose LU is cheap). A regular branch thus costs a few
-sparse solves per value and an LU now and then; the coefficient matrices are evaluated
-once per value for all branches.
+Arnoldi iteration (Voss, BIT 44, 2004): the search space starts from the prediction of the
+eigenvector (quadratic extrapolation through the last three points), the polynomial
+eigenproblem projected onto it gives the Ritz pair nearest the prediction, and the space
+grows by ``L(sigma)^-1 r`` for the Ritz residual ``r``, with a factorisation of ``L`` at a
+shift ``sigma`` that is kept over many values and renewed when convergence slows (at every
+value when reverse Cuthill-McKee finds a narrow band, whose LU is cheap). A regular branch
+thus costs a few sparse solves per value and an LU now and then; the coefficient matrices
+are evaluated once per value for all branches.
 
-Identity is kept as by the arclength method: a step whose eigenvector turns by more than
-``max_angle`` is halved. An interval where stepping in the parameter is not safe is handed
-to :func:`~pathfollow.eigenbranch.follow_eigenvalue` (pseudo-arclength), which passes
+Identity is kept by eigenvector angles, as in the arclength method, but measured from the
+prediction: a step is halved when its corrected eigenvector lies more than ``max_angle``
+from the predicted one (a jump to a neighbour lands far from the prediction; the corrector
+stops as soon as its Ritz vector is that far), and before any solve when the secant and
+quadratic predictions differ by more than that. Against fine dense sweeps of the FD string
+(N = 40 and 100) every branch keeps its track up to ``max_angle`` = 0.3; the default is 0.2.
+An interval where stepping in the parameter is not safe is handed to
+:func:`~pathfollow.eigenbranch.follow_eigenvalue` (pseudo-arclength), which passes
 exceptional points by its documented convention and records them: where the eigenvalue
 reaches or leaves the real axis of a real family or the imaginary axis of a gyroscopic one
 (only an EP on the path can do that), where two branches land on one eigenpair, where
@@ -283,7 +288,8 @@ class _Branch:
         if len(ps) == 2:
             u = secant @ np.array(us)
             return complex(secant @ lams), u / np.linalg.norm(u), 0.0
-        w = np.array([(p - ps[j]) * (p - ps[k]) / ((ps[i] - ps[j]) * (ps[i] - ps[k])) for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))])
+        w = np.array([(p - ps[j]) * (p - ps[k]) / ((ps[i] - ps[j]) * (ps[i] - ps[k]))
+                      for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))])
         u, error = np.array([w, w - secant]) @ np.array(us)
         size = np.linalg.norm(u)
         return complex(w @ lams), u / size, float(np.linalg.norm(error)) / size

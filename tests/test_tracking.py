@@ -37,6 +37,9 @@ def test_string_fd_branches_keep_identity_against_a_fine_sweep():
     fine = np.linspace(0.0, 0.5, 2001)
     reference = fine_tracks(fam, fixed, fine, keep=24, shift=5j)
     p_eval = fine[::40]
+    # the default max_angle, and with the margin the module documents
+    wider = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=fixed, p_eval=p_eval, k=8, shift=5j, method="track", max_angle=0.3)
+    assert _track_changes(wider, reference, fine, p_eval) == []
     cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=fixed, p_eval=p_eval, k=8, shift=5j, method="track")
     assert len(cd.branches) == 8 and all(br.status == "completed" and np.array_equal(br.p, p_eval) for br in cd.branches)
     assert _track_changes(cd, reference, fine, p_eval) == []
