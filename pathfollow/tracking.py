@@ -35,6 +35,7 @@ import scipy.linalg.lapack as lapack
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import reverse_cuthill_mckee
+from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
 from .eigenbranch import EigenBranch, _continuous_phase, follow_eigenvalue
@@ -304,6 +305,8 @@ class _Branch:
             self.u.append(u)
 
 
+# one BLAS thread: the products here are small, and more threads only spin (and fight any other process)
+@threadpool_limits.wrap(limits=1, user_api="blas")
 def track_branches(
     family,
     param: str,
