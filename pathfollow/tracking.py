@@ -26,6 +26,7 @@ halving reaches its floor, and the first interval from a multiple starting eigen
 
 from __future__ import annotations
 
+import cmath
 import logging
 from typing import Any, Mapping, Sequence
 
@@ -142,15 +143,15 @@ def _stack(mats: list[sp.csr_matrix]) -> sp.csr_matrix:
 def _projected_eig(G: np.ndarray):
     """Finite eigenpairs of the small polynomial ``sum_j lam^j G[j]`` (companion form)."""
     d, k = G.shape[0] - 1, G.shape[1]
+    if k == 1 and d == 2:  # a scalar quadratic, in closed form unless its leading coefficient vanishes
+        c, b, a = (complex(g) for g in G[:, 0, 0])
+        if abs(a) * 1e8 * max(1.0, abs(a), abs(b), abs(c)) > abs(b) + abs(c):
+            root = cmath.sqrt(b * b - 4 * a * c)
+            q = -0.5 * (b + root if (b.conjugate() * root).real >= 0 else b - root)  # no cancellation
+            return np.array([q / a, c / q if q != 0 else 0j]), np.ones((1, 2), dtype=complex)
     big = 1e8 * max(1.0, float(np.abs(G).max()))
-    if k == 1 and d == 2 and abs(G[2, 0, 0]) * big > abs(G[1, 0, 0]) + abs(G[0, 0, 0]):  # a scalar quadratic
-        c, b, a = G[:, 0, 0]
-        root = np.sqrt(b * b - 4 * a * c)
-        q = -0.5 * (b + root if (b.conjugate() * root).real >= 0 else b - root)  # no cancellation
-        theta = np.array([q / a, c / q if q != 0 else 0j])
-        return theta, np.ones((1, 2), dtype=complex)
     A = np.zeros((d * k, d * k), dtype=complex)
-    A[: (d - 1) * k, k:] = np.eye((d - 1) * k)
+    np.fill_diagonal(A[: (d - 1) * k, k:], 1.0)
     # LAPACK directly: numpy's checks cost more than these tiny problems
     _, _, X, info = lapack.zgesv(G[d], np.concatenate(G[:d], axis=1))
     if info == 0:
