@@ -99,8 +99,8 @@ def test_band_lu_solves_like_a_general_sparse_lu():
     assert band.entries([mats[0] + wider, mats[1]]) is None
     # an explicit zero is structure: the band holds it, for the values where the entry is filled
     stored = sp.csr_matrix(mats[0] + wider)
-    stored.data[stored.indices == n // 2] = 0.0
-    assert stored.nnz == mats[0].nnz + 1
+    stored[0, n // 2] = 0.0
+    assert stored.nnz == mats[0].nnz + 1 and abs(stored - mats[0]).max() == 0
     with_zero = _Band([[stored, mats[1]]])
     filled = [mats[0] + wider, mats[1]]
     solve = with_zero.factor(with_zero.entries(filled), sigma ** np.arange(2), n)
