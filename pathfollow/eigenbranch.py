@@ -25,6 +25,7 @@ import scipy.sparse.linalg as spla
 from .continuation import Continuation, other_branch_start
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
+from .linalg import null_space
 from .settings import ContinuationSettings
 from .system import System
 
@@ -429,17 +430,49 @@ def degenerate_slopes(family, param: str, values: Mapping[str, float], lam0: com
 
     With ``U``/``V`` the right/left null spaces of ``L(lam0)``, the slopes are the eigenvalues
     of ``-(V^H L_lam U)^{-1} V^H L_p U``; the returned vectors ``U a`` are the limits of the
-    branches' eigenvectors. Returns a list of ``(u, slope)``.
+    branches' eigenvectors. Returns a list of ``(u, slope)``. The null spaces are those of
+    the singular values up to ``tol ||L||``: from the SVD when ``L`` is dense, from block
+    inverse iteration on a sparse LU when it is sparse.
     """
     L = family.matrix(lam0, values)
-    L = L.toarray() if sp.issparse(L) else L
-    left, sigma, right = np.linalg.svd(L)
-    k = int(np.sum(sigma <= tol * max(sigma[0], 1.0)))
-    if k == 0:
-        raise PathfollowError(f"lambda = {lam0} is not an eigenvalue at {dict(values)} (smallest singular value {sigma[-1]:.3g})")
-    U, V = right[-k:].conj().T, left[:, -k:]
-    dense = lambda A: A.toarray() if sp.issparse(A) else A
-    Q = V.conj().T @ dense(family.dlam(lam0, values)) @ U
-    R = V.conj().T @ dense(family.dparam(param, lam0, values)) @ U
+    U, V, smallest = _null_spaces(L, tol)
+    if U.shape[1] == 0:
+        raise PathfollowError(f"lambda = {lam0} is not an eigenvalue at {dict(values)} (smallest singular value {smallest:.3g})")
+    Q = V.conj().T @ (family.dlam(lam0, values) @ U)
+    R = V.conj().T @ (family.dparam(param, lam0, values) @ U)
     slopes, A = np.linalg.eig(-np.linalg.solve(Q, R))
-    return [(U @ A[:, i], complex(slopes[i])) for i in range(k)]
+    return [(U @ A[:, i], complex(slopes[i])) for i in range(U.shape[1])]
+
+
+def _clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:
+    """Index groups of (numerically) multiple eigenvalues."""
+    close = np.abs(lam[:, None] - lam[None, :]) <= tol * np.maximum(1.0, np.abs(lam))[:, None]
+    if np.count_nonzero(close) == len(lam):
+        return []
+    out, used = [], np.zeros(len(lam), dtype=bool)
+    for i in np.flatnonzero(close.sum(axis=1) > 1):
+        if not used[i]:
+            used[close[i]] = True
+            out.append(np.flatnonzero(close[i]))
+    return out
+
+
+def _null_spaces(L, tol: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Orthonormal right and left null spaces of ``L`` (singular values up to ``tol ||L||``) and the
+    smallest singular value. A sparse ``L`` gets block inverse iteration, the block doubled until it
+    holds a direction that is not null."""
+    if not sp.issparse(L):
+        left, sigma, right = np.linalg.svd(L)
+        k = int(np.sum(sigma <= tol * max(sigma[0], 1.0)))
+        return right[len(sigma) - k :].conj().T, left[:, len(sigma) - k :], float(sigma[-1])
+    n, scale = L.shape[0], max(spla.norm(L, 1), 1.0)
+    block = min(4, n)
+    while True:
+        spaces = [null_space(L, block, transpose=t) for t in (False, True)]
+        fits = [np.linalg.svd((L.conj().T if t else L) @ X, full_matrices=False) for t, X in zip((False, True), spaces)]
+        k = min(int(np.sum(sigma <= tol * scale)) for _, sigma, _ in fits)
+        if k < block or block == n:
+            break
+        block = min(2 * block, n)
+    U, V = (X @ vh[len(vh) - k :].conj().T for X, (_, _, vh) in zip(spaces, fits))
+    return U, V, float(fits[0][1][-1])

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import linear_sum_assignment
 
-from .eigenbranch import degenerate_slopes
+from .eigenbranch import _clusters, degenerate_slopes
 
 __all__ = ["sweep_dense"]
 
@@ -67,17 +67,6 @@ class _Spectrum:
             self.slope = self.slope[cols]
 
 
-def _clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:
-    """Index groups of (numerically) multiple eigenvalues."""
-    close = np.abs(lam[:, None] - lam[None, :]) <= tol * np.maximum(1.0, np.abs(lam))[:, None]
-    if np.count_nonzero(close) == len(lam):
-        return []
-    out, used = [], np.zeros(len(lam), dtype=bool)
-    for i in np.flatnonzero(close.sum(axis=1) > 1):
-        if not used[i]:
-            used[close[i]] = True
-            out.append(np.flatnonzero(close[i]))
-    return out
 
 
 def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum) -> tuple[np.ndarray, float]:

@@ -20,8 +20,10 @@ An interval where stepping in the parameter is not safe is handed to
 :func:`~pathfollow.eigenbranch.follow_eigenvalue` (pseudo-arclength), which passes
 exceptional points by its documented convention and records them: where the eigenvalue
 reaches or leaves the real axis of a real family or the imaginary axis of a gyroscopic one
-(only an EP on the path can do that), where two branches land on one eigenpair, where
-halving reaches its floor, and the first interval from a multiple starting eigenvalue.
+(only an EP on the path can do that), where two branches land on one eigenpair, and where
+halving reaches its floor. Branches from a multiple starting eigenvalue leave it along the
+eigenvectors and slopes of its degenerate perturbation problem (the first interval goes to
+arclength continuation only where that problem does not separate them).
 """
 
 from __future__ import annotations
@@ -39,7 +41,9 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
-from .eigenbranch import EigenBranch, _continuous_phase, follow_eigenvalue
+from scipy.optimize import linear_sum_assignment
+
+from .eigenbranch import EigenBranch, _clusters, _continuous_phase, degenerate_slopes, follow_eigenvalue
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily, _polynomial
 
@@ -267,12 +271,13 @@ def _on_axes(lam: complex) -> tuple[bool, bool]:
 class _Branch:
     """The state of one tracked branch."""
 
-    def __init__(self, lam: complex, u: np.ndarray, p: float, multiple: bool) -> None:
+    def __init__(self, lam: complex, u: np.ndarray, p: float) -> None:
         u = u / np.linalg.norm(u)
         self.p, self.lam, self.u = [p], [complex(lam)], [u]
         self.history = [(p, complex(lam), u)]  # the last accepted points, substeps included
+        self.slope = None  # d lam / dp at a multiple starting eigenvalue, for the first prediction
         self.solve = None  # L(sigma)^-1
-        self.handover = multiple  # the next interval goes to arclength continuation
+        self.handover = False  # the next interval goes to arclength continuation
         self.by_arclength = False  # the last interval went there
         self.level = 0  # the last accepted substep was 2^-level of an interval
         self.eps: list[dict[str, Any]] = []
@@ -283,7 +288,7 @@ class _Branch:
         three points, and its estimated angle error: how far the secant prediction through two lies from it."""
         ps, lams, us = zip(*self.history)
         if len(ps) == 1:
-            return lams[0], us[0], 0.0
+            return lams[0] + (self.slope or 0.0) * (p - ps[0]), us[0], 0.0
         a, b = ps[-2:]
         secant = np.zeros(len(ps))
         secant[-2:] = (p - b) / (a - b), (p - a) / (b - a)
@@ -300,6 +305,7 @@ class _Branch:
         phase = np.vdot(self.history[-1][2], u)  # phases aligned along the history, for extrapolation
         u = u * (abs(phase) / phase) if phase != 0 else u
         self.history = [*self.history[-2:], (p, lam, u)]
+        self.slope = None
         if output:
             self.p.append(p)
             self.lam.append(lam)
@@ -360,8 +366,9 @@ def track_branches(
         return at_cache[p]
 
     lam0 = np.array([complex(lam) for lam, _ in starts])
-    multiple = [bool(np.sum(np.abs(lam0 - z) <= 1e-7 * max(1.0, abs(z))) > 1) for z in lam0]
-    branches = [_Branch(lam, u, p_eval[0], m) for (lam, u), m in zip(starts, multiple)]
+    branches = [_Branch(lam, u, p_eval[0]) for lam, u in starts]
+    for cluster in _clusters(lam0, 1e-7):
+        _leave_multiple(family, param, {**values, param: p_eval[0]}, [branches[i] for i in cluster])
     # the tolerance of the arclength method: a unit residual down to rounding in ||L||
     L0 = _polynomial(at(p_eval[0]).mats, complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0)
     tol = max(1e-10, 1e3 * np.finfo(float).eps * float(abs(L0).sum(axis=1).max()))
@@ -459,6 +466,26 @@ def track_branches(
             br.p, br.lam, br.u = ([seq[k] for k in order] for seq in (br.p, br.lam, br.u))
         out.append(_assemble(family, param, values, br, br_label(i)))
     return out
+
+
+def _leave_multiple(family, param: str, values: Mapping[str, float], cluster: list[_Branch]) -> None:
+    """Branches starting on one multiple eigenvalue: each gets one of the eigenvectors that continue
+    smoothly and its first-order slope (the degenerate perturbation problem), assigned by MAC; where
+    that problem does not resolve them, their first interval goes to arclength continuation."""
+    try:
+        pairs = degenerate_slopes(family, param, values, complex(np.mean([br.lam[0] for br in cluster])))
+    except (PathfollowError, np.linalg.LinAlgError):
+        pairs = []
+    if len(pairs) != len(cluster):
+        for br in cluster:
+            br.handover = True
+        return
+    smooth = np.array([u / np.linalg.norm(u) for u, _ in pairs]).T
+    mac = np.abs(np.array([br.u[0] for br in cluster]).conj() @ smooth) ** 2
+    for i, j in zip(*linear_sum_assignment(-mac)):
+        br = cluster[i]
+        br.u[0] = smooth[:, j]
+        br.history, br.slope = [(br.p[0], br.lam[0], smooth[:, j])], pairs[j][1]
 
 
 def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]]:

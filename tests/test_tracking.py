@@ -6,6 +6,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 import pathfollow as pf
+from pathfollow.eigenbranch import degenerate_slopes
 from pathfollow.tracking import _Band
 from problems import rotor6, string
 from references import fine_tracks
@@ -77,6 +78,40 @@ def test_unperturbed_rotor_from_its_doublets_follows_i5():
         assert min(errors) <= 1e-10
         matched.append(int(np.argmin(errors)))
     assert sorted(matched) == list(range(12))
+
+
+def test_unperturbed_fd_string_from_its_doublets_follows_the_discrete_dispersion():
+    # modes e^{i n phi} of the periodic mesh: lam^2 + 2 i Omega s_n lam + (1 - Omega^2) c_n = 0, with
+    # s_n = sin(n h) / h and c_n = 4 sin^2(n h / 2) / h^2 (D1, D2 applied to the mode): an exact reference
+    N = 40
+    h = 2 * np.pi / N
+    # the doublet's slopes at Omega = 0, from sparse null spaces: -+ i s_n, and the waves e^{+-i n phi}
+    fam = string.fd_family(N)
+    n = 3
+    s_n, c_n = np.sin(n * h) / h, 4 * np.sin(n * h / 2) ** 2 / h**2
+    pairs = degenerate_slopes(fam, "Omega", fam.resolve({"Omega": 0.0}), 1j * np.sqrt(c_n))
+    assert np.allclose(sorted(slope.imag for _, slope in pairs), [-s_n, s_n], rtol=0, atol=1e-9)
+    wave = np.exp(1j * n * h * np.arange(N))
+    for u, slope in pairs:
+        mode = wave if slope.imag < 0 else wave.conj()
+        assert abs(np.vdot(mode, u)) >= (1 - 1e-9) * np.linalg.norm(mode) * np.linalg.norm(u)
+    p_eval = np.linspace(0.0, 0.5, 41)
+    cd = pf.campbell(string.fd_family(N), "Omega", (0.0, 0.5), p_eval=p_eval, k=8, shift=2.5j, method="track")
+    lines = []
+    for n in range(-N // 2 + 1, N // 2):
+        s_n, c_n = np.sin(n * h) / h, 4 * np.sin(n * h / 2) ** 2 / h**2
+        root = np.sqrt(p_eval**2 * s_n**2 + (1 - p_eval**2) * c_n)
+        lines += [1j * (-p_eval * s_n + root), 1j * (-p_eval * s_n - root)]
+    matched = []
+    for br in cd.branches:
+        assert br.status == "completed"
+        errors = [np.max(np.abs(br.eigenvalue - line)) for line in lines]
+        assert min(errors) <= 1e-10  # on one line all the way, through the crossings on the path
+        matched.append(int(np.argmin(errors)))
+        # the starting eigenvector is the one the branch continues from (the doublet's smooth basis)
+        u0, u1 = br.eigenvector[0], br.eigenvector[1]
+        assert abs(np.vdot(u0, u1)) >= 0.99 * np.linalg.norm(u0) * np.linalg.norm(u1)
+    assert len(set(matched)) == len(cd.branches) == 8
 
 
 def test_band_lu_solves_like_a_general_sparse_lu():
