@@ -15,7 +15,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .corrector import StepFailure
-from .eigenbranch import EigenBranch, EigenSystem, _continuous_phase, _fixed_p, degenerate_slopes, follow_eigenvalue
+from .eigenbranch import (
+    EigenBranch, EigenSystem, _clusters, _continuous_phase, _fixed_p, degenerate_slopes, follow_eigenvalue,
+)
 from .eigsweep import sweep_dense
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
@@ -410,16 +412,10 @@ def _companion(mats, sparse: bool):
 def _smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):
     """Replace the eigenvector bases of multiple eigenvalues by those that continue smoothly."""
     U = U.copy()
-    used = np.zeros(len(lam), dtype=bool)
-    for i in range(len(lam)):
-        if used[i]:
-            continue
-        cluster = np.flatnonzero(np.abs(lam - lam[i]) <= tol * max(1.0, abs(lam[i])))
-        used[cluster] = True
-        if cluster.size > 1:
-            pairs = degenerate_slopes(family, param, values, complex(np.mean(lam[cluster])))
-            for idx, (u, _) in zip(cluster, pairs):
-                U[:, idx] = u
+    for cluster in _clusters(lam, tol):
+        pairs = degenerate_slopes(family, param, values, complex(np.mean(lam[cluster])))
+        for idx, (u, _) in zip(cluster, pairs):
+            U[:, idx] = u
     return U
 
 

@@ -67,8 +67,6 @@ class _Spectrum:
             self.slope = self.slope[cols]
 
 
-
-
 def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum) -> tuple[np.ndarray, float]:
     """Assignment of ``b``'s eigenpairs to the predicted eigenvalues of ``a``'s branches, and its
     ambiguity: the largest ratio of a branch's assigned cost to its second-best one."""
