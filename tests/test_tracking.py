@@ -114,6 +114,32 @@ def test_unperturbed_fd_string_from_its_doublets_follows_the_discrete_dispersion
     assert len(set(matched)) == len(cd.branches) == 8
 
 
+def test_a_doublet_the_parameter_does_not_split_is_tracked_as_one():
+    # K = (1 + p) K0 on the periodic mesh: every doublet stays one, lam = +-i sqrt((1 + p) c_n); its
+    # slopes are equal, so each branch keeps the start vector it was given in the eigenspace
+    N = 24
+    h = 2 * np.pi / N
+    K0 = sp.diags([-np.ones(N - 1), 2 * np.ones(N), -np.ones(N - 1)], [-1, 0, 1], format="lil") / h**2
+    K0[0, N - 1] = K0[N - 1, 0] = -1 / h**2
+    K0 = sp.csr_matrix(K0)
+    fam = pf.QuadraticFamily(sp.identity(N, format="csr"), sp.csr_matrix((N, N)), lambda Omega=0.0: (1 + Omega) * K0)
+    p_eval = np.linspace(0.0, 0.5, 11)
+    cd = pf.campbell(fam, "Omega", (0.0, 0.5), p_eval=p_eval, k=4, shift=2.5j, method="track")
+    c = 4 * np.sin(np.arange(1, 4) * h / 2) ** 2 / h**2
+    lines = [1j * np.sqrt((1 + p_eval) * c_n) for c_n in c]
+    assert len(cd.branches) == 4
+    for br in cd.branches:
+        assert br.status == "completed"
+        assert min(np.max(np.abs(br.eigenvalue - line)) for line in lines) <= 1e-10
+    # the two branches of a doublet keep spanning its eigenspace (neither collapses onto the other)
+    pairs = [(a, b) for i, a in enumerate(cd.branches) for b in cd.branches[i + 1 :]
+             if abs(a.eigenvalue[0] - b.eigenvalue[0]) < 1e-6]
+    assert len(pairs) == 2
+    for a, b in pairs:
+        unit = lambda U: U / np.linalg.norm(U, axis=1)[:, None]
+        assert np.max(np.abs(np.einsum("ij,ij->i", unit(a.eigenvector).conj(), unit(b.eigenvector)))) <= 0.9
+
+
 def test_band_lu_solves_like_a_general_sparse_lu():
     rng = np.random.default_rng(7)
     n = 300
