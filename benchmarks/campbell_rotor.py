@@ -60,7 +60,7 @@ def main() -> None:
             t0 = time.perf_counter()
             cd = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=fixed, p_eval=grid, method=method)
             results[method] = (time.perf_counter() - t0, np.array([b.eigenvalue for b in cd.branches]).T, cd)
-        eps_p = sorted({round(e["p"], 10) for b in results["arclength"][2].branches for e in b.exceptional_points})
+        eps_p = sorted({round(e.p, 10) for b in results["arclength"][2].branches for e in b.exceptional_points})
         print(f"{m} output speeds: baseline (eig + Hungarian) {t_base:.3f} s, jumps {jumps(base, grid, reference, fine, eps_p)}"
               f" (and {jumps(base, grid, reference, fine, [])} counting those at EPs)")
         for method, (t, values, _) in results.items():

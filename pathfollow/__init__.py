@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 
 from .branch import Branch, SpecialPoint
+from .branchep import BranchEP
 from .branchcuts import BranchCut, branch_cuts
 from .campbell import CampbellDiagram, Crossing, StabilityEvent, campbell
 from .continuation import Continuation, Event, continuation, switch_branch
@@ -24,6 +25,7 @@ from .unfolding import Unfolding, unfold
 
 __all__ = [
     "BranchCut",
+    "BranchEP",
     "EigenvalueSurfaces",
     "branch_cuts",
     "eigenvalue_surfaces",

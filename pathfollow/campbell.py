@@ -18,6 +18,7 @@ from .corrector import StepFailure
 from .eigenbranch import (
     EigenBranch, EigenSystem, _clusters, _continuous_phase, _fixed_p, degenerate_slopes, follow_eigenvalue,
 )
+from .branchep import BranchEP
 from .eigsweep import sweep_dense
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
@@ -44,17 +45,25 @@ class Crossing:
     branches: tuple[int, int]
     krein: tuple[Any, Any]
     signature: str | None
+    ep: BranchEP | None = None
 
 
 @dataclass(frozen=True)
 class StabilityEvent:
-    """``Re lam`` of a branch crossing zero: "flutter" (complex pair) or "divergence" (real eigenvalue)."""
+    """A branch entering (``direction`` +1, as the parameter grows) or leaving (-1) the unstable
+    half-plane ``Re lam > 0``: "flutter" (``Im lam != 0`` there) or "divergence" (``lam`` real).
+
+    For a real family, whose eigenvalues come in conjugate pairs, the pair's two branches cross
+    together: the event is listed once, with ``Im lam >= 0``, and ``conjugate`` is the other
+    branch (None otherwise).
+    """
 
     kind: str
     p: float
     eigenvalue: complex
     branch: int
-    direction: int  # +1: becomes unstable as p grows, -1: becomes stable
+    direction: int
+    conjugate: int | None = None
 
 
 @dataclass(frozen=True)
@@ -75,6 +84,42 @@ class CampbellDiagram:
         self.branches = branches
         self._crossings: list[Crossing] | None = None
         self._events: list[StabilityEvent] | None = None
+        self._share_eps()
+
+    @property
+    def exceptional_points(self) -> list[BranchEP]:
+        """The EPs on the branches, one record each (shared by the branches that meet there), by ``p``."""
+        unique = {id(ep): ep for br in self.branches for ep in br.exceptional_points}
+        return sorted(unique.values(), key=lambda ep: (ep.p, ep.branches))
+
+    def _scale(self) -> float:
+        """The eigenvalues' scale: the largest modulus on the branches (1 when all vanish)."""
+        return max((float(np.max(np.abs(b.eigenvalue))) for b in self.branches if len(b.p)), default=0.0) or 1.0
+
+    def _share_eps(self) -> None:
+        """One record per EP: the branches that meet at an EP hold the same :class:`BranchEP`, the best
+        refined of theirs, with ``branches`` naming them."""
+        scale, width = self._scale(), abs(self.span[1] - self.span[0])
+        groups: list[list[tuple[int, BranchEP]]] = []
+        for i, br in enumerate(self.branches):
+            for ep in br.exceptional_points:
+                for group in groups:
+                    ref = group[0][1]
+                    exact = ref.success and ep.success
+                    tol_p = (1e-9 * max(1.0, abs(ep.p))) if exact else 1e-6 * width
+                    tol_lam = (1e-7 if exact else 1e-3) * scale
+                    if i not in (j for j, _ in group) and abs(ref.p - ep.p) <= tol_p and abs(
+                            ref.eigenvalue - ep.eigenvalue) <= tol_lam:
+                        group.append((i, ep))
+                        break
+                else:
+                    groups.append([(i, ep)])
+        for group in groups:
+            keep = min((ep for _, ep in group), key=lambda ep: (not ep.success, ep.residual if ep.success else 0.0))
+            keep.branches = tuple(sorted(i for i, _ in group))
+            for i, ep in group:
+                eps = self.branches[i].exceptional_points
+                eps[next(k for k, e in enumerate(eps) if e is ep)] = keep
 
     # ----------------------------------------------------------------- evaluation of a branch at any p
     def eigenpair(self, i: int, p: float) -> tuple[complex, np.ndarray]:
@@ -124,27 +169,39 @@ class CampbellDiagram:
         return np.interp(grid, br.p, br.eigenvalue.real) + 1j * np.interp(grid, br.p, br.eigenvalue.imag)
 
     def _find_crossings(self) -> list[Crossing]:
-        out: list[Crossing] = []
-        scale = max(1.0, max(np.max(np.abs(b.eigenvalue)) for b in self.branches if len(b.p)))
+        out: list[Crossing] = [self._ep_crossing(ep) for ep in self.exceptional_points if len(ep.branches) == 2]
+        scale = self._scale()
         tiny = 1e-9 * scale
+        width = abs(self.span[1] - self.span[0])
         for i in range(len(self.branches)):
             for j in range(i + 1, len(self.branches)):
                 grid = self._common_grid(i, j)
                 if grid.size < 2:
                     continue
+                shared = [ep.p for ep in self.branches[i].exceptional_points if j in ep.branches]
                 d = self._interp(i, grid) - self._interp(j, grid)
                 for part, kind_if_alone in ((np.imag, "frequency"), (np.real, "decay_rate")):
                     for a, b in _sign_changes(part(d), grid, 1e-6 * scale):
+                        if any(min(a, b) - 1e-9 * width <= q <= max(a, b) + 1e-9 * width for q in shared):
+                            continue  # the pair meets at its EP there (listed from the EP record)
                         found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny)
                         if found is not None:
                             out.append(found)
                 for k in np.flatnonzero(np.abs(d) <= tiny):  # exactly at a computed point (a DP start)
-                    out.append(self._record(i, j, float(grid[k]), "crossing"))
+                    if not any(abs(grid[k] - q) <= 1e-9 * width for q in shared):
+                        out.append(self._record(i, j, float(grid[k]), "crossing"))
         unique: list[Crossing] = []
         for c in sorted(out, key=lambda c: (c.p, c.branches)):
-            if not any(u.branches == c.branches and abs(u.p - c.p) < 1e-9 for u in unique):
+            if not any(u.branches == c.branches and abs(u.p - c.p) < 1e-9 * max(1.0, width) for u in unique):
                 unique.append(c)
         return unique
+
+    def _ep_crossing(self, ep: BranchEP) -> Crossing:
+        """The crossing of the two branches that meet at ``ep``, with their Krein signs on arrival."""
+        i, j = ep.branches
+        krein = tuple(_on_arrival(self.branches[k], ep.p) for k in (i, j))
+        signature = None if None in krein else ("definite" if krein[0] == krein[1] else "mixed")
+        return Crossing("exceptional_point", ep.p, ep.eigenvalue, (i, j), krein, signature, ep)
 
     def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny) -> Crossing | None:
         f = lambda q: float(part(self.eigenpair(i, q)[0] - self.eigenpair(j, q)[0]))
@@ -162,8 +219,6 @@ class CampbellDiagram:
             return None  # reported through the imaginary parts
         if kind == "frequency" and max(abs(li.imag), abs(lj.imag)) <= 1e3 * tiny:
             return None  # two real eigenvalues: their (zero) frequencies do not cross
-        if kind == "crossing" and any(abs(ep["p"] - p) <= 1e-8 for ep in self.branches[i].exceptional_points):
-            kind = "exceptional_point"
         return self._record(i, j, p, kind)
 
     def _record(self, i: int, j: int, p: float, kind: str) -> Crossing:
@@ -176,27 +231,86 @@ class CampbellDiagram:
     # ----------------------------------------------------------------- stability
     @property
     def stability_events(self) -> list[StabilityEvent]:
-        """Where ``Re lam`` of a branch changes sign (located to about 1e-12) or leaves zero at an EP."""
+        """Where a branch enters or leaves ``Re lam > 0``, each located to about 1e-12 in the parameter
+        (at the EP itself where it leaves or reaches the imaginary axis there), once per conjugate pair."""
         if self._events is None:
-            events = []
-            for i, br in enumerate(self.branches):
-                re = br.eigenvalue.real
-                tiny = 1e-10 * max(1.0, np.max(np.abs(br.eigenvalue), initial=0.0))
-                for k in np.flatnonzero((re[:-1] * re[1:] < 0) & (np.abs(re[:-1]) > tiny) & (np.abs(re[1:]) > tiny)):
-                    p = self._locate(lambda q, i=i: self.eigenpair(i, q)[0].real, br.p[k], br.p[k + 1])
-                    lam = self.eigenpair(i, p)[0]
-                    kind = "divergence" if abs(lam.imag) <= 1e-8 * max(1.0, abs(lam)) else "flutter"
-                    events.append(StabilityEvent(kind, float(p), lam, i, int(np.sign(re[k + 1]))))
-                for ep in br.exceptional_points:  # Re lam leaving (or reaching) zero at an EP on the path
-                    before, after = ep["before"].real, ep["after"].real
-                    if (abs(before) <= tiny) != (abs(after) <= tiny):
-                        lam = ep["eigenvalue"]
-                        side = ep["after"] if abs(after) > tiny else ep["before"]  # the eigenvalue off the axis
-                        kind = "divergence" if abs(side.imag) <= 1e-8 * max(1.0, abs(side)) else "flutter"
-                        sign = np.sign(after) if abs(after) > tiny else -np.sign(before)
-                        events.append(StabilityEvent(kind, float(ep["p"]), lam, i, int(sign)))
-            self._events = sorted(events, key=lambda e: (e.p, e.branch))
+            band = 1e-9 * self._scale()
+            events = [e for i in range(len(self.branches)) for e in self._branch_events(i, band)]
+            self._events = _merge_conjugates(events, self._real_family(), band, abs(self.span[1] - self.span[0]))
         return self._events
+
+    def _real_family(self) -> bool:
+        if self.family is None:
+            return False
+        values = {**self.family.resolve(self.fixed, free=(self.param,)), self.param: self.span[0]}
+        L = self.family.matrix(0.5772156649, values)
+        return not np.any((L.data if sp.issparse(L) else np.asarray(L)).imag)
+
+    def _branch_events(self, i: int, band: float) -> list[StabilityEvent]:
+        """The events of branch ``i``, from the signs of ``Re lam`` at its points and EPs (a sign within
+        ``band`` of zero is 0): runs of one sign, where a run of zeros is a neutral stretch if it holds an
+        EP or ends the branch (more than one point), and is crossed otherwise."""
+        br = self.branches[i]
+        ps, lams, is_ep = list(br.p), list(br.eigenvalue), [False] * len(br.p)
+        step = 1.0 if len(ps) < 2 or ps[-1] >= ps[0] else -1.0
+        for ep in br.exceptional_points:
+            k = int(np.searchsorted(step * np.asarray(ps), step * ep.p))
+            same = [m for m in (k - 1, k) if 0 <= m < len(ps) and abs(ps[m] - ep.p) <= 1e-12 * max(1.0, abs(ep.p))]
+            if same:
+                lams[same[0]], is_ep[same[0]] = ep.eigenvalue, True
+            else:
+                ps.insert(k, ep.p)
+                lams.insert(k, ep.eigenvalue)
+                is_ep.insert(k, True)
+        re = np.array([z.real for z in lams])
+        sign = np.where(np.abs(re) <= band, 0, np.sign(re)).astype(int)
+        runs = []  # [sign, first, last]
+        for k, s_k in enumerate(sign):
+            if runs and runs[-1][0] == s_k:
+                runs[-1][2] = k
+            else:
+                runs.append([int(s_k), k, k])
+        states = []
+        for r, (s_r, a, b) in enumerate(runs):
+            at_end = r in (0, len(runs) - 1)
+            neutral = any(is_ep[a : b + 1]) or (at_end and b > a) or len(runs) == 1
+            if s_r != 0 or neutral or at_end:
+                states.append((s_r, a, b))
+        out = []
+        for (s0, a0, b0), (s1, a1, b1) in zip(states, states[1:]):
+            if (s0 == 1) == (s1 == 1):
+                continue
+            direction = 1 if s1 == 1 else -1
+            if s0 == 0 and (is_ep[b0] or b0 > a0 or a0 > 0):  # out of a neutral stretch: where it ends
+                p = ps[b0] if is_ep[b0] or b0 == a0 else self._crossing_or(i, ps[b0], ps[a1], ps[b0])
+            elif s1 == 0 and (is_ep[a1] or b1 > a1 or b1 < len(ps) - 1):  # into a neutral stretch
+                p = ps[a1] if is_ep[a1] or b1 == a1 else self._crossing_or(i, ps[b0], ps[a1], ps[a1])
+            elif s0 == 0:  # the sign changes exactly at the first point
+                p = ps[a0]
+            elif s1 == 0:  # exactly at the last point
+                p = ps[a1]
+            else:  # a sign change between two points (through crossed zeros)
+                p = self._crossing_or(i, ps[b0], ps[a1], None)
+            k = next((m for m in range(len(ps)) if ps[m] == p and is_ep[m]), None)
+            lam = lams[k] if k is not None else self._eigenvalue_at(i, p, ps, lams)
+            kind = "divergence" if abs(lam.imag) <= band else "flutter"
+            out.append(StabilityEvent(kind, float(p), complex(lam), i, direction))
+        return out
+
+    def _crossing_or(self, i: int, a: float, b: float, fallback: float | None) -> float:
+        """Where ``Re lam`` of branch ``i`` vanishes between ``a`` and ``b``; ``fallback`` when it keeps its
+        sign there (a neutral stretch's noise)."""
+        f = lambda q: self.eigenpair(i, q)[0].real
+        fa, fb = f(a), f(b)
+        if fa == 0 or fb == 0:
+            return a if fa == 0 else b
+        if fa * fb > 0 and fallback is not None:
+            return fallback
+        return self._locate(f, min(a, b), max(a, b))
+
+    def _eigenvalue_at(self, i: int, p: float, ps, lams) -> complex:
+        exact = [z for q, z in zip(ps, lams) if q == p]
+        return complex(exact[0]) if exact else self.eigenpair(i, p)[0]
 
     def critical_speeds(self, harmonics: Sequence[float] = (1,)) -> list[CriticalSpeed]:
         """Where branch frequencies meet the excitation lines ``Im lam = h * p``."""
@@ -236,8 +350,7 @@ class CampbellDiagram:
             "param": self.param, "span": list(self.span), "fixed": self.fixed,
             "branches": [
                 {"label": b.label, "status": b.status, "message": b.message,
-                 "exceptional_points": [{k: [v.real, v.imag] if isinstance(v, complex) else v for k, v in ep.items()}
-                                        for ep in b.exceptional_points]}
+                 "exceptional_points": [ep.to_dict() for ep in b.exceptional_points]}
                 for b in self.branches
             ],
         }
@@ -277,7 +390,7 @@ class CampbellDiagram:
             raise InvalidInputError(f"cannot load a Campbell diagram from {path.suffix!r}; use .npz or .csv")
         branches = []
         for entry, (p, lam, u, krein) in zip(meta["branches"], columns):
-            eps = [{k: complex(*v) if isinstance(v, list) else v for k, v in ep.items()} for ep in entry["exceptional_points"]]
+            eps = [BranchEP.from_dict(ep) for ep in entry["exceptional_points"]]
             kr = np.array([int(k) or None for k in krein], dtype=object)
             branches.append(EigenBranch(p, lam, u, kr, eps, entry["status"], entry["message"], entry["label"]))
         return cls(family, meta["param"], tuple(meta["span"]), meta["fixed"], branches)
@@ -322,6 +435,37 @@ class CampbellDiagram:
         ax.set_xlabel(self.param)
         ax.set_ylabel("Im λ" if part == "imag" else "Re λ")
         return ax
+
+
+def _on_arrival(br: EigenBranch, p: float):
+    """The Krein sign of ``br`` at its last point before ``p`` (in its direction), None if undefined."""
+    step = 1.0 if len(br.p) < 2 or br.p[-1] >= br.p[0] else -1.0
+    before = np.flatnonzero(step * br.p < step * p - 1e-9 * max(1.0, abs(p)))  # not at the EP, where u^H L_lam u = 0
+    return br.krein[before[-1]] if before.size else None
+
+
+def _merge_conjugates(events: list[StabilityEvent], real: bool, band: float, width: float) -> list[StabilityEvent]:
+    """Events sorted by ``p``; for a real family, an event and its conjugate branch's twin listed once."""
+    events = sorted(events, key=lambda e: (e.p, e.branch))
+    if not real:
+        return events
+    out: list[StabilityEvent] = []
+    used = [False] * len(events)
+    for a, e in enumerate(events):
+        if used[a]:
+            continue
+        for b in range(a + 1, len(events)):
+            f = events[b]
+            if f.p - e.p > 1e-9 * max(1.0, width):
+                break
+            if not used[b] and f.direction == e.direction and abs(f.eigenvalue - np.conj(e.eigenvalue)) <= 1e3 * band \
+                    and abs(e.eigenvalue.imag) > band:
+                used[b] = True
+                keep, other = (e, f) if e.eigenvalue.imag >= 0 else (f, e)
+                e = StabilityEvent(keep.kind, keep.p, keep.eigenvalue, keep.branch, keep.direction, other.branch)
+                break
+        out.append(e)
+    return out
 
 
 def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list[tuple[float, float]]:

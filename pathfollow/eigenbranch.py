@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .branchep import BranchEP, refine
 from .continuation import Continuation, other_branch_start
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
@@ -97,9 +98,9 @@ class EigenBranch:
         Unit 2-norm eigenvectors, phase continuous along the branch.
     krein : object ndarray (m,)
         +1 / -1 where the eigenvalue is imaginary and the family gyroscopic, else None.
-    exceptional_points : list of dict
-        Exceptional points passed (``p``, ``eigenvalue``, and ``before``/``after``: the
-        eigenvalues at the computed points on either side).
+    exceptional_points : list of BranchEP
+        Exceptional points passed, located exactly by the Jordan-chain Newton
+        (:mod:`pathfollow.branchep`); a diagram's branches that meet at one share the record.
     status, message : str
         "completed" when the branch spans the interval; else why it stopped.
     label : str
@@ -109,7 +110,7 @@ class EigenBranch:
     eigenvalue: np.ndarray
     eigenvector: np.ndarray
     krein: np.ndarray
-    exceptional_points: list[dict[str, Any]] = field(default_factory=list)
+    exceptional_points: list[BranchEP] = field(default_factory=list)
     status: str = "completed"
     message: str = ""
     label: str = ""
@@ -198,7 +199,7 @@ def follow_eigenvalue(
     n = family.n
     weights = np.r_[np.full(2 * n, 0.01 / (2 * n)), 1.0, 1.0, 1.0]
     segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []
-    exceptional_points: list[dict[str, Any]] = []
+    exceptional_points: list[BranchEP] = []
     lam, u, p = complex(lam0), u0 / np.linalg.norm(u0), a
     tangent = None
     status, message = "completed", ""
@@ -248,13 +249,19 @@ def follow_eigenvalue(
             continue
         if branch.status == "stopped":  # a real EP: continue on the other branch through it
             lam_before = system.unpack(branch.x[-2])[1] if len(branch) > 1 else lam
+            before = float(branch.p[-2]) if len(branch) > 1 else p
+            # the fold is located to ~1e-9 in p, the eigenvalue to its square root: refine it first, and leave
+            # from the exact EP (a location that strayed onto the departing branch is corrected there too)
+            ep = refine(family, param, values, p, lam, u, bracket=(before, p + (p - before)))
+            _place_ep(system, branch, ep)
+            u, lam = system.unpack(branch.x[-1])
+            p = float(branch.p[-1])
             start = _through_ep(system, run, branch, lam, lam_before, settings, direction)
             if start is None:
                 status, message = "failed", f"could not continue through the EP at {param} = {p:.12g}"
                 break
-            u, lam_after = system.unpack(start.X[:-1])
-            exceptional_points.append({"p": p, "eigenvalue": lam, "before": lam_before, "after": lam_after})
-            lam = lam_after
+            exceptional_points.append(ep)
+            u, lam = system.unpack(start.X[:-1])
             p, tangent = start.p, start.t
             continue
         status, message = branch.status, branch.message
@@ -263,6 +270,18 @@ def follow_eigenvalue(
         status, message = "failed", f"more than max_segments={max_segments} segments"
 
     return _assemble(family, param, values, segments, p_eval, exceptional_points, status, message, label)
+
+
+def _place_ep(system: EigenSystem, branch, ep: BranchEP) -> None:
+    """Put the refined EP in place of the located fold, the arriving segment's last point (in place)."""
+    if not ep.success:
+        return
+    u = ep.point.eigenvector
+    scale = np.vdot(system.c, u)
+    if abs(scale) < 1e-3 * np.linalg.norm(system.c) * np.linalg.norm(u):  # the normalisation has lost u
+        return
+    branch.p[-1] = ep.p
+    branch.x[-1] = system.pack(u / scale, ep.eigenvalue)
 
 
 def _through_ep(system, run, branch, lam, lam_before, settings, direction):

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 
 from .errors import InvalidInputError
 from .jordan import JordanSystem, _norm
-from .linalg import Factorization, null_space
+from .linalg import Factorization, least_squares, null_space
 
 __all__ = ["ExceptionalPoint", "locate_ep"]
 
@@ -157,6 +157,7 @@ def locate_ep(
     *,
     tol: float = 1e-13,
     max_iter: int = 30,
+    traced: bool = True,
 ) -> ExceptionalPoint:
     """Newton's method on the Jordan-chain system from ``guess``.
 
@@ -167,8 +168,13 @@ def locate_ep(
         The free parameters and ``"lambda"``; optionally ``"eigenvector"`` and
         ``"generalized_eigenvector"`` (otherwise from the null vectors of ``L`` at the guess).
     free : sequence of str
-        Two parameters for a complex EP, e.g. ``("Omega", "kappa")``; one for a real EP (a real
-        double eigenvalue of a real family on a parameter line, ``guess["lambda"]`` real).
+        Two parameters for a complex EP of a generic family, e.g. ``("Omega", "kappa")``. One
+        parameter for an EP on a parameter line, where symmetry makes EPs codimension one: a real
+        double eigenvalue of a real family (``guess["lambda"]`` real: real unknowns, a square
+        system), a Krein collision on the imaginary axis of a gyroscopic family, the EP of a
+        PT-symmetric family (complex unknowns: the system has one complex equation more than
+        unknowns but is consistent there, and Gauss-Newton converges quadratically; at a guess
+        where no such EP exists it ends "not_converged").
     fixed : mapping, optional
         Values of the other parameters (defaults otherwise).
     tol : float
@@ -177,6 +183,10 @@ def locate_ep(
         at most 1e-10.
     max_iter : int
         Newton iterations allowed.
+    traced : bool
+        Use the CasADi Jacobian when the family's coefficients can be traced (built once per
+        family, then the fastest); False assembles the blocks from the family's derivative
+        matrices, cheaper for a few solves.
 
     Returns
     -------
@@ -187,7 +197,7 @@ def locate_ep(
     free = tuple(free)
     fixed = dict(fixed or {})
     if len(free) not in (1, 2) or len(set(free)) != len(free):
-        raise InvalidInputError(f"free must name one (a real EP) or two (a complex EP) parameters, got {free!r}")
+        raise InvalidInputError(f"free must name one (an EP on a parameter line) or two (a complex EP) parameters, got {free!r}")
     unknown = [k for k in free if k not in family.params]
     if unknown:
         raise InvalidInputError(f"unknown free parameter(s) {unknown}; this family has {list(family.params)}")
@@ -199,25 +209,23 @@ def locate_ep(
         raise InvalidInputError(f"guess must hold {missing}: the free parameters and 'lambda'")
     values = family.resolve({**fixed, **{k: float(guess[k]) for k in free}})
     lam = complex(guess["lambda"])
-    real = len(free) == 1
+    L0 = family.matrix(lam.real, values)
+    imag = abs(L0.imag).max() if sp.issparse(L0) else np.abs(L0.imag).max()
+    real_family = imag <= 1e-12 * max(1.0, _norm(L0))
+    # one free parameter: real unknowns for a real double eigenvalue of a real family (a square system),
+    # complex ones otherwise (Krein collisions, PT-symmetric families: one equation more than unknowns)
+    real = len(free) == 1 and real_family and abs(lam.imag) <= 1e-12 * max(1.0, abs(lam))
     if real:
-        if abs(lam.imag) > 1e-12 * max(1.0, abs(lam)):
-            raise InvalidInputError(
-                "with one free parameter locate_ep finds a real EP (a real double eigenvalue); "
-                f"the guess lambda={lam} is complex: give two free parameters for a complex EP"
-            )
-        L0 = family.matrix(lam.real, values)
-        imag = abs(L0.imag).max() if sp.issparse(L0) else np.abs(L0.imag).max()
-        if imag > 1e-12 * max(1.0, _norm(L0)):
-            raise InvalidInputError("a real EP on a parameter line needs a real family (L(lam) real for real lam)")
         lam = complex(lam.real)
-    system = JordanSystem(family, real)
+    system = JordanSystem(family, real, traced=traced)
     L, L1 = family.matrix(lam, values), family.dlam(lam, values)
     u, v, _, c = _start_vectors(L, L1, real)
     if "eigenvector" in guess:
-        u = np.asarray(guess["eigenvector"], dtype=float if real else complex)
+        u = np.asarray(guess["eigenvector"], dtype=complex)
+        u = _real_direction(u) if real else u
         c = u / np.vdot(u, u)
-        v = np.asarray(guess.get("generalized_eigenvector", np.zeros_like(u)), dtype=u.dtype)
+        v = np.asarray(guess.get("generalized_eigenvector", np.zeros_like(u)))
+        v = v.real if real else v.astype(complex)
         v = v - np.vdot(c, v) * u
     return _newton(system, values, free, u, v, lam, c, tol, max_iter)
 
@@ -225,6 +233,8 @@ def locate_ep(
 def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> ExceptionalPoint:
     values = dict(values)
     x = np.r_[system.pack(u, v, lam), [values[k] for k in free]]
+    start = np.r_[[values[k] for k in free], lam.real, lam.imag]
+    reach = 100 * (1 + np.abs(start).max())  # Newton running off this far from the guess has diverged
     history: list[float] = []
     previous = np.inf
     status, message = "not_converged", f"Newton did not converge in {max_iter} iterations"
@@ -245,8 +255,11 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
         if it == max_iter:
             break
         J = sp.hstack([Jw, sp.csc_matrix(Jp)], format="csc") if sp.issparse(Jw) else np.hstack([Jw, Jp])
-        lu = Factorization(J)
-        dx = -lu.solve(R) if not lu.singular else np.full(R.shape, np.nan)
+        if J.shape[0] > J.shape[1]:  # a codimension-one EP of complex unknowns: Gauss-Newton
+            dx = -least_squares(J, R)
+        else:
+            lu = Factorization(J)
+            dx = -lu.solve(R) if not lu.singular else np.full(R.shape, np.nan)
         if not np.all(np.isfinite(dx)):
             status, message = "diverged", "the Jordan-chain Jacobian is singular here (a curve of EPs or a DP)"
             break
@@ -259,6 +272,10 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
             break
         x = x + dx
         previous = step
+        lam_now = system.unpack(x)[2]
+        if np.abs(np.r_[x[system.size :], lam_now.real, lam_now.imag] - start).max() > reach:
+            status, message = "diverged", "Newton ran far from the guess (no EP near it)"
+            break
         if step <= tol * (1 + np.linalg.norm(x)):
             for k, p in zip(free, x[system.size :]):
                 values[k] = float(p)

@@ -38,15 +38,20 @@ class JordanSystem:
     family : PolynomialFamily, QuadraticFamily or NonlinearFamily
     real : bool
         Real unknowns (a real EP of a real family) instead of complex ones.
+    traced : bool
+        Use the CasADi function when the family can be traced (default); False assembles the
+        blocks from the family's derivative matrices (no function to build: cheaper for a few solves).
     """
 
-    def __init__(self, family, real: bool) -> None:
+    def __init__(self, family, real: bool, traced: bool = True) -> None:
         self.family, self.real, self.n = family, bool(real), family.n
         self.names = tuple(family.params)
-        per_family = _CACHE.setdefault(family, {})
-        if self.real not in per_family:
-            per_family[self.real] = _casadi_function(family, self.real)
-        self._casadi = per_family[self.real]
+        self._casadi = None
+        if traced:
+            per_family = _CACHE.setdefault(family, {})
+            if self.real not in per_family:
+                per_family[self.real] = _casadi_function(family, self.real)
+            self._casadi = per_family[self.real]
         self.backend = "casadi" if self._casadi is not None else "assembled"
 
     # ----------------------------------------------------------------- packing

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-__all__ = ["Factorization", "BorderedFactorization", "factor_bordered", "bordered", "null_vector"]
+__all__ = ["Factorization", "BorderedFactorization", "factor_bordered", "bordered", "null_vector", "least_squares"]
 
 
 def bordered(Fx, Fp: np.ndarray, row: np.ndarray):
@@ -136,6 +136,17 @@ def factor_bordered(Fx, Fp: np.ndarray, row: np.ndarray):
             if not factor.singular:
                 return factor
     return Factorization(bordered(Fx, Fp, row))
+
+
+def least_squares(J, b: np.ndarray) -> np.ndarray:
+    """The least-squares solution of the overdetermined ``J y = b`` (full column rank): the SVD-based
+    ``gelsd`` when dense; when sparse, the augmented system ``[[I, J], [J^T, 0]] (r, y) = (b, 0)``, whose
+    LU keeps the conditioning of ``J`` (normal equations would square it)."""
+    if not sp.issparse(J):
+        return sla.lstsq(J, b, check_finite=False)[0]
+    m, k = J.shape
+    augmented = sp.bmat([[sp.identity(m, format="csc"), J], [J.T, None]], format="csc")
+    return Factorization(augmented).solve(np.r_[b, np.zeros(k)])[m:]
 
 
 def null_vector(A, transpose: bool = False, iterations: int = 3) -> np.ndarray:

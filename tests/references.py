@@ -24,3 +24,28 @@ def fine_tracks(fam, fixed, grid, keep=None, shift=0.0):
         tracks.append(lam)
         previous = (lam, U)
     return np.array(tracks)
+
+
+def companion_eigenvalues(fam, values):
+    """Every eigenvalue of a quadratic family at ``values``: numpy eig of its companion matrix."""
+    K, C, M = (A.toarray() if sp.issparse(A) else np.asarray(A) for A in fam.matrices(fam.resolve(values)))
+    n = len(K)
+    return sla.eigvals(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
+
+
+def ep_on_line(fam, param, fixed, p0, lam0, h=2e-4):
+    """An EP on a parameter line from companion eigenvalues alone: near it the two coalescing eigenvalues
+    have an analytic discriminant ``D(p) = (lam1 - lam2)^2`` with a simple zero at the EP and an analytic
+    mean. Both are sampled at ``p0 + h k`` (``k = -2..2``, where the pair is well separated and eig
+    accurate), fitted by quartics, and evaluated at ``D``'s root: ``(p_EP, lam_EP)`` to about ``h^5``."""
+    ks = np.arange(-2, 3)
+    D, mean = [], []
+    for k in ks:
+        z = companion_eigenvalues(fam, {**fixed, param: p0 + h * k})
+        pair = z[np.argsort(np.abs(z - lam0))[:2]]
+        D.append((pair[0] - pair[1]) ** 2)
+        mean.append(pair.sum() / 2)
+    d = np.polyfit(ks, np.real(D), 4) if np.allclose(np.imag(D), 0, atol=1e-12 * np.abs(D).max()) else np.polyfit(ks, D, 4)
+    roots = np.roots(d)
+    k_ep = roots[np.argmin(np.abs(roots))].real
+    return p0 + h * k_ep, complex(np.polyval(np.polyfit(ks, mean, 4), k_ep))

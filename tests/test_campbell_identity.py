@@ -28,7 +28,7 @@ def test_fig1_branches_follow_the_reference_without_jumps():
     for i, br in enumerate(cd.branches):
         track = [int(np.argmin(np.abs(ref[k] - ours[k, i]))) for k in range(len(p_eval))]
         changes = [k for k in range(1, len(track)) if track[k] != track[k - 1]]
-        ep_ps = [ep["p"] for ep in br.exceptional_points]
+        ep_ps = [ep.p for ep in br.exceptional_points]
         for k in changes:
             assert any(p_eval[k - 1] - 1e-9 <= q <= p_eval[k] + 1e-9 for q in ep_ps), f"branch {i} jumped near Omega = {p_eval[k]}"
 
@@ -41,7 +41,7 @@ def test_eig_method_agrees_with_arclength():
     # the same branches (matched at the start), equal up to their first EP, where identity becomes a convention
     for a in slow.branches:
         j = int(np.argmin([abs(b.eigenvalue[0] - a.eigenvalue[0]) for b in fast.branches]))
-        first_ep = min([ep["p"] for ep in a.exceptional_points], default=np.inf)
+        first_ep = min([ep.p for ep in a.exceptional_points], default=np.inf)
         before = p_eval < first_ep - 0.05
         assert np.abs(fast.branches[j].eigenvalue[before] - a.eigenvalue[before]).max() <= 1e-8
     for br in fast.branches:

@@ -7,6 +7,7 @@ import pytest
 
 import pathfollow as pf
 from problems import rotor6
+from references import ep_on_line
 
 UNPERTURBED = rotor6.unperturbed_branches()
 
@@ -79,5 +80,13 @@ def test_fig1_rotor_branches_are_eigenpairs_and_pass_six_real_eps():
         for p, lam, u in zip(br.p, br.eigenvalue, br.eigenvector):
             L = fam.matrix(lam, {"Omega": p, **rotor6.FIG1})
             assert np.linalg.norm(L @ u) <= 1e-10 * np.linalg.norm(L)
-    eps = {round(e["p"], 8) for br in cd.branches for e in br.exceptional_points if abs(e["eigenvalue"].imag) < 1e-6}
-    assert len([p for p in eps if 0.9 <= p <= 2.1]) == 6
+    # the six real EPs, each exact (an independent reference: the discriminant of companion eigenvalues) and
+    # held by both branches that meet there as one record, listed once among the crossings
+    real = [ep for ep in cd.exceptional_points if abs(ep.eigenvalue.imag) <= 1e-9]
+    assert len(real) == 6 and all(0.9 <= ep.p <= 2.1 and ep.success and len(ep.branches) == 2 for ep in real)
+    for ep in real:
+        p_ref, lam_ref = ep_on_line(fam, "Omega", rotor6.FIG1, ep.p, ep.eigenvalue)
+        assert abs(ep.p - p_ref) <= 1e-12 * ep.p and abs(ep.eigenvalue - lam_ref) <= 1e-10
+        assert all(any(e is ep for e in cd.branches[i].exceptional_points) for i in ep.branches)
+    listed = [c for c in cd.crossings if c.kind == "exceptional_point"]
+    assert sorted(id(c.ep) for c in listed) == sorted(id(ep) for ep in cd.exceptional_points if len(ep.branches) == 2)

@@ -31,6 +31,6 @@ def test_flutter_onset_with_damping_and_circulatory_force(mu, beta):
     cd = pf.campbell(shaft.family(), "Omega", (0.0, 3.0), fixed={"mu1": mu, "mu2": mu, "beta": beta})
     (onset,) = {round(e.p, 10) for e in cd.stability_events}
     assert abs(onset - (2 - beta / mu)) <= 1e-9
-    flutter = [e for e in cd.stability_events if e.kind == "flutter"]
-    assert len(flutter) == 2 and all(e.direction == 1 for e in flutter)
-    assert all(abs(abs(e.eigenvalue.imag) - beta / mu) <= 1e-8 for e in flutter)
+    (flutter,) = [e for e in cd.stability_events if e.kind == "flutter"]  # once for the conjugate pair
+    assert flutter.direction == 1 and flutter.conjugate is not None
+    assert abs(flutter.eigenvalue.imag - beta / mu) <= 1e-8

@@ -102,11 +102,11 @@ def test_real_eps_of_fig1_rotor_on_the_speed_line():
     found = {}
     for br in cd.branches:
         for e in br.exceptional_points:
-            if abs(e["eigenvalue"].imag) < 1e-6:
-                ep = pf.locate_ep(fam, {"Omega": e["p"], "lambda": e["eigenvalue"].real}, ("Omega",), rotor6.FIG1)
+            if abs(e.eigenvalue.imag) < 1e-6:
+                ep = pf.locate_ep(fam, {"Omega": e.p, "lambda": e.eigenvalue.real}, ("Omega",), rotor6.FIG1)
                 assert_is_ep(fam, ep)
                 assert np.isreal(ep.eigenvalue) and np.isrealobj(ep.eigenvector)
-                assert ep.params["Omega"] == pytest.approx(e["p"], abs=1e-7)
+                assert ep.params["Omega"] == pytest.approx(e.p, abs=1e-7)
                 found[round(ep.params["Omega"], 8)] = ep
     assert len(found) == 6
 
@@ -132,8 +132,8 @@ def test_a_dp_is_not_an_ep_and_far_guesses_fail_clearly():
     assert not at_dp.success and at_dp.status in ("diverged", "not_converged", "not_defective")
     far = pf.locate_ep(fam, {"Omega": 3.7, "kappa": 0.5, "lambda": 4.4j}, ("Omega", "kappa"), {"delta": 0.1, "nu": 0.2})
     assert not far.success and far.message
-    with pytest.raises(pf.InvalidInputError, match="two free parameters"):
-        pf.locate_ep(fam, {"Omega": 1.0, "lambda": 1j}, ("Omega",))
+    nowhere = pf.locate_ep(fam, {"Omega": 1.0, "lambda": 1j}, ("Omega",))  # no EP on this line
+    assert not nowhere.success and nowhere.status in ("diverged", "not_converged", "not_defective")
     with pytest.raises(pf.InvalidInputError, match="guess must hold"):
         pf.locate_ep(fam, {"Omega": 1.0}, ("Omega", "kappa"))
     with pytest.raises(pf.InvalidInputError, match="unknown free"):
@@ -248,3 +248,29 @@ def test_find_eps_continues_from_the_dp_when_newton_from_the_prediction_fails():
     for ep in dp.eps:
         assert_is_ep(fam, ep)
         assert abs(ep.params["kappa"]) < 2
+
+
+def gyroscopically_stabilised(k1=-1.0, k2=-4.0, g=1.0):
+    """``q'' + Omega g J q' + diag(k1, k2) q = 0`` with ``k1, k2 < 0``: statically unstable, stabilised by
+    gyroscopic forces. ``mu = lam^2`` solves ``mu^2 + mu (k1 + k2 + g^2 Omega^2) + k1 k2 = 0``, whose roots
+    coincide (a Krein collision on the imaginary axis) at ``g Omega = sqrt(-k1) + sqrt(-k2)``, where
+    ``lam = i (k1 k2)^(1/4)``."""
+    J = np.array([[0.0, -1.0], [1.0, 0.0]])
+    fam = pf.QuadraticFamily(np.eye(2), lambda Omega: Omega * g * J, np.diag([k1, k2]))
+    return fam, (np.sqrt(-k1) + np.sqrt(-k2)) / g, 1j * (k1 * k2) ** 0.25
+
+
+def test_krein_collision_on_the_speed_line_is_a_codimension_one_ep():
+    fam, Omega_ep, lam_ep = gyroscopically_stabilised()
+    ep = pf.locate_ep(fam, {"Omega": Omega_ep * 1.01, "lambda": lam_ep * 1.01 + 0.001}, ("Omega",))
+    assert ep.success and ep.defective
+    assert abs(ep.params["Omega"] - Omega_ep) <= 1e-12 * Omega_ep and abs(ep.eigenvalue - lam_ep) <= 1e-10
+    assert ep.residual_history[-1] <= 1e-12 and ep.iterations <= 12
+
+
+def test_ep_of_a_pt_symmetric_dimer():
+    # L = lam I - A(k), A = [[i g, k], [k, -i g]]: lam = +-sqrt(k^2 - g^2), an EP at k = g, lam = 0
+    g = 0.7
+    fam = pf.PolynomialFamily([lambda k: -np.array([[1j * g, k], [k, -1j * g]]), np.eye(2)])
+    ep = pf.locate_ep(fam, {"k": 0.75, "lambda": 0.05}, ("k",))
+    assert ep.success and abs(ep.params["k"] - g) <= 1e-12 and abs(ep.eigenvalue) <= 1e-10

@@ -57,10 +57,10 @@ def test_rotor_passes_the_real_eps_by_the_arclength_convention():
     p_eval = fine[::20]
     cd = pf.campbell(fam, "Omega", (0.0, 3.0), fixed=fixed, p_eval=p_eval, method="track")
     assert all(br.status == "completed" for br in cd.branches)
-    eps = sorted({round(ep["p"], 6) for br in cd.branches for ep in br.exceptional_points})
+    eps = sorted({round(ep.p, 6) for br in cd.branches for ep in br.exceptional_points})
     assert len(eps) == 6 and 0.9 <= eps[0] and eps[-1] <= 2.1  # the six real EPs of the Fig. 1 rotor
     for i, p in _track_changes(cd, reference, fine, p_eval):  # identity changes only across a recorded EP
-        assert any(p - 0.02 - 1e-9 <= ep["p"] <= p + 1e-9 for ep in cd.branches[i].exceptional_points)
+        assert any(p - 0.02 - 1e-9 <= ep.p <= p + 1e-9 for ep in cd.branches[i].exceptional_points)
     assert _worst_residual(cd, fam, fixed) <= 1e-10
     # the same convention as the arclength method, which decides every EP interval
     slow = pf.campbell(fam, "Omega", (0.0, 3.0), fixed=fixed, p_eval=p_eval[:40])
