@@ -249,7 +249,8 @@ class CampbellDiagram:
     def _branch_events(self, i: int, band: float) -> list[StabilityEvent]:
         """The events of branch ``i``, from the signs of ``Re lam`` at its points and EPs (a sign within
         ``band`` of zero is 0): runs of one sign, where a run of zeros is a neutral stretch if it holds an
-        EP or ends the branch (more than one point), and is crossed otherwise."""
+        EP or ends the branch (more than one point), a sign change exactly at the branch's end if it is
+        that end alone, and is crossed otherwise."""
         br = self.branches[i]
         ps, lams, is_ep = list(br.p), list(br.eigenvalue), [False] * len(br.p)
         step = 1.0 if len(ps) < 2 or ps[-1] >= ps[0] else -1.0
@@ -274,21 +275,21 @@ class CampbellDiagram:
         for r, (s_r, a, b) in enumerate(runs):
             at_end = r in (0, len(runs) - 1)
             neutral = any(is_ep[a : b + 1]) or (at_end and b > a) or len(runs) == 1
-            if s_r != 0 or neutral or at_end:
+            if s_r == 0 and at_end and not neutral:  # a sign change exactly at an end: the sign beyond it
+                s_r = -runs[1 if r == 0 else r - 1][0]
+            if s_r != 0 or neutral:
                 states.append((s_r, a, b))
         out = []
         for (s0, a0, b0), (s1, a1, b1) in zip(states, states[1:]):
             if (s0 == 1) == (s1 == 1):
                 continue
             direction = 1 if s1 == 1 else -1
-            if s0 == 0 and (is_ep[b0] or b0 > a0 or a0 > 0):  # out of a neutral stretch: where it ends
+            if s0 == 0:  # out of a neutral stretch: where it ends (at its EP)
                 p = ps[b0] if is_ep[b0] or b0 == a0 else self._crossing_or(i, ps[b0], ps[a1], ps[b0])
-            elif s1 == 0 and (is_ep[a1] or b1 > a1 or b1 < len(ps) - 1):  # into a neutral stretch
+            elif s1 == 0:  # into a neutral stretch
                 p = ps[a1] if is_ep[a1] or b1 == a1 else self._crossing_or(i, ps[b0], ps[a1], ps[a1])
-            elif s0 == 0:  # the sign changes exactly at the first point
-                p = ps[a0]
-            elif s1 == 0:  # exactly at the last point
-                p = ps[a1]
+            elif sign[b0] == 0 or sign[a1] == 0:  # the sign changes exactly at the first or last point
+                p = ps[b0] if sign[b0] == 0 else ps[a1]
             else:  # a sign change between two points (through crossed zeros)
                 p = self._crossing_or(i, ps[b0], ps[a1], None)
             k = next((m for m in range(len(ps)) if ps[m] == p and is_ep[m]), None)

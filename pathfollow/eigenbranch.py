@@ -30,7 +30,7 @@ from .linalg import null_space
 from .settings import ContinuationSettings
 from .system import System
 
-__all__ = ["EigenBranch", "EigenSystem", "follow_eigenvalue", "degenerate_slopes"]
+__all__ = ["EigenBranch", "EigenSystem", "follow_eigenvalue", "degenerate_slopes", "rounding_scale"]
 
 
 class EigenSystem:
@@ -186,8 +186,7 @@ def follow_eigenvalue(
     width = abs(b - a)
     # the residual of a unit eigenvector cannot drop below rounding in ||L||: large stiff
     # matrices (a fine mesh, ||L|| ~ 1/h^2) need a tolerance relative to it
-    L0 = family.matrix(complex(lam0), {**values, param: a})
-    scale = float(abs(L0).sum(axis=1).max()) if sp.issparse(L0) else float(np.abs(L0).sum(axis=1).max())
+    scale = rounding_scale(family, complex(lam0), {**values, param: a})
     settings = ContinuationSettings(
         ds=min(0.02, width / 40), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
         detect_branch_points=False, newton_tol=max(1e-10, 1e3 * np.finfo(float).eps * scale),
@@ -256,11 +255,23 @@ def follow_eigenvalue(
             _place_ep(system, branch, ep)
             u, lam = system.unpack(branch.x[-1])
             p = float(branch.p[-1])
+            if direction * (b - p) <= 1e-12 * max(1.0, abs(b)):  # the EP ends the span, or lies just beyond it
+                if direction * (p - b) <= 1e-12 * max(1.0, abs(b)):
+                    exceptional_points.append(ep)
+                    branch.p[-1] = b
+                else:  # the arriving branch at the end, between its last regular point and the EP
+                    branch.x[-1] = _near_ep(system, branch.x[-1], p, branch.x[-2], before, b)
+                    branch.p[-1] = b
+                break
             start = _through_ep(system, run, branch, lam, lam_before, settings, direction)
             if start is None:
                 status, message = "failed", f"could not continue through the EP at {param} = {p:.12g}"
                 break
             exceptional_points.append(ep)
+            if direction * (start.p - b) > 0:  # the EP lies within the first step of the end
+                x_end = _near_ep(system, branch.x[-1], p, start.X[:-1], start.p, b)
+                segments.append((system, np.array([p, b]), np.array([branch.x[-1], x_end]), None))
+                break
             u, lam = system.unpack(start.X[:-1])
             p, tangent = start.p, start.t
             continue
@@ -270,6 +281,28 @@ def follow_eigenvalue(
         status, message = "failed", f"more than max_segments={max_segments} segments"
 
     return _assemble(family, param, values, segments, p_eval, exceptional_points, status, message, label)
+
+
+def rounding_scale(family, lam: complex, values: Mapping[str, float]) -> float:
+    """The size of the terms of ``L(lam) u`` for a unit ``u`` (``sum_j |lam|^j ||A_j||`` for a polynomial
+    family, else ``||L|| + |lam| ||L_lam||``; infinity norms): the residual cannot drop below rounding in it.
+    (``||L(lam)||`` itself vanishes at an eigenvalue of a scalar or diagonal model.)"""
+    norm = lambda A: float(abs(A).sum(axis=1).max()) if sp.issparse(A) else float(np.abs(A).sum(axis=1).max())
+    mats = getattr(family, "matrices", None)
+    if mats is not None:
+        return sum(abs(lam) ** j * norm(A) for j, A in enumerate(mats(values)))
+    return norm(family.matrix(lam, values)) + abs(lam) * norm(family.dlam(lam, values))
+
+
+def _near_ep(system: EigenSystem, x_ep: np.ndarray, p_ep: float, x_ref: np.ndarray, p_ref: float, q: float):
+    """The eigenpair at ``q``, between an EP at ``p_ep`` and a point ``p_ref`` of the same half-branch: the
+    square-root law ``x - x_ep ~ sqrt(q - p_ep)`` as the guess, then Newton at fixed ``q``."""
+    w = np.sqrt(abs(q - p_ep) / abs(p_ref - p_ep)) if p_ref != p_ep else 0.0
+    guess = x_ep + w * (x_ref - x_ep)
+    try:
+        return _fixed_p(system, guess, q, max_iter=30, guard=False)[:-1]
+    except StepFailure:
+        return guess if w == 0.0 else _fixed_p(system, x_ep, q, max_iter=30, guard=False)[:-1]
 
 
 def _place_ep(system: EigenSystem, branch, ep: BranchEP) -> None:

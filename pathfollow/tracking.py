@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import cmath
 import logging
+import warnings
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -43,7 +44,9 @@ from tqdm.auto import tqdm
 
 from scipy.optimize import linear_sum_assignment
 
-from .eigenbranch import EigenBranch, _clusters, _continuous_phase, degenerate_slopes, follow_eigenvalue
+from .eigenbranch import (
+    EigenBranch, _clusters, _continuous_phase, degenerate_slopes, follow_eigenvalue, rounding_scale,
+)
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily, _polynomial
 
@@ -122,15 +125,27 @@ class _At:
         return np.asarray(self.stack @ v).reshape(self.d + 1, self.n)
 
     def shift(self, sigma: complex):
-        """A solver of ``L(sigma) x = b``."""
+        """A solver of ``L(sigma) x = b``; a shift exactly on an eigenvalue (an exact prediction) is moved
+        off it by a relative 1e-8."""
+        for offset in (0.0, 1e-8 * max(1.0, abs(sigma)) * (1 + 1j)):
+            try:
+                return self._factor(sigma + offset)
+            except PathfollowError:
+                if offset:
+                    raise
+        raise AssertionError("unreachable")
+
+    def _factor(self, sigma: complex):
         if self.band is not None:
             return self.band.factor(self.entries, sigma ** np.arange(self.d + 1), self.n)
         L = _polynomial(self.mats, sigma)
         try:
-            if sp.issparse(L):
-                return spla.splu(L.tocsc()).solve
-            lu = sla.lu_factor(L, check_finite=True)
-        except (RuntimeError, ValueError) as exc:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", sla.LinAlgWarning)
+                if sp.issparse(L):
+                    return spla.splu(L.tocsc()).solve
+                lu = sla.lu_factor(L, check_finite=True)
+        except (RuntimeError, ValueError, sla.LinAlgWarning) as exc:
             raise PathfollowError(f"L(sigma) is singular at sigma = {sigma}: {exc}") from exc
         return lambda b: sla.lu_solve(lu, b)
 
@@ -370,8 +385,8 @@ def track_branches(
     for cluster in _clusters(lam0, 1e-7):
         _leave_multiple(family, param, {**values, param: p_eval[0]}, [branches[i] for i in cluster])
     # the tolerance of the arclength method: a unit residual down to rounding in ||L||
-    L0 = _polynomial(at(p_eval[0]).mats, complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0)
-    tol = max(1e-10, 1e3 * np.finfo(float).eps * float(abs(L0).sum(axis=1).max()))
+    lam_max = complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0
+    tol = max(1e-10, 1e3 * np.finfo(float).eps * rounding_scale(family, lam_max, {**values, param: p_eval[0]}))
     cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
     mac_min = cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
     symmetric = _axes(family, {**values, param: p_eval[0]})
@@ -419,17 +434,26 @@ def track_branches(
                 level, done = level - 1, done // 2
         return True
 
-    def hand_over(i: int, br: _Branch, p_to: float) -> None:
-        p_from = br.p[-1]
-        arc = follow_eigenvalue(family, param, (p_from, p_to), br.lam[-1], br.u[-1], values, p_eval=[p_from, p_to],
-                                max_angle=max_angle, label=br_label(i), **changes)
+    def hand_over(i: int, br: _Branch, k: int) -> None:
+        """The interval to ``p_eval[k]`` by arclength continuation; to the next value as well when an EP
+        ends it (a branch is never left on an EP, where stepping cannot start)."""
+        p_from, targets = br.p[-1], [p_eval[k]]
+        while True:
+            arc = follow_eigenvalue(family, param, (p_from, targets[-1]), br.lam[-1], br.u[-1], values,
+                                    p_eval=[p_from, *targets], max_angle=max_angle, label=br_label(i), **changes)
+            tiny = 1e-12 * max(1.0, abs(targets[-1]))
+            if arc.status != "completed" or k + len(targets) >= len(p_eval) or not any(
+                    abs(ep.p - targets[-1]) <= tiny for ep in arc.exceptional_points):
+                break
+            targets.append(p_eval[k + len(targets)])
         if arc.status != "completed":
             br.status, br.message = arc.status, arc.message
             return
         br.eps.extend(arc.exceptional_points)
         br.by_arclength = True
         br.history, br.solve = [(p_from, br.lam[-1], br.u[-1])], None
-        br.accept(p_to, complex(arc.eigenvalue[-1]), arc.eigenvector[-1] / np.linalg.norm(arc.eigenvector[-1]), output=True)
+        for q, lam, u in zip(targets, arc.eigenvalue[1:], arc.eigenvector[1:]):
+            br.accept(q, complex(lam), u / np.linalg.norm(u), output=True)
         br.history = br.history[-1:]  # no secant across an EP
 
     def br_label(i: int) -> str:
@@ -437,12 +461,12 @@ def track_branches(
 
     for k in tqdm(range(1, len(p_eval)), desc="tracking", disable=None if progress is None else not progress, leave=False):
         p_to = p_eval[k]
-        active = [i for i, br in enumerate(branches) if br.status == "completed"]
+        active = [i for i, br in enumerate(branches) if br.status == "completed" and br.p[-1] != p_to]
         for i in active:
             br = branches[i]
             if br.handover or not step(br, p_to):
                 br.handover = False
-                hand_over(i, br, p_to)
+                hand_over(i, br, k)
             else:
                 br.by_arclength = False
         # two branches on one eigenpair: one of them jumped; redo by arclength those that stepped here
@@ -453,7 +477,7 @@ def track_branches(
                 if not br.by_arclength:
                     for seq in (br.p, br.lam, br.u):
                         seq.pop()
-                    hand_over(m, br, p_to)
+                    hand_over(m, br, k)
     out = []
     for i, br in enumerate(branches):
         if br.status != "completed":
