@@ -12,7 +12,7 @@ import scipy.sparse as sp
 from .continuation import Continuation
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, _finish, _geometric_gap, _newton
-from .jordan import JordanSystem
+from .jordan import JordanSystem, _norm
 from .linalg import null_space
 from .settings import ContinuationSettings
 
@@ -71,10 +71,14 @@ def _follow(
     settings: ContinuationSettings,
     gap_stop: float = 1e-4,
     max_segments: int = 40,
+    folds: list | None = None,
 ):
     """Continue ``ep`` along ``t``: the non-free parameters are ``path(t)`` with ``d/dt = rate``.
 
-    Returns ``(points, ts, status, message)``; ``points`` are :class:`ExceptionalPoint` records.
+    Returns ``(points, ts, status, message)``; ``points`` are :class:`ExceptionalPoint` records
+    (``points`` and ``ts`` are empty, ``status`` "failed", when the continuation cannot start).
+    With a list ``folds``, the located turning points of ``t`` (``settings.detect_folds``) are
+    appended to it as ``(t, ExceptionalPoint)``.
     """
     free = ep.free
     real = len(free) == 1
@@ -106,8 +110,17 @@ def _follow(
             out.update({k: float(p) for k, p in zip(free, x[system.size :])})
             return out
 
+        # the equations relative to the size of L along the path (the continuation's tolerances are absolute):
+        # s depends on t alone, so on solutions (R = 0) the tangent of R / s is exact
+        frozen = {k: float(p) for k, p in zip(free, X[system.size :])}
+        lam_ref = lam
+
+        def scale(tt, frozen=frozen, lam_ref=lam_ref):
+            values = {**path(tt), **frozen}
+            return max(_norm(family.matrix(lam_ref, values)), _norm(family.dlam(lam_ref, values)), 1e-300)
+
         def F(x, tt, c=c):
-            return system.evaluate(x, values_at(x, tt), c, ())[0]
+            return system.evaluate(x, values_at(x, tt), c, ())[0] / scale(tt)
 
         def jac(x, tt, c=c):
             values = values_at(x, tt)
@@ -118,7 +131,8 @@ def _follow(
                 [Jw, Jp[:, : len(free)]]
             )
             Ft = Jp[:, len(free) :] @ np.array([dvalues[k] for k in extra]) if extra else np.zeros(R.size)
-            return Fx, Ft
+            s = scale(tt)
+            return Fx / s, Ft / s
 
         stop: dict[str, Any] = {}
 
@@ -149,6 +163,10 @@ def _follow(
             values = values_at(x, tt)
             points.append(_finish(system, x, values, free, c, 0, [], "converged", ""))
             ts.append(float(tt))
+        if folds is not None:
+            for sp_ in branch.special_points:
+                if sp_.kind == "fold" and sp_.status == "located":
+                    folds.append((float(sp_.p), _finish(system, sp_.x, values_at(sp_.x, sp_.p), free, c, 0, [], "converged", "")))
         X, t = branch.x[-1], float(branch.p[-1])
         if branch.status == "callback" and stop.get("why") == "renormalise":
             continue

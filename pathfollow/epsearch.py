@@ -8,7 +8,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import scipy.optimize as so
 import scipy.sparse as sp
+from tqdm.auto import tqdm
 
 from .campbell import campbell
 from .epcurves import _follow
@@ -21,6 +23,9 @@ from .unfolding import Unfolding, unfold
 __all__ = ["DiabolicalPoint", "EPSearch", "find_eps"]
 
 log = logging.getLogger(__name__)
+
+
+DP_STATUSES = ("ok", "no_ep_predicted", "not_found", "not_unfolded")
 
 
 @dataclass
@@ -39,12 +44,25 @@ class DiabolicalPoint:
     unfolding : Unfolding or None
         The first-order 2 x 2 model (None when it could not be built; see ``note``).
     predictions : list of dict
-        First-order EP locations in the plane (with ``"lambda"``).
+        First-order EP locations in the plane (with ``"lambda"``). For a real DP: the predicted
+        real EPs on the lines from which its real-EP curves were followed (see :func:`find_eps`).
     eps : list of ExceptionalPoint
-        The EPs attributed to this DP.
+        The EPs attributed to this DP. For a complex DP the isolated EPs in the plane (two free
+        parameters); for a real DP the real EPs of its real-EP curves that :func:`find_eps` returns
+        (one free parameter, ``plane[0]``; ``found_by`` "newton" where a curve crosses the base
+        line, "fold" where it turns back in ``plane[1]``).
     note : str
         Why no EP, or fewer EPs than predicted, unfold from this DP (empty when all do): no real
-        first-order solution, a vanishing coupling, or an amplitude path that folds back.
+        first-order solution, a vanishing coupling, or an amplitude path that folds back. For a
+        real DP it always says that its EPs form curves and which points of them are returned.
+    kind : str
+        "complex" (the 2 x 2 model is complex: isolated EPs) or "real" (a real double eigenvalue of a
+        real family: the model is real and its EPs form curves of real EPs).
+    status : str
+        "ok" (every predicted EP found; a DP for which first order predicts some), "no_ep_predicted"
+        (first order predicts none: no EP exists near it), "not_found" (some predicted EP was not
+        found: a failure, see ``note``) or "not_unfolded" (no 2 x 2 model: not a semisimple double
+        eigenvalue, see ``note``).
     """
 
     params: dict
@@ -56,36 +74,77 @@ class DiabolicalPoint:
     predictions: list = field(default_factory=list)
     eps: list = field(default_factory=list)
     note: str = ""
+    kind: str = "complex"
+    status: str = "ok"
+
+    @property
+    def message(self) -> str:
+        """The ``note`` (scipy-style name)."""
+        return self.note
+
+    @property
+    def success(self) -> bool:
+        """No failure: every predicted EP was found, or none is predicted."""
+        return self.status in ("ok", "no_ep_predicted")
+
+    def _add_note(self, text: str) -> None:
+        self.note += f"{'; ' if self.note else ''}{text}"
 
     def __repr__(self) -> str:
         coords = ", ".join(f"{k}={v:.8g}" for k, v in self.params.items())
-        return f"DiabolicalPoint({coords}, lambda={self.eigenvalue:.8g}, eps={len(self.eps)}, note={self.note!r})"
+        return (f"DiabolicalPoint({coords}, lambda={self.eigenvalue:.8g}, kind={self.kind!r}, status={self.status!r}, "
+                f"eps={len(self.eps)}, note={self.note!r})")
 
 
 class EPSearch(list):
     """The EPs found by :func:`find_eps` (a list), with the DPs they unfold from.
 
+    The list holds the isolated EPs in the plane (two free parameters, complex ``lambda``); the
+    real EPs returned for real DPs are in ``real_eps`` (and in their DP's ``eps``).
+
     Attributes
     ----------
     diabolical_points : list of DiabolicalPoint
-        Every DP in the window, including those that produce no EP (with a ``note``).
+        Every DP in the window, including those that produce no EP (with a ``note`` and ``status``).
+    real_eps : list of ExceptionalPoint
+        The real EPs returned for the real DPs (one free parameter, ``plane[0]``).
     flagged : list of ExceptionalPoint
         EPs found by Newton whose continuation to zero amplitude reaches no DP in the window.
+    status : str
+        "ok" when no DP failed (each found all its predicted EPs or has none predicted),
+        "incomplete" when some DP has status "not_found" or "not_unfolded".
+    message : str
+        One line: how many DPs of each status, and which failed.
     plane, fixed, base : the search's arguments, resolved
     campbell : CampbellDiagram
         The base family's diagram over the window.
     """
 
-    def __init__(self, eps, dps, flagged, plane, fixed, base, diagram) -> None:
+    def __init__(self, eps, dps, flagged, plane, fixed, base, diagram, real_eps=()) -> None:
         super().__init__(eps)
-        self.diabolical_points, self.flagged = dps, flagged
+        self.diabolical_points, self.flagged, self.real_eps = dps, flagged, list(real_eps)
         self.plane, self.fixed, self.base, self.campbell = plane, fixed, base, diagram
+        counts = {k: sum(dp.status == k for dp in dps) for k in DP_STATUSES}
+        failed = [dp for dp in dps if not dp.success]
+        self.status = "incomplete" if failed else "ok"
+        summary = ", ".join(f"{v} {k}" for k, v in counts.items() if v) or "no DP in the window"
+        self.message = f"{len(dps)} DPs ({summary}): {len(eps)} EPs, {len(self.real_eps)} real EPs"
+        if failed:
+            where = "; ".join(f"{plane[0]} = {dp.params[plane[0]]:.8g}, lambda = {dp.eigenvalue:.6g}: {dp.note}" for dp in failed)
+            self.message += f"; failed at {where}"
 
+    @property
+    def success(self) -> bool:
+        return self.status == "ok"
 
-def _is_real_family(family, lam: float, values) -> bool:
-    L = family.matrix(lam, values)
-    imag = abs(L.imag).max() if sp.issparse(L) else np.abs(L.imag).max()
-    return bool(imag == 0)
+    def summary(self) -> list[dict[str, Any]]:
+        """One record per DP: ``params``, ``eigenvalue``, ``kind``, ``status``, ``message``, ``eps``
+        (how many were found), ``predicted``."""
+        return [
+            {"params": dict(dp.params), "eigenvalue": complex(dp.eigenvalue), "kind": dp.kind, "status": dp.status,
+             "message": dp.note, "eps": len(dp.eps), "predicted": len(dp.predictions)}
+            for dp in self.diabolical_points
+        ]
 
 
 def find_eps(
@@ -97,9 +156,46 @@ def find_eps(
     base: Mapping[str, float] | None = None,
     start_amplitude: float = 1e-2,
     verify: bool = True,
+    progress: bool | None = None,
     **campbell_options: Any,
 ) -> EPSearch:
     """Every EP in ``plane`` unfolding from the DPs of the base family in ``window``.
+
+    Each DP (a crossing of the base Campbell diagram, the window's edges included) is unfolded
+    (:func:`unfold`) in the plane and the perturbed parameters. What unfolds depends on the
+    2 x 2 model ``M(dp)``:
+
+    * **Complex DP** (the model is complex: a non-real double eigenvalue, or a complex family).
+      The discriminant ``(tr M)^2 - 4 det M`` is a complex quadratic in the plane: two real
+      equations, so its zeros are isolated points (eq. cf1), at most four. Each predicted EP is
+      refined by Newton on the Jordan-chain system in both plane parameters (:func:`locate_ep`),
+      or continued from the DP in the perturbation amplitude when Newton fails.
+    * **Real DP** (a real double eigenvalue of a real family, e.g. ``lambda = 0`` at a critical
+      speed of a rotor). With real eigenvectors ``Q`` and every ``R_i`` are real, so the
+      discriminant is *real*: its zero set in the plane is a conic, and each of its points is a
+      real EP (a real double eigenvalue with a Jordan block, ``lambda = lam0 + tr M / 2`` real):
+      one real equation, codimension one. A real DP unfolds into *curves* of real EPs, never into
+      isolated complex EPs: a non-real EP of a real family comes with its conjugate, four
+      eigenvalues, and only two meet at the DP. (A double eigenvalue at exactly ``lambda = 0`` is
+      codimension two once damping breaks the symmetry ``lambda -> -lambda``, so the curves are
+      not pinned to ``lambda = 0``.) At the rotor's critical speeds (``lambda = 0``) first order
+      gives a degenerate conic: the two lines (c5) through the DP, the bubble boundaries, whatever
+      the damping (it enters at second order), so no point of them but the DP is singled out at
+      first order. What is returned per curve is the real EP where it comes nearest the base line
+      ``plane[1] = base[plane[1]]`` (the line of the base Campbell diagram): where it crosses that
+      line (a real EP of the perturbed Campbell diagram over ``plane[0]``), or else where it turns
+      back in ``plane[1]`` (its extremum: the threshold of ``plane[1]`` beyond which the perturbed
+      Campbell diagram at fixed ``plane[1]`` has a pair of real EPs near the DP, bounding an
+      interval of real eigenvalues). These points are isolated and do not depend on how
+      ``plane[0]`` is parametrised. They are found by following each curve (Jordan chain in real
+      arithmetic, ``plane[0]`` free, continuation in ``plane[1]``) from real EPs located by Newton
+      (:func:`locate_ep` with one free parameter) on the lines ``plane[1] = base +- h``, where the
+      first-order curves cross them transversally; ``h`` is the change of ``plane[1]`` that moves
+      the eigenvalues as much as the fixed perturbation does at first order.
+
+    Every DP gets a ``status`` and, unless all its predicted EPs were found, a ``note`` with the
+    reason; the result's ``status`` / ``message`` summarise them, so that "no EP exists" (status
+    "no_ep_predicted") is told apart from a failure ("not_found", "not_unfolded").
 
     Parameters
     ----------
@@ -111,20 +207,25 @@ def find_eps(
         The perturbation: values of the other parameters (defaults otherwise).
     window : mapping
         ``{plane[0]: (a, b), "frequency": (f0, f1)}``: DPs with ``plane[0]`` in ``[a, b]`` and
-        ``Im lam`` in ``[f0, f1]`` (closed; the frequency bounds are optional).
+        ``Im lam`` in ``[f0, f1]`` (closed; the frequency bounds are optional). A DP exactly on an
+        edge ``a`` or ``b`` is found (the diagram starts or ends there).
     base : mapping, optional
         The base family: by default ``plane[1]`` and every parameter in ``fixed`` are 0.
     start_amplitude : float
         Fraction of the perturbation at which a homotopy from a DP starts (first-order guess).
     verify : bool
         Continue each EP found by Newton back to small amplitude to confirm its parent DP.
+    progress : bool, optional
+        A tqdm bar over the DPs; None (default) shows it only on a terminal, False never (nor the
+        base diagram's).
     **campbell_options
         Passed to :func:`campbell` for the base diagram (``k``, ``shift`` for large sparse families).
 
     Returns
     -------
     EPSearch
-        A list of :class:`ExceptionalPoint` (each with ``parent``), plus ``diabolical_points``.
+        A list of :class:`ExceptionalPoint` (each with ``parent``), plus ``diabolical_points``,
+        ``real_eps``, ``status`` and ``message``.
     """
     plane = tuple(plane)
     if len(plane) != 2 or plane[0] == plane[1] or any(k not in family.params for k in plane):
@@ -151,28 +252,26 @@ def find_eps(
         return {k: base_values[k] + t * (target[k] - base_values[k]) for k in others}
 
     rate = {k: target[k] - base_values[k] for k in others}
+    if progress is False:
+        campbell_options.setdefault("progress", False)
     diagram = campbell(family, plane[0], (a, b), {k: base_values[k] for k in others}, **campbell_options)
-    tol = 1e-9 * max(1.0, abs(a), abs(b))
-    dps = []
-    for cr in diagram.crossings:
-        if cr.kind != "crossing" or not (a - tol <= cr.p <= b + tol) or not (f0 - tol <= cr.eigenvalue.imag <= f1 + tol):
-            continue
-        params = {**base_values, plane[0]: cr.p}
-        dps.append(DiabolicalPoint(params, cr.eigenvalue, cr.branches, cr.krein, cr.signature))
+    dps = _diabolical_points(family, diagram, plane, base_values, (a, b), (f0, f1))
 
     scale = 1.0 + max(abs(a), abs(b))
+    perturbed = [k for k in others if rate[k] != 0]
     for dp in dps:
         lam0 = dp.eigenvalue
-        if abs(lam0.imag) <= 1e-9 * max(1.0, abs(lam0)) and _is_real_family(family, lam0.real, dp.params):
-            dp.note = "a real double eigenvalue of a real family: its EPs form curves (e.g. the bubble boundaries, eq. c5), not isolated points"
-            continue
         try:
             dp.unfolding = unfold(family, dp.params, lam0)
         except PathfollowError as exc:
-            dp.note = str(exc)
+            dp.status, dp.note = "not_unfolded", str(exc)
             continue
+        if dp.unfolding.is_real([*plane, *perturbed]):
+            dp.kind = "real"
+            continue  # its curves are followed below
         dp.predictions = dp.unfolding.exceptional_points(plane, path(1.0))
         if not dp.predictions:
+            dp.status = "no_ep_predicted"
             H = dp.unfolding.form(plane)
             dp.note = (
                 "the plane's parameters do not couple the two modes at first order (a vanishing coupling "
@@ -197,27 +296,37 @@ def find_eps(
             ep = locate_ep(family, guess, plane, path(t0))
             if ep.success:
                 points, ts, status, message = _follow(family, ep, path, rate, (t0, 1.0), settings, gap_stop=0.0)
-                if abs(ts[-1] - 1.0) <= 1e-12:
+                if len(ts) and abs(ts[-1] - 1.0) <= 1e-12:
                     polished = _polish(family, points[-1], plane, path(1.0))
-                    polished.found_by = "homotopy"
-                    return polished
-                turn = float(np.max(ts))
-                why = f"folds back at amplitude {turn:.4g}" if status == "completed" else message
-                dp.note += f"{'; ' if dp.note else ''}predicted EP {index}: its continuation in amplitude {why}"
+                    if polished.success:
+                        polished.found_by = "homotopy"
+                        return polished
+                    message = f"reaches full amplitude but Newton there fails ({polished.message})"
+                    dp._add_note(f"predicted EP {index}: its continuation in amplitude {message}")
+                    return None
+                if not len(ts):
+                    why = message
+                elif status == "completed":
+                    why = f"folds back at amplitude {float(np.max(ts)):.4g}"
+                else:
+                    why = f"stops at amplitude {float(ts[-1]):.4g} ({message})"
+                dp._add_note(f"predicted EP {index}: its continuation in amplitude {why}")
                 return None
             t0 /= 10
-        dp.note += f"{'; ' if dp.note else ''}predicted EP {index}: Newton failed even at amplitude 1e-5"
+        dp._add_note(f"predicted EP {index}: Newton failed even at amplitude 1e-5")
         return None
 
     def parent_of(ep: ExceptionalPoint) -> DiabolicalPoint | None:
         t0 = start_amplitude
         points, ts, status, _ = _follow(family, ep, path, rate, (1.0, t0), settings, gap_stop=0.0)
-        if status != "completed" or abs(ts[-1] - t0) > 1e-12:
+        if status != "completed" or not len(ts) or abs(ts[-1] - t0) > 1e-12:
             return None
         end = points[-1]
         best, best_d = None, np.inf
         for dp in dps:
             for i in range(len(dp.predictions)):
+                if dp.kind == "real":
+                    continue
                 pred = predicted_at(dp, i, t0)
                 offset = sum(abs(pred[k] - dp.params[k]) for k in plane) + abs(pred["lambda"] - dp.eigenvalue)
                 d = sum(abs(end.params[k] - pred[k]) for k in plane) + abs(end.eigenvalue - pred["lambda"])
@@ -227,6 +336,7 @@ def find_eps(
 
     found: list[ExceptionalPoint] = []
     flagged: list[ExceptionalPoint] = []
+    real_found: list[ExceptionalPoint] = []
 
     def known(ep: ExceptionalPoint) -> bool:
         return any(
@@ -234,7 +344,11 @@ def find_eps(
             for e in found + flagged
         )
 
-    for dp in dps:
+    bar = tqdm(dps, desc="EPs from DPs", disable=None if progress is None else not progress, leave=False)
+    for dp in bar:
+        if dp.kind == "real":
+            real_found += _real_dp_eps(family, dp, plane, path(1.0), settings)
+            continue
         for i, guess in enumerate(dp.predictions):
             ep = locate_ep(family, guess, plane, path(1.0))
             parent = dp
@@ -256,7 +370,189 @@ def find_eps(
             ep.parent = dp
             dp.eps.append(ep)
             found.append(ep)
-    return EPSearch(found, dps, flagged, plane, fixed, base_values, diagram)
+    bar.close()
+    for dp in dps:
+        if dp.kind == "complex" and dp.status == "ok" and len(dp.eps) < len(dp.predictions):
+            dp.status = "not_found"
+            if not dp.note:
+                dp.note = (f"{len(dp.predictions) - len(dp.eps)} of {len(dp.predictions)} predicted EPs not found "
+                           "(Newton converged to EPs attributed to other DPs)")
+    return EPSearch(found, dps, flagged, plane, fixed, base_values, diagram, real_found)
+
+
+def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -> list[DiabolicalPoint]:
+    """The DPs of the base diagram in the window: its crossings, and double eigenvalues on the window's
+    edges that no crossing reports (two branches starting or ending together)."""
+    a, b = span
+    f0, f1 = frequencies
+    tol = 1e-9 * max(1.0, abs(a), abs(b))
+    lam_scale = max([1.0] + [float(np.max(np.abs(br.eigenvalue))) for br in diagram.branches if len(br.p)])
+    ftol = 1e-9 * lam_scale
+    dps: list[DiabolicalPoint] = []
+
+    def add(p, lam, branches, krein, signature):
+        if not (a - tol <= p <= b + tol) or not (f0 - ftol <= lam.imag <= f1 + ftol):
+            return
+        for dp in dps:
+            if abs(dp.params[plane[0]] - p) <= tol and abs(dp.eigenvalue - lam) <= 1e-7 * lam_scale:
+                return
+        dps.append(DiabolicalPoint({**base_values, plane[0]: float(p)}, complex(lam), tuple(branches), tuple(krein), signature))
+
+    for cr in diagram.crossings:
+        if cr.kind == "crossing":
+            add(cr.p, cr.eigenvalue, cr.branches, cr.krein, cr.signature)
+    for i, j, p in _real_crossings(diagram, lam_scale):  # campbell reports crossings through Im lam only
+        (li, ui), (lj, uj) = diagram.eigenpair(i, p), diagram.eigenpair(j, p)
+        values = {**base_values, plane[0]: p}
+        ki, kj = family.krein(li, ui, values), family.krein(lj, uj, values)
+        signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
+        add(p, (li + lj) / 2, (i, j), (ki, kj), signature)
+    for edge in (a, b):  # two branches that meet exactly on an edge (a crossing at the start or the end)
+        ends = []
+        for i, br in enumerate(diagram.branches):
+            if len(br.p) and min(abs(br.p[0] - edge), abs(br.p[-1] - edge)) <= tol:
+                k = 0 if abs(br.p[0] - edge) <= abs(br.p[-1] - edge) else -1
+                ends.append((i, complex(br.eigenvalue[k]), br.krein[k]))
+        for x, (i, li, ki) in enumerate(ends):
+            for j, lj, kj in ends[x + 1:]:
+                if abs(li - lj) <= ftol:
+                    signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
+                    add(edge, (li + lj) / 2, (i, j), (ki, kj), signature)
+    return sorted(dps, key=lambda d: (d.params[plane[0]], d.eigenvalue.imag, d.eigenvalue.real))
+
+
+def _real_crossings(diagram, lam_scale: float) -> list[tuple[int, int, float]]:
+    """Crossings of two branches whose imaginary parts agree on both sides (two real eigenvalues meeting
+    on the real axis, say), which a search on sign changes of ``Im(lam_i - lam_j)`` cannot see: sign
+    changes of ``Re(lam_i - lam_j)``, located by Brent's method on the corrected branches."""
+    out = []
+    deadband, tiny = 1e-6 * lam_scale, 1e-9 * lam_scale
+    for i, bi in enumerate(diagram.branches):
+        for j in range(i + 1, len(diagram.branches)):
+            bj = diagram.branches[j]
+            if len(bi.p) < 2 or len(bj.p) < 2:
+                continue
+            lo, hi = max(bi.p[0], bj.p[0]), min(bi.p[-1], bj.p[-1])
+            grid = np.union1d(bi.p, bj.p)
+            grid = grid[(grid >= lo) & (grid <= hi)]
+            if grid.size < 2:
+                continue
+            d = (np.interp(grid, bi.p, bi.eigenvalue.real) - np.interp(grid, bj.p, bj.eigenvalue.real)) + 1j * (
+                np.interp(grid, bi.p, bi.eigenvalue.imag) - np.interp(grid, bj.p, bj.eigenvalue.imag))
+            big = np.flatnonzero(np.abs(d.real) > deadband)
+            for k in np.flatnonzero(np.sign(d.real[big[:-1]]) != np.sign(d.real[big[1:]])):
+                p0, p1 = grid[big[k]], grid[big[k + 1]]
+                if max(abs(d.imag[big[k]]), abs(d.imag[big[k + 1]])) > deadband:
+                    continue  # the imaginary parts differ: if they cross too, campbell reports it
+                f = lambda q: float((diagram.eigenpair(i, q)[0] - diagram.eigenpair(j, q)[0]).real)
+                try:
+                    p = so.brentq(f, p0, p1, xtol=1e-13, rtol=4 * np.finfo(float).eps, maxiter=100)
+                    if abs(diagram.eigenpair(i, p)[0] - diagram.eigenpair(j, p)[0]) <= 1e3 * tiny:
+                        out.append((i, j, float(p)))
+                except (ValueError, RuntimeError, PathfollowError) as exc:
+                    log.info("could not locate a real crossing of branches %d and %d: %s", i, j, exc)
+    return out
+
+
+def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[ExceptionalPoint]:
+    """The real EPs :func:`find_eps` returns for a real DP (see its docstring): for each real-EP curve,
+    where it crosses the base line ``plane[1] = y0`` or, failing that, where it turns back in ``plane[1]``."""
+    x, y = plane
+    uf = dp.unfolding
+    y0 = dp.params[y]
+    offsets = {k: v for k, v in values.items() if k not in plane}
+    Ms = {k: -np.linalg.solve(uf.Q, uf.R[k]) for k in uf.R}
+    shift = sum((Ms[k] * (v - uf.params[k]) for k, v in offsets.items()), np.zeros((2, 2), complex))
+    size_y = np.abs(Ms[y]).max()
+    curves = "its EPs form curves of real EPs (a real discriminant), not isolated points"
+    dp.note = f"a real double eigenvalue of a real family: {curves}"
+    if size_y == 0:
+        dp.status = "no_ep_predicted"
+        dp._add_note(f"{y} does not move the two eigenvalues at first order: no curve to follow")
+        return []
+    L0, L1 = family.matrix(dp.eigenvalue, dp.params), family.dlam(dp.eigenvalue, dp.params)
+    lam_scale = max(float(np.abs(L0).sum(axis=0).max()) / max(float(np.abs(L1).sum(axis=0).max()), 1e-300), 1e-300) \
+        if not sp.issparse(L0) else 1.0
+    h = float(np.abs(shift).max()) / size_y if np.abs(shift).max() > 0 else 1e-2 * lam_scale / size_y
+    lines = [(0, y0), (1, y0 + h), (-1, y0 - h), (1, y0 + h / 2), (-1, y0 - h / 2)]
+    tol = 1e-7 * (abs(y0) + h + abs(dp.params[x]) + h)
+    out: list[ExceptionalPoint] = []
+    failures: list[str] = []
+    persisting: list[str] = []
+    traced: list[tuple[np.ndarray, np.ndarray]] = []
+    gap_stop = 1e-3 * h * size_y / max(1.0, abs(dp.eigenvalue))  # the geometric gap is ~ size_y * distance to a DP
+
+    def new(ep) -> bool:
+        return not any(abs(ep.params[x] - e.params[x]) + abs(ep.params[y] - e.params[y]) <= tol for e in out)
+
+    curve_settings = settings.updated(ds=h / 20, ds_min=1e-9 * h, ds_max=h / 4, max_steps=400)
+    for side, line in lines:
+        for pred in uf.real_exceptional_points(plane, values, line):
+            dp.predictions.append(pred)
+            fixed_line = {**offsets, y: line}
+            try:
+                ep = locate_ep(family, {x: pred[x], "lambda": pred["lambda"]}, (x,), fixed_line)
+            except InvalidInputError as exc:  # the family is not real at the perturbation
+                failures.append(str(exc))
+                continue
+            if not ep.success:
+                failures.append(f"Newton from the predicted real EP at {y} = {line:.6g}, {x} = {pred[x]:.6g}: {ep.message}")
+                continue
+            if side == 0:
+                ep.found_by = "newton"
+                if new(ep):
+                    out.append(ep)
+                continue
+            if any(np.min(np.abs(xs - ep.params[x]) + np.abs(ys - ep.params[y])) <= 1e-6 * h for xs, ys in traced):
+                continue  # on a curve followed already
+            folds: list = []
+            points, ts, status, message = _follow(
+                family, ep, lambda t: {**offsets, y: t}, {y: 1.0}, (line, y0), curve_settings, gap_stop=gap_stop, folds=folds
+            )
+            if len(points):
+                traced.append((np.array([q.params[x] for q in points]), np.array([q.params[y] for q in points])))
+            if status == "dp" and not folds:  # the curve runs into a DP of the perturbed family, not an EP
+                end = points[-1].params if points else ep.params
+                persisting.append(f"{x} = {end[x]:.6g}, {y} = {end[y]:.6g}")
+            elif folds:  # the curve turns back before the base line: its extremum in plane[1]
+                ep_turn = folds[0][1]
+                ep_turn.found_by = "fold"
+                if ep_turn.success and new(ep_turn):
+                    out.append(ep_turn)
+            elif len(ts) and abs(ts[-1] - y0) <= 1e-12 * max(1.0, abs(y0)) + 1e-9 * h:
+                ep_line = locate_ep(family, {x: points[-1].params[x], "lambda": points[-1].eigenvalue.real}, (x,),
+                                    {**offsets, y: y0})
+                if ep_line.success:
+                    ep_line.found_by = "newton"
+                    if new(ep_line):
+                        out.append(ep_line)
+                else:
+                    failures.append(f"the curve through {y} = {line:.6g} reaches {y} = {y0:.6g} but Newton fails there")
+            else:
+                failures.append(f"the curve through {y} = {line:.6g}, {x} = {ep.params[x]:.6g} was lost ({status}: {message})")
+    for ep in out:
+        ep.parent = dp
+    dp.eps = sorted(out, key=lambda e: (e.params[y], e.params[x]))
+    if dp.eps:
+        kinds = ", ".join(
+            f"{x} = {e.params[x]:.8g}, {y} = {e.params[y]:.8g} ({'turning point' if e.found_by == 'fold' else 'on the base line'})"
+            for e in dp.eps
+        )
+        dp._add_note(f"returned: the real EPs where each curve crosses {y} = {y0:g} or turns back in {y}: {kinds}")
+    if persisting:
+        dp._add_note(f"the real-EP curves run into a DP of the perturbed family near {persisting[0]}: the fixed "
+                     "perturbation does not split this DP, its curves meet there (a DP, not an EP)")
+        if not dp.eps and not failures:
+            dp.status = "no_ep_predicted"
+    if not dp.predictions:
+        dp.status = "no_ep_predicted"
+        dp._add_note(f"first order predicts no real-EP curve crossing {y} = {y0:g} or {y0:g} +- {h:.3g}: no EP near it")
+    elif failures and not dp.eps:
+        dp.status = "not_found"
+        dp._add_note("; ".join(failures))
+    elif failures:
+        dp._add_note("also: " + "; ".join(failures))
+    return list(dp.eps)
 
 
 def _polish(family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:

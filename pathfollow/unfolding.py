@@ -104,6 +104,52 @@ class Unfolding:
             out.append({**point, "lambda": self.eigenvalue + np.trace(M) / 2})
         return out
 
+    def is_real(self, names: Sequence[str], rtol: float = 1e-10) -> bool:
+        """Whether the model in the parameters ``names`` is real: every ``Q^{-1} R_i`` similar to a real
+        matrix by one common change of basis (tested through the invariants ``tr M_i`` and ``tr M_i M_j``).
+
+        True for a real double eigenvalue of a real family (``L`` real on the real axis): then the
+        discriminant ``dp^T H dp`` is real, its zero set in a plane is a conic of *real* EPs (curves,
+        not points), and the two predicted eigenvalues are real or a conjugate pair.
+        """
+        Ms = [-np.linalg.solve(self.Q, self.R[k]) for k in names]
+        invariants = [np.trace(a) for a in Ms] + [np.trace(a @ b) for a in Ms for b in Ms]
+        scale = max(max(np.abs(a).max() for a in Ms), 1e-300)
+        return all(abs(np.imag(v)) <= rtol * max(scale, scale**2) for v in invariants)
+
+    def real_exceptional_points(
+        self, plane: tuple[str, str], values: Mapping[str, float], at: float
+    ) -> list[dict[str, float]]:
+        """Predicted real EPs of a real model on the line ``plane[1] = at``: where the real conic
+        ``discriminant = 0`` crosses it (simple real roots only; a tangency is not reported, its EPs
+        are decided at second order), each as ``{plane[0]: x, plane[1]: at, "lambda": lam0 + tr M / 2}``
+        with real ``lambda``. See :meth:`is_real`; for a complex model use :meth:`exceptional_points`.
+        """
+        x_name, y_name = plane
+        others = {k: float(v) for k, v in values.items() if k not in plane}
+        names = [x_name, y_name] + sorted(others)
+        if not self.is_real(names):
+            raise InvalidInputError("real_exceptional_points needs a real model (is_real); use exceptional_points")
+        H = self.form(names).real
+        z = np.r_[0.0, float(at) - self.params[y_name], [others[k] - self.params[k] for k in sorted(others)]]
+        # disc(dx) = H00 dx^2 + 2 (H[0, 1:] z') dx + z'^T H[1:, 1:] z' with z' the rest of the offsets
+        a2, a1, a0 = H[0, 0], H[0, 1:] @ z[1:], z[1:] @ H[1:, 1:] @ z[1:]
+        scale = np.abs(H).max() * max(1.0, *(np.abs(z) ** 2)) or 1.0
+        roots: list[float] = []
+        if abs(a2) > 1e-12 * np.abs(H).max():
+            q = a1 * a1 - a2 * a0
+            if q > 1e-12 * max(a1 * a1, abs(a2 * a0), 1e-300):  # two simple real roots
+                r = -a1 - np.copysign(np.sqrt(q), a1) if a1 != 0 else -np.sqrt(q)
+                roots = sorted([r / a2, a0 / r] if r != 0 else [0.0])
+        elif abs(a1) > 1e-12 * scale:  # the line is parallel to an asymptote: one root
+            roots = [-a0 / (2 * a1)]
+        out = []
+        for dx in roots:
+            point = {x_name: self.params[x_name] + float(dx), y_name: float(at)}
+            M = self.matrix({**others, **point})
+            out.append({**point, "lambda": float(np.real(self.eigenvalue + np.trace(M) / 2))})
+        return out
+
 
 def _real_zeros(G: np.ndarray) -> list[tuple[float, float]]:
     """Real ``(x, y)`` with ``z^T G z = 0``, ``z = (x, y, 1)``, ``G`` complex symmetric: the
