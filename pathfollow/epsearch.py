@@ -190,8 +190,12 @@ def find_eps(
       ``plane[0]`` is parametrised. They are found by following each curve (Jordan chain in real
       arithmetic, ``plane[0]`` free, continuation in ``plane[1]``) from real EPs located by Newton
       (:func:`locate_ep` with one free parameter) on the lines ``plane[1] = base +- h``, where the
-      first-order curves cross them transversally; ``h`` is the change of ``plane[1]`` that moves
-      the eigenvalues as much as the fixed perturbation does at first order.
+      first-order curves cross them transversally (and on ``plane[1] = base +- h / 2``), and directly
+      on the base line (from the first-order crossings, or, where first order is tangent to it at
+      the DP as at the critical speeds, from the DP and either side of it); ``h`` is the change of
+      ``plane[1]`` that moves the eigenvalues as much as the fixed perturbation does at first
+      order. Curves that run into a DP of the perturbed family (a perturbation that does not split
+      the DP, e.g. damping alone at ``lambda = 0``) give no EP (status "no_ep_predicted").
 
     Every DP gets a ``status`` and, unless all its predicted EPs were found, a ``note`` with the
     reason; the result's ``status`` / ``message`` summarise them, so that "no EP exists" (status
@@ -486,9 +490,20 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
         return not any(abs(ep.params[x] - e.params[x]) + abs(ep.params[y] - e.params[y]) <= tol for e in out)
 
     curve_settings = settings.updated(ds=h / 20, ds_min=1e-9 * h, ds_max=h / 4, max_steps=400)
+    lam_mid = float(np.real(dp.eigenvalue + np.trace(shift) / 2))
+    size_x = np.abs(Ms[x]).max()
     for side, line in lines:
-        for pred in uf.real_exceptional_points(plane, values, line):
-            dp.predictions.append(pred)
+        preds = uf.real_exceptional_points(plane, values, line)
+        if side == 0 and not preds and size_x > 0:
+            # first order is tangent to the base line at the DP (the rotor's critical speeds: the lines c5
+            # cross there) or misses it: whether real EPs lie on it is decided at second order; Newton from the
+            # DP and from either side of it, by the change of plane[0] as strong as h in plane[1]
+            dx = h * size_y / size_x
+            preds = [{x: dp.params[x] + k * dx, y: y0, "lambda": lam_mid, "probe": True} for k in (0.0, -1.0, 1.0)]
+        for pred in preds:
+            probe = pred.pop("probe", False)
+            if not probe:
+                dp.predictions.append(pred)
             fixed_line = {**offsets, y: line}
             try:
                 ep = locate_ep(family, {x: pred[x], "lambda": pred["lambda"]}, (x,), fixed_line)
@@ -496,6 +511,8 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
                 failures.append(str(exc))
                 continue
             if not ep.success:
+                if probe:
+                    continue
                 failures.append(f"Newton from the predicted real EP at {y} = {line:.6g}, {x} = {pred[x]:.6g}: {ep.message}")
                 continue
             if side == 0:
