@@ -215,8 +215,8 @@ class CampbellDiagram:
             return None
         li, lj = self.eigenpair(i, p)[0], self.eigenpair(j, p)[0]
         kind = "crossing" if abs(li - lj) <= 1e3 * tiny else kind_if_alone
-        if part is np.real and kind == "crossing":
-            return None  # reported through the imaginary parts
+        # (a crossing seen in both parts is found twice and listed once; two real eigenvalues, or two with equal
+        # imaginary parts, cross in the real parts only)
         if kind == "frequency" and max(abs(li.imag), abs(lj.imag)) <= 1e3 * tiny:
             return None  # two real eigenvalues: their (zero) frequencies do not cross
         return self._record(i, j, p, kind)

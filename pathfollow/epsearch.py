@@ -405,12 +405,6 @@ def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -
     for cr in diagram.crossings:
         if cr.kind == "crossing":
             add(cr.p, cr.eigenvalue, cr.branches, cr.krein, cr.signature)
-    for i, j, p in _real_crossings(diagram, lam_scale):  # campbell reports crossings through Im lam only
-        (li, ui), (lj, uj) = diagram.eigenpair(i, p), diagram.eigenpair(j, p)
-        values = {**base_values, plane[0]: p}
-        ki, kj = family.krein(li, ui, values), family.krein(lj, uj, values)
-        signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
-        add(p, (li + lj) / 2, (i, j), (ki, kj), signature)
     for edge in (a, b):  # two branches that meet exactly on an edge (a crossing at the start or the end)
         ends = []
         for i, br in enumerate(diagram.branches):
@@ -423,39 +417,6 @@ def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -
                     signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
                     add(edge, (li + lj) / 2, (i, j), (ki, kj), signature)
     return sorted(dps, key=lambda d: (d.params[plane[0]], d.eigenvalue.imag, d.eigenvalue.real))
-
-
-def _real_crossings(diagram, lam_scale: float) -> list[tuple[int, int, float]]:
-    """Crossings of two branches whose imaginary parts agree on both sides (two real eigenvalues meeting
-    on the real axis, say), which a search on sign changes of ``Im(lam_i - lam_j)`` cannot see: sign
-    changes of ``Re(lam_i - lam_j)``, located by Brent's method on the corrected branches."""
-    out = []
-    deadband, tiny = 1e-6 * lam_scale, 1e-9 * lam_scale
-    for i, bi in enumerate(diagram.branches):
-        for j in range(i + 1, len(diagram.branches)):
-            bj = diagram.branches[j]
-            if len(bi.p) < 2 or len(bj.p) < 2:
-                continue
-            lo, hi = max(bi.p[0], bj.p[0]), min(bi.p[-1], bj.p[-1])
-            grid = np.union1d(bi.p, bj.p)
-            grid = grid[(grid >= lo) & (grid <= hi)]
-            if grid.size < 2:
-                continue
-            d = (np.interp(grid, bi.p, bi.eigenvalue.real) - np.interp(grid, bj.p, bj.eigenvalue.real)) + 1j * (
-                np.interp(grid, bi.p, bi.eigenvalue.imag) - np.interp(grid, bj.p, bj.eigenvalue.imag))
-            big = np.flatnonzero(np.abs(d.real) > deadband)
-            for k in np.flatnonzero(np.sign(d.real[big[:-1]]) != np.sign(d.real[big[1:]])):
-                p0, p1 = grid[big[k]], grid[big[k + 1]]
-                if max(abs(d.imag[big[k]]), abs(d.imag[big[k + 1]])) > deadband:
-                    continue  # the imaginary parts differ: if they cross too, campbell reports it
-                f = lambda q: float((diagram.eigenpair(i, q)[0] - diagram.eigenpair(j, q)[0]).real)
-                try:
-                    p = so.brentq(f, p0, p1, xtol=1e-13, rtol=4 * np.finfo(float).eps, maxiter=100)
-                    if abs(diagram.eigenpair(i, p)[0] - diagram.eigenpair(j, p)[0]) <= 1e3 * tiny:
-                        out.append((i, j, float(p)))
-                except (ValueError, RuntimeError, PathfollowError) as exc:
-                    log.info("could not locate a real crossing of branches %d and %d: %s", i, j, exc)
-    return out
 
 
 def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[ExceptionalPoint]:
