@@ -1,4 +1,27 @@
-"""Newton correction on bordered systems, tangents and test-function data at converged points."""
+"""Newton correction on bordered systems, tangents and test-function data at converged points.
+
+Convergence relative to the rounding floor
+------------------------------------------
+``newton_tol`` is an absolute target for ``max|F|``, but a residual computed in floating
+point cannot drop below the rounding error of the terms that make it up: for the Bratu
+problem on ``n`` nodes ``F = A u + p exp(u)`` with ``|A| ~ 4 (n + 1)^2``, so on 2000 nodes
+``max|F|`` stagnates near ``eps * 4e6 * |u|``, about 1e-9, whatever Newton does. An
+absolute ``1e-10`` is then unreachable and every step fails; in scaled units (``F`` in
+micro-units) the same problem would need a tolerance a million times larger. So the test
+is ``max|F| <= max(newton_tol, floor)`` with the floor of :meth:`Corrector.rounding_floor`,
+
+    floor = 100 * eps * (||F_x||_inf * ||x||_inf + ||F_p||_inf * |p|),
+
+the first-order size of the terms of ``F`` at the point (``||F_x||_inf ||x||_inf`` bounds
+``sum_j |dF_i/dx_j| |x_j|``, the magnitude of a linear residual's terms; a constant term
+shows up through the point it is balanced by). The floor is invariant under a change of
+units of ``x`` and scales with ``F``, so a problem in other units converges alike; where it
+lies below ``newton_tol`` (every problem of order one) ``newton_tol`` stays the target. The
+factor 100 leaves a margin over the rounding actually seen (0.5 - 0.8 times the bracket on
+Bratu's problem for n = 200 and 2000), and the step test (``step_tol``) still has to hold,
+so the loosened residual test never accepts an unconverged point. The norms come from the
+Jacobian Newton factors anyway (for the chord step, from the point it reuses).
+"""
 
 from __future__ import annotations
 
@@ -16,6 +39,18 @@ from .system import System
 __all__ = ["StepFailure", "Point", "Corrector"]
 
 _EPS = np.finfo(float).eps
+_FLOOR_FACTOR = 100.0
+"""Multiple of ``eps * (terms of F)`` below which a residual is rounding (see the module docstring)."""
+
+
+def _inf_norm(A) -> float:
+    """``max_i sum_j |A_ij|`` of a dense or sparse matrix, or ``max|A|`` of a vector."""
+    if sp.issparse(A):
+        return float(abs(A).sum(axis=1).max()) if A.nnz else 0.0
+    A = np.asarray(A)
+    if A.size == 0:
+        return 0.0
+    return float(np.max(np.abs(A).sum(axis=1))) if A.ndim == 2 else float(np.max(np.abs(A)))
 
 
 class StepFailure(Exception):
@@ -42,6 +77,7 @@ class Point:
     s: float = 0.0
     ds: float = 0.0
     lu: Factorization | BorderedFactorization | None = field(default=None, repr=False)
+    jac_norms: tuple[float, float] = field(default=(0.0, 0.0), repr=False)
     border: np.ndarray | None = field(default=None, repr=False)
     tau: np.ndarray | None = field(default=None, repr=False)
 
@@ -84,6 +120,20 @@ class Corrector:
             raise StepFailure(f"the Jacobian is not finite at p = {X[-1]:.12g}")
         return Fx, Fp
 
+    @staticmethod
+    def rounding_floor(X: np.ndarray, jac_norms: tuple[float, float]) -> float:
+        """The size below which ``max|F|`` at ``X`` is rounding: ``100 eps (|F_x| |x| + |F_p| |p|)``.
+
+        ``jac_norms`` is ``(||F_x||_inf, ||F_p||_inf)`` near ``X``; see the module docstring.
+        """
+        fx, fp = jac_norms
+        x_size = float(np.max(np.abs(X[:-1]))) if X.size > 1 else 0.0
+        return _FLOOR_FACTOR * _EPS * (fx * x_size + fp * abs(float(X[-1])))
+
+    def tolerance(self, X: np.ndarray, jac_norms: tuple[float, float]) -> float:
+        """The residual target at ``X``: ``newton_tol``, or the rounding floor where that is larger."""
+        return max(self.settings.newton_tol, self.rounding_floor(X, jac_norms))
+
     def factor(self, Fx, Fp: np.ndarray, row: np.ndarray, full: bool = False):
         """Factorisation of ``[[F_x, F_p], [row]]`` (counted); ``full`` factors the assembled matrix."""
         self.n_factorizations += 1
@@ -94,6 +144,9 @@ class Corrector:
         guard: bool = True,
     ):
         """Solve ``F(X) = 0, row . X = c`` from ``X``; returns ``(X, iterations, max|F|)``.
+
+        Converged means ``max|F| <= max(newton_tol, rounding floor at X)`` (module docstring)
+        and a last correction below ``step_tol`` (or at rounding level).
 
         With ``chord``, the first iteration reuses that point's factorisation (its border
         replaced by ``row`` through a rank-one update): one factorisation fewer per step.
@@ -106,14 +159,17 @@ class Corrector:
         max_iter = max_iter or cfg.max_newton
         r = np.r_[self.system.residual(X[:-1], X[-1]), row @ X - c]
         norm_r = np.max(np.abs(r))
+        tol = cfg.newton_tol
         for k in range(1, max_iter + 1):
             if not np.isfinite(norm_r):
                 raise StepFailure(f"the residual is not finite near p = {X[-1]:.12g}")
             if k == 1 and chord is not None and chord.lu is not None:
                 dX = _bordered_update_solve(chord, row, -r)
+                norms = chord.jac_norms
             else:
                 Fx, Fp = self.jacobian(X)
                 dX = self.factor(Fx, Fp, row).solve(-r)
+                norms = (_inf_norm(Fx), _inf_norm(Fp))
             if not np.all(np.isfinite(dX)):
                 raise StepFailure(f"singular corrector matrix near p = {X[-1]:.12g}")
             X = X + dX
@@ -123,13 +179,16 @@ class Corrector:
             step, size = np.max(np.abs(dX)), 1 + np.max(np.abs(X))
             small_step = step <= cfg.step_tol * size
             at_roundoff = step <= 1e3 * _EPS * size  # the residual is as small as rounding lets it be
-            residual_ok = np.max(np.abs(F)) <= cfg.newton_tol and np.isfinite(norm_new)
+            tol = self.tolerance(X, norms) if np.all(np.isfinite(X)) else cfg.newton_tol
+            residual_ok = np.max(np.abs(F)) <= tol and np.isfinite(norm_new)
             if residual_ok and (small_step or at_roundoff or not guard):
                 return X, k, float(np.max(np.abs(F)))
-            if guard and norm_new > norm_r and norm_new > cfg.newton_tol and not small_step:
+            if guard and norm_new > norm_r and norm_new > tol and not small_step:
                 raise StepFailure(f"Newton diverged (residual grew from {norm_r:.3g} to {norm_new:.3g})")
             norm_r = norm_new
-        raise StepFailure(f"Newton did not converge in {max_iter} iterations (residual {norm_r:.3g})")
+        raise StepFailure(
+            f"Newton did not converge in {max_iter} iterations (residual {norm_r:.3g}, target {tol:.3g})"
+        )
 
     def point(self, X: np.ndarray, t_prev: np.ndarray, iterations: int = 0, residual: float | None = None) -> Point:
         """The point at ``X`` with its tangent oriented like ``t_prev``, and its test data."""
@@ -144,7 +203,10 @@ class Corrector:
             residual = float(np.max(np.abs(self.system.residual(x, p))))
         events = np.array([float(g(x, p)) for g in self.events])
         border = self.weights * t_prev
-        return Point(X, tau / self.norm(tau), iterations, residual, lu.sign, lu.logabsdet, events, lu=lu, border=border, tau=tau)
+        return Point(
+            X, tau / self.norm(tau), iterations, residual, lu.sign, lu.logabsdet, events, lu=lu,
+            jac_norms=(_inf_norm(Fx), _inf_norm(Fp)), border=border, tau=tau,
+        )
 
 
 def _bordered_update_solve(P: Point, row: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -31,7 +31,10 @@ class ContinuationSettings:
         Predictor of each step (default "tangent").
     newton_tol, step_tol : float
         Newton converges when ``max|F| <= newton_tol`` and the last correction satisfies
-        ``max|dX| <= step_tol * (1 + max|X|)`` (defaults 1e-10 and 1e-8).
+        ``max|dX| <= step_tol * (1 + max|X|)`` (defaults 1e-10 and 1e-8). Where rounding
+        keeps ``max|F|`` above ``newton_tol`` (large terms: a fine mesh, SI units) the
+        residual target is the rounding floor ``100 eps (|F_x| |x| + |F_p| |p|)`` instead
+        (see :mod:`pathfollow.corrector`), so ``newton_tol`` is the target when reachable.
     max_newton : int
         Newton iterations allowed per step before the step is rejected (default 8).
     newton_target : int
