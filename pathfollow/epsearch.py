@@ -15,6 +15,7 @@ from .epcurves import _follow
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, _newton, locate_ep
 from .jordan import JordanSystem
+from .progress import progress_bar
 from .settings import ContinuationSettings
 from .unfolding import Unfolding, unfold
 
@@ -97,6 +98,7 @@ def find_eps(
     base: Mapping[str, float] | None = None,
     start_amplitude: float = 1e-2,
     verify: bool = True,
+    progress: bool | None = None,
     **campbell_options: Any,
 ) -> EPSearch:
     """Every EP in ``plane`` unfolding from the DPs of the base family in ``window``.
@@ -118,6 +120,8 @@ def find_eps(
         Fraction of the perturbation at which a homotopy from a DP starts (first-order guess).
     verify : bool
         Continue each EP found by Newton back to small amplitude to confirm its parent DP.
+    progress : bool, optional
+        A progress bar over the DPs on stderr (default: only on a terminal; False: never).
     **campbell_options
         Passed to :func:`campbell` for the base diagram (``k``, ``shift`` for large sparse families).
 
@@ -151,7 +155,7 @@ def find_eps(
         return {k: base_values[k] + t * (target[k] - base_values[k]) for k in others}
 
     rate = {k: target[k] - base_values[k] for k in others}
-    diagram = campbell(family, plane[0], (a, b), {k: base_values[k] for k in others}, **campbell_options)
+    diagram = campbell(family, plane[0], (a, b), {k: base_values[k] for k in others}, progress=progress, **campbell_options)
     tol = 1e-9 * max(1.0, abs(a), abs(b))
     dps = []
     for cr in diagram.crossings:
@@ -234,7 +238,7 @@ def find_eps(
             for e in found + flagged
         )
 
-    for dp in dps:
+    for dp in progress_bar(dps, desc="EPs from DPs", unit="DP", progress=progress):
         for i, guess in enumerate(dp.predictions):
             ep = locate_ep(family, guess, plane, path(1.0))
             parent = dp

@@ -7,12 +7,12 @@ from typing import Any
 
 import networkx as nx
 import numpy as np
-from tqdm.auto import tqdm
 
 from .branchcuts import branch_cuts
 from .epcurves import track_ep
 from .epsearch import DiabolicalPoint, EPSearch, find_eps
 from .errors import InvalidInputError
+from .progress import progress_bar
 
 __all__ = ["singularity_graph"]
 
@@ -60,7 +60,8 @@ def singularity_graph(
     search : EPSearch, optional
         A result of :func:`pathfollow.find_eps` to reuse instead of searching again.
     progress : bool, optional
-        A progress bar over the EPs (default: only on a terminal).
+        Progress bars on stderr for the EP search and the branch cuts (default: only when
+        stderr is a terminal; False: never).
 
     Returns
     -------
@@ -75,7 +76,7 @@ def singularity_graph(
     if track is not None and (track[0] in plane or track[0] not in family.params):
         raise InvalidInputError(f"track must name a parameter of the family outside the plane {tuple(plane)}, got {track[0]!r}")
     if search is None:
-        search = find_eps(family, plane, fixed, window, **find_options)
+        search = find_eps(family, plane, fixed, window, progress=progress, **find_options)
     plane = tuple(search.plane)
     g = nx.MultiDiGraph(plane=list(plane), fixed=dict(search.fixed), base=dict(search.base), window={k: list(v) for k, v in (window or {}).items()})
     dp_ids, ep_ids = {}, {}
@@ -96,7 +97,7 @@ def singularity_graph(
             a, b = min(*xs, window[plane[0]][0]), max(*xs, window[plane[0]][1])
             span = max(abs(y) for y in ys) or 1.0
             cut_window = {plane[0]: (a - 0.1 * (b - a), b + 0.1 * (b - a)), plane[1]: (-2 * span, 2 * span)}
-        for ep in tqdm(eps, desc="branch cuts", disable=None if progress is None else not progress, leave=False):
+        for ep in progress_bar(eps, desc="branch cuts", unit="EP", progress=progress):
             for cut in branch_cuts(family, ep, plane, cut_window, others=eps):
                 a = ep_ids[id(ep)]
                 b = ep_ids[id(cut.end)] if cut.end is not None else a
