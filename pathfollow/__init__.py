@@ -11,7 +11,7 @@ from .continuation import Continuation, Event, continuation, switch_branch
 from .eigenbranch import EigenBranch, follow_eigenvalue
 from .epcurves import EPCurve, track_ep
 from .epsearch import DiabolicalPoint, EPSearch, find_eps
-from .errors import InvalidInputError, PathfollowError, SingularStartError
+from .errors import InvalidInputError, PathfollowError, PathfollowWarning, SingularStartError
 from .exceptional import ExceptionalPoint, locate_ep
 from .families import NonlinearFamily, PolynomialFamily, QuadraticFamily
 from .graph import singularity_graph
@@ -58,6 +58,7 @@ __all__ = [
     "Event",
     "InvalidInputError",
     "PathfollowError",
+    "PathfollowWarning",
     "SingularStartError",
     "SpecialPoint",
     "System",

@@ -4,17 +4,19 @@ from __future__ import annotations
 
 import logging
 import math
+import numbers
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 import scipy.optimize as so
-from tqdm.auto import tqdm
 
 from .branch import Branch, SpecialPoint
-from .errors import InvalidInputError, PathfollowError, SingularStartError
+from .errors import InvalidInputError, PathfollowError, PathfollowWarning, SingularStartError
 from .corrector import Corrector, Point, StepFailure
 from .linalg import bordered, null_vector
+from .progress import progress_bar
 from .settings import ContinuationSettings
 from .system import System
 
@@ -93,7 +95,7 @@ class Continuation:
         self.settings = (settings or ContinuationSettings()).updated(**changes)
         if not callable(F):
             raise InvalidInputError(f"F must be a callable F(x, p) -> residuals, got {type(F).__name__}")
-        x0 = np.array(x0, dtype=float, ndmin=1)
+        x0 = _real_vector(x0, "x0")
         if x0.ndim != 1 or x0.size == 0:
             raise InvalidInputError(f"x0 must be a non-empty 1-D array, got shape {x0.shape}")
         if not np.all(np.isfinite(x0)):
@@ -104,7 +106,7 @@ class Continuation:
         self.system = system or System(F, x0.size, jac=jac, jac_sparsity=jac_sparsity, x_check=x0, p_check=float(p0))
         if self.system.n != x0.size:
             raise InvalidInputError(f"x0 has {x0.size} entries but the system has {self.system.n} unknowns")
-        self.corrector = Corrector(self.system, self.settings, [e.fun for e in self.events], weights)
+        self.corrector = Corrector(self.system, self.settings, [_checked_event(e) for e in self.events], weights)
         self.status, self.message = "running", ""
         self.n_steps = self.n_rejected = 0
         self._points: list[Point] = []
@@ -126,6 +128,11 @@ class Continuation:
             raise InvalidInputError(f"F raised {exc!r} at the starting point; F must be defined at (x0, p0)") from exc
         if not np.all(np.isfinite(r0)):
             raise InvalidInputError("F(x0, p0) contains NaN or inf; start from a point where F is finite")
+        for event, g in zip(self.events, self.corrector.events):
+            try:
+                g(x0, p0)
+            except EventError as exc:
+                raise InvalidInputError(f"{exc} at the start (x0, p0 = {p0:.12g}); an event must be a finite real number there") from exc
         iterations = 0
         if np.max(np.abs(r0)) > self.settings.newton_tol:
             e_p = np.zeros_like(X0)
@@ -390,8 +397,7 @@ class Continuation:
 
     def _update_bar(self) -> None:
         if self._bar is None:
-            disable = None if self.settings.progress is None else not self.settings.progress
-            self._bar = tqdm(desc="continuation", unit="pt", disable=disable, leave=False)
+            self._bar = progress_bar(desc="continuation", unit="pt", progress=self.settings.progress)
         self._bar.update(1)
         self._bar.set_postfix(p=f"{self.p:.6g}", ds=f"{self.ds:.2g}", refresh=False)
         if self.status != "running":
@@ -438,6 +444,68 @@ class Continuation:
         )
 
 
+class EventError(PathfollowError):
+    """An event function raised or returned something other than one finite real number."""
+
+
+def _checked_event(event: Event) -> Callable[[np.ndarray, float], float]:
+    """``event.fun`` returning a float; NaN, inf, a non-scalar or an exception is an :class:`EventError`.
+
+    A NaN event value is never a sign change, so it used to hide the events it should have
+    found. At the start it is an :class:`~pathfollow.InvalidInputError` (the event is wrong
+    for this problem); midway it ends the branch with status "failed" and a message naming
+    the event and the point, keeping every point computed before (like any failure midway).
+    """
+
+    def g(x: np.ndarray, p: float) -> float:
+        try:
+            value = event.fun(x, p)
+        except Exception as exc:
+            raise EventError(f"the event {event.name!r} raised {exc!r} at p = {p:.12g}") from exc
+        if isinstance(value, (complex, np.complexfloating)) or np.iscomplexobj(value):
+            raise EventError(f"the event {event.name!r} returned the complex value {value!r} at p = {p:.12g}; return a real number")
+        try:
+            value = float(np.asarray(value, dtype=float).reshape(()))
+        except (TypeError, ValueError) as exc:
+            raise EventError(f"the event {event.name!r} returned {value!r} at p = {p:.12g}; it must return one real number") from exc
+        if not math.isfinite(value):
+            raise EventError(f"the event {event.name!r} returned {value} at p = {p:.12g}; it must be finite along the branch")
+        return value
+
+    return g
+
+
+def _real_vector(value, name: str) -> np.ndarray:
+    """``value`` as a 1-D float array; complex or non-numeric entries are an error naming ``name``."""
+    try:
+        a = np.array(value, ndmin=1)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a 1-D array of real numbers, got {value!r:.80}") from exc
+    if a.dtype.kind == "c" or (a.dtype == object and any(isinstance(v, (complex, np.complexfloating)) for v in a.ravel())):
+        raise InvalidInputError(
+            f"{name} has complex entries; pathfollow continues real systems: write the real and imaginary "
+            "parts as separate unknowns"
+        )
+    if a.dtype.kind not in "biuf":
+        try:
+            a = a.astype(float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"{name} must hold real numbers, got {a.dtype} entries ({value!r:.80})") from exc
+    return a.astype(float)
+
+
+def _real_number(value, name: str) -> float:
+    """``value`` as a float; complex, boolean-free non-numbers and strings are an error naming ``name``."""
+    if isinstance(value, (complex, np.complexfloating)) or (isinstance(value, np.ndarray) and value.dtype.kind == "c"):
+        raise InvalidInputError(f"{name} must be a real number, got the complex value {value!r}")
+    if isinstance(value, (str, bytes)) or not isinstance(value, (numbers.Real, np.ndarray, np.generic)):
+        raise InvalidInputError(f"{name} must be a real number, got {value!r:.80} ({type(value).__name__})")
+    try:
+        return float(np.asarray(value, dtype=float).reshape(()))
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a real number, got {value!r:.80}") from exc
+
+
 def _oriented(t: np.ndarray, direction: int) -> np.ndarray:
     """``t`` or ``-t``: ``direction * dp > 0``, or, when ``dp`` vanishes, its largest entry signed so."""
     pivot = -1 if abs(t[-1]) > 1e-10 * np.max(np.abs(t)) else int(np.argmax(np.abs(t)))
@@ -446,13 +514,10 @@ def _oriented(t: np.ndarray, direction: int) -> np.ndarray:
 
 def _checked_span(p_span, p0) -> tuple[float, float]:
     try:
-        lo, hi = (float(v) for v in p_span)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"p_span must be a pair of numbers (a, b), got {p_span!r}") from exc
-    try:
-        p0 = float(p0)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"p0 must be a real number, got {p0!r}") from exc
+        lo, hi = (_real_number(v, "p_span") for v in p_span)
+    except (TypeError, ValueError) as exc:  # InvalidInputError included
+        raise InvalidInputError(f"p_span must be a pair of real numbers (a, b), got {p_span!r:.80}") from exc
+    p0 = _real_number(p0, "p0")
     lo, hi = min(lo, hi), max(lo, hi)
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
         raise InvalidInputError(f"p_span must be two different finite numbers, got {p_span!r}")
@@ -505,10 +570,20 @@ def continuation(
         Every point computed, the special points (folds, branch points, events) located to
         ``locate_tol`` in arclength, and ``status`` / ``message`` saying why it ended.
     """
-    return Continuation(
+    branch = Continuation(
         F, x0, p0, p_span, jac=jac, jac_sparsity=jac_sparsity, events=events, callback=callback,
         settings=settings, **changes,
     ).run()
+    _warn_if_failed(branch)
+    return branch
+
+
+def _warn_if_failed(branch: Branch) -> None:
+    """A :class:`~pathfollow.PathfollowWarning` for a failed branch, seen without logging set up."""
+    if branch.status == "failed":
+        warnings.warn(
+            f"the continuation failed after {len(branch)} point(s): {branch.message}", PathfollowWarning, stacklevel=3
+        )
 
 
 def switch_branch(
@@ -551,8 +626,17 @@ def switch_branch(
     PathfollowError
         When the first point found lies on ``branch`` itself (advice: a smaller ``ds``).
     """
-    if isinstance(point, int):
+    if isinstance(point, (int, np.integer)) and not isinstance(point, bool):
+        count = len(branch.special_points)
+        if not -count <= point < count:
+            listing = ", ".join(f"{i}: {q.kind} at p = {q.p:.6g}" for i, q in enumerate(branch.special_points)) or "none"
+            raise InvalidInputError(
+                f"special point index {point} is out of range: the branch has {count} special point(s) ({listing}); "
+                "pass one of these indices or a SpecialPoint from branch.points('branch_point')"
+            )
         point = branch.special_points[point]
+    if not isinstance(point, SpecialPoint):
+        raise InvalidInputError(f"point must be a SpecialPoint or an index into branch.special_points, got {point!r:.80}")
     if point.kind != "branch_point":
         raise InvalidInputError(f"switch_branch needs a special point of kind 'branch_point', got {point.kind!r}")
     if direction not in (1, -1):
@@ -571,10 +655,12 @@ def switch_branch(
         origin.system, settings, np.r_[point.x, point.p], point.tangent, lambda phi: _oriented(phi, direction),
         weights=origin.weights,
     )
-    return Continuation(
+    new = Continuation(
         origin.system.F, first.X[:-1], first.p, span, system=origin.system, settings=settings, events=origin.events,
         callback=callback, tangent=first.t, weights=origin.weights,
     ).run()
+    _warn_if_failed(new)
+    return new
 
 
 def other_branch_start(

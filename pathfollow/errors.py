@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["PathfollowError", "InvalidInputError", "SingularStartError"]
+__all__ = ["PathfollowError", "InvalidInputError", "SingularStartError", "PathfollowWarning"]
 
 
 class PathfollowError(Exception):
@@ -15,3 +15,11 @@ class InvalidInputError(PathfollowError, ValueError):
 
 class SingularStartError(PathfollowError):
     """The starting point is singular (for instance a branch point): no unique tangent exists."""
+
+
+class PathfollowWarning(UserWarning):
+    """A computation ended without its result (for instance a branch with status "failed").
+
+    Issued with :func:`warnings.warn`, so it is seen without any logging set up; the result
+    itself still holds every point computed and says why in its ``message``.
+    """

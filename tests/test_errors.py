@@ -51,7 +51,8 @@ def test_singular_start_is_refused():
 def test_overflow_midway_keeps_points():
     # x = p, but exp(800 p) overflows beyond p = log(max float) / 800 = 0.8872...
     F = lambda x, p: x - np.log(np.exp(800 * p)) / 800
-    br = pf.continuation(F, [0.0], 0.0, (0, 2), ds=0.05)
+    with pytest.warns(pf.PathfollowWarning, match="not finite"):
+        br = pf.continuation(F, [0.0], 0.0, (0, 2), ds=0.05)
     assert br.status == "failed" and not br.success
     assert "ds_min" in br.message and "not finite" in br.message
     assert len(br) > 10 and 0.85 < br.p[-1] < np.log(np.finfo(float).max) / 800
@@ -59,7 +60,8 @@ def test_overflow_midway_keeps_points():
 
 
 def test_kink_ends_at_ds_min_with_points_kept():
-    br = pf.continuation(lambda x, p: x - np.abs(p - 0.5), [0.5], 0.0, (0, 1), ds=0.05)
+    with pytest.warns(pf.PathfollowWarning, match="ds_min"):
+        br = pf.continuation(lambda x, p: x - np.abs(p - 0.5), [0.5], 0.0, (0, 1), ds=0.05)
     assert br.status == "failed" and "ds_min" in br.message
     assert np.all(br.p < 0.5) and br.p[-1] > 0.5 - 1e-6
 
@@ -70,6 +72,64 @@ def test_exception_midway_keeps_points():
             raise RuntimeError("model undefined here")
         return x - p
 
-    br = pf.continuation(F, [0.0], 0.0, (0, 1), ds=0.05, jac=lambda x, p: (np.eye(1), -np.ones(1)))
+    with pytest.warns(pf.PathfollowWarning, match="model undefined here"):
+        br = pf.continuation(F, [0.0], 0.0, (0, 1), ds=0.05, jac=lambda x, p: (np.eye(1), -np.ones(1)))
     assert br.status == "failed" and "model undefined here" in br.message
     assert len(br) > 5 and np.all(br.p <= 0.5)
+
+
+@pytest.mark.parametrize(
+    "x0, p0, match",
+    [
+        ([1.0 + 2.0j], 1.0, "complex"),
+        (np.array([1.0], dtype=complex), 1.0, "complex"),
+        (["a"], 1.0, "real numbers"),
+        ([None, 1.0], 1.0, "NaN or inf"),
+        ([[1.0], [1.0, 2.0]], 1.0, "1-D array"),
+        ([1.0], 1.0 + 0.5j, "complex"),
+        ([1.0], np.complex128(1.0), "complex"),
+        ([1.0], "1.0", "real number"),
+        ([1.0], None, "real number"),
+    ],
+)
+def test_complex_or_non_numeric_start_is_named(x0, p0, match):
+    with pytest.raises(pf.InvalidInputError, match=match):
+        pf.continuation(F_fold, x0, p0, (0, 2))
+
+
+def test_an_event_that_is_nan_at_the_start_is_refused():
+    with pytest.raises(pf.InvalidInputError, match="'bad'.*nan"):
+        pf.continuation(F_fold, [1.0], 1.0, (0, 2), events=[pf.Event(lambda x, p: np.nan, name="bad")])
+
+
+def test_an_event_that_turns_nan_midway_fails_the_branch_with_its_name():
+    # x = sqrt(p) from p = 1 up; the event is defined only for p < 1.5
+    event = pf.Event(lambda x, p: 1.0 if p < 1.5 else np.nan, name="gap")
+    with pytest.warns(pf.PathfollowWarning, match="gap"):
+        br = pf.continuation(F_fold, [1.0], 1.0, (0, 2), ds=0.05, events=[event])
+    assert br.status == "failed" and "'gap'" in br.message and "nan" in br.message
+    assert len(br) > 3 and np.all(br.p < 1.5)
+    assert np.allclose(br.x[:, 0] ** 2, br.p, atol=1e-10)
+
+
+def test_switch_branch_names_an_index_out_of_range():
+    with _no_warning():  # a completed branch does not warn
+        br = pf.continuation(lambda x, p: x * (p - x**2), [0.0], -1.0, (-1, 1), ds=0.05)
+    assert len(br.points("branch_point")) == 1
+    with pytest.raises(pf.InvalidInputError, match=r"index 99 is out of range.*1 special point.*branch_point"):
+        pf.switch_branch(br, 99)
+    with pytest.raises(pf.InvalidInputError, match="SpecialPoint"):
+        pf.switch_branch(br, "0")
+
+
+def _no_warning():
+    import contextlib
+    import warnings
+
+    @contextlib.contextmanager
+    def ctx():
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", pf.PathfollowWarning)
+            yield
+
+    return ctx()
