@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+import traceback
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from .branch import Branch
 from .continuation import Event, continuation
-from .errors import InvalidInputError
+from .errors import InvalidInputError, PathfollowError, PathfollowWarning
 
 __all__ = ["main"]
 
@@ -23,16 +26,53 @@ def _table(branch: Branch) -> str:
     return "\n".join(rows)
 
 
+def _progress(args: argparse.Namespace) -> bool | None:
+    """No bar with ``--quiet``; otherwise a bar when stderr is a terminal."""
+    return False if args.quiet else None
+
+
+def _output_file(path: str, option: str) -> None:
+    """An output file must go into an existing directory (checked before any work)."""
+    target = Path(path)
+    if target.is_dir():
+        raise _UsageError(f"{option} {path!r} is a directory; give a file name")
+    parent = target.parent
+    if not parent.is_dir():
+        raise _UsageError(
+            f"{option} {path!r}: the directory {str(parent)!r} does not exist; create it first or write elsewhere"
+        )
+
+
+def _failed(command: str, failures: list[str]) -> int:
+    """Name every failed result on stderr; exit code 1 if there is one, else 0."""
+    if not failures:
+        return 0
+    print(f"pathfollow {command}: {len(failures)} result(s) failed:", file=sys.stderr)
+    for line in failures:
+        print(f"  - {line}", file=sys.stderr)
+    return 1
+
+
 def demo(args: argparse.Namespace) -> int:
     """Continue the 1-D Bratu problem through its fold up to ``max u = u_max`` and print a summary."""
     from problems.bratu import FOLD_1D, bratu
 
+    if not args.ds_max > 0:
+        raise _UsageError(f"--ds-max must be positive, got {args.ds_max:g}")
+    if args.max_steps < 1:
+        raise _UsageError(f"--max-steps must be at least 1, got {args.max_steps}")
+    if args.save:
+        if Path(args.save).suffix not in (".npz", ".json"):
+            raise _UsageError(f"--save must end in .npz or .json, got {args.save!r}")
+        _output_file(args.save, "--save")
     problem = bratu(args.n)
     u_max = Event(lambda u, p: np.max(u) - args.u_max, name=f"max u = {args.u_max:g}", terminal=True)
-    branch = continuation(
-        problem.F, problem.x0, 0.0, (0.0, 4.0), jac=problem.jac, events=[u_max], ds=0.1, ds_max=args.ds_max,
-        max_steps=args.max_steps, progress=False if args.quiet else None,
-    )
+    with warnings.catch_warnings():  # a failed branch is reported below, with the exit code
+        warnings.simplefilter("ignore", PathfollowWarning)
+        branch = continuation(
+            problem.F, problem.x0, 0.0, (0.0, 4.0), jac=problem.jac, events=[u_max], ds=min(0.1, args.ds_max),
+            ds_max=args.ds_max, max_steps=args.max_steps, progress=_progress(args),
+        )
     print(f"Bratu u'' + p exp(u) = 0 on (0, 1), {args.n} interior nodes (h = 1/{args.n + 1})")
     print(f"status: {branch.status} - {branch.message}")
     print(f"points: {len(branch)}, arclength {branch.s[-1]:.6g}, p in [{branch.p.min():.6g}, {branch.p.max():.6g}]")
@@ -48,7 +88,13 @@ def demo(args: argparse.Namespace) -> int:
     if args.save:
         branch.save(args.save)
         print(f"branch written to {args.save}")
-    return 0
+    failures = []
+    if branch.status not in ("stopped", "completed"):
+        failures.append(f"the Bratu branch ended with status {branch.status!r}: {branch.message}")
+    if not branch.points("fold"):
+        failures.append("no fold was found on the branch (it should lie near p = 3.51); "
+                        "raise --max-steps or lower --ds-max")
+    return _failed("demo", failures)
 
 
 def _model(name: str, settings: list[str], plane_free: bool):
@@ -80,11 +126,25 @@ class _UsageError(Exception):
     """Bad command-line input: reported in one line, exit code 2."""
 
 
-def _range(text: str, what: str) -> tuple[float, float]:
+_WIDEST = 1e8
+"""Widest --span / --window the eigen-branch continuation can follow: its first step is at most
+0.02 and its smallest step 1e-10 of the range (``follow_eigenvalue``), so beyond 2e8 they clash."""
+
+
+def _range(text: str, what: str, strict: bool = True) -> tuple[float, float]:
     try:
         a, b = (float(v) for v in text.split(":"))
     except ValueError:
         raise _UsageError(f"{what} takes A:B (two numbers), got {text!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise _UsageError(f"{what} {text}: both ends must be finite numbers")
+    if b < a or (strict and a == b):
+        raise _UsageError(f"{what} {text}: need A < B (an increasing range), e.g. {what} {min(a, b):g}:{max(a, b):g}")
+    if strict and b - a > _WIDEST:
+        raise _UsageError(
+            f"{what} {text} is {b - a:.3g} wide; eigenvalue branches can be followed over at most {_WIDEST:.0e} "
+            "(the steps are fractions of the range): choose a narrower range around the values of interest"
+        )
     return a, b
 
 
@@ -93,7 +153,7 @@ def _window(spec, args) -> dict:
     if args.window:
         window[spec["plane"][0]] = _range(args.window, "--window")
     if args.frequency:
-        window["frequency"] = _range(args.frequency, "--frequency")
+        window["frequency"] = _range(args.frequency, "--frequency", strict=False)
     return window
 
 
@@ -106,12 +166,19 @@ def campbell_command(args: argparse.Namespace) -> int:
     param = args.param or spec["plane"][0]
     if param not in family.params:
         raise _UsageError(f"unknown parameter {param!r} for {args.model}; its parameters are {', '.join(family.params)}")
-    fixed.pop(param, None)
+    if param in fixed:
+        raise _UsageError(
+            f"--set {param}={fixed[param]:g} sets the swept parameter {param!r}; choose its range with --span A:B "
+            "(or sweep another one with --param)"
+        )
+    if args.points < 2:
+        raise _UsageError(f"--points must be at least 2 (the values of {param} in the output), got {args.points}")
     span = _range(args.span, "--span") if args.span else spec["window"][spec["plane"][0]]
     suffix = Path(args.out).suffix.lower()
     if suffix not in (".png", ".csv", ".npz"):
         raise _UsageError(f"--out must end in .png, .csv or .npz, got {args.out!r}")
-    cd = campbell(family, param, span, fixed, p_eval=np.linspace(*span, args.points), progress=False if args.quiet else None)
+    _output_file(args.out, "--out")
+    cd = campbell(family, param, span, fixed, p_eval=np.linspace(*span, args.points), progress=_progress(args))
     if suffix == ".png":
         cd.plot().savefig(args.out, dpi=150)
     else:
@@ -122,7 +189,29 @@ def campbell_command(args: argparse.Namespace) -> int:
             print(f"  DP  {param} = {c.p:.10f}  lambda = {c.eigenvalue:.10f}  branches {c.branches}  {c.signature or ''}")
     for e in cd.stability_events:
         print(f"  {e.kind:<10}{param} = {e.p:.10f}  lambda = {e.eigenvalue:.10f}  branch {e.branch}")
-    return 0
+    return _failed("campbell", [f"{br.label} ended with status {br.status!r}: {br.message}"
+                                for br in cd.branches if br.status != "completed"])
+
+
+def _ep_failures(found, plane) -> list[str]:
+    """The EPs of a search that did not come out: flagged ones, and any not converged."""
+    where = lambda ep: ", ".join(f"{k} = {ep.params[k]:.8g}" for k in plane)
+    out = [f"EP at {where(ep)} has status {ep.status!r}: {ep.message}" for ep in found if ep.status != "converged"]
+    out += [f"EP at {where(ep)} is flagged (no parent DP): {ep.message}" for ep in found.flagged]
+    return out
+
+
+def _graph_failures(g, prefix: str = "") -> list[str]:
+    """The failed results stored in a singularity graph: EPs not converged or flagged, cuts and curves that failed."""
+    out = []
+    for node, a in g.nodes(data=True):
+        if a.get("kind") == "EP" and (a.get("status", "converged") != "converged" or a.get("flagged")):
+            why = "flagged (no parent DP)" if a.get("flagged") else f"status {a.get('status')!r}"
+            out.append(f"{prefix}{node} is {why}")
+    for u, v, key, a in g.edges(keys=True, data=True):
+        if "status" in a and a["status"] not in ("completed", "dp", "closed"):
+            out.append(f"{prefix}{a.get('kind', key)} {u} -> {v} ended with status {a['status']!r}: {a.get('message', '')}")
+    return out
 
 
 def eps_command(args: argparse.Namespace) -> int:
@@ -130,23 +219,24 @@ def eps_command(args: argparse.Namespace) -> int:
     from .epsearch import find_eps
 
     spec, family, fixed = _model(args.model, args.set, plane_free=True)
-    found = find_eps(family, spec["plane"], fixed, _window(spec, args), progress=False if args.quiet else None)
+    found = find_eps(family, spec["plane"], fixed, _window(spec, args), progress=_progress(args))
+    failures = _ep_failures(found, spec["plane"])
     records = [
         {"params": ep.params, "eigenvalue": [ep.eigenvalue.real, ep.eigenvalue.imag], "residual": ep.residual,
-         "iterations": ep.iterations, "found_by": ep.found_by,
+         "iterations": ep.iterations, "found_by": ep.found_by, "status": ep.status,
          "parent": None if ep.parent is None else {"params": ep.parent.params, "eigenvalue": [ep.parent.eigenvalue.real, ep.parent.eigenvalue.imag]}}
         for ep in [*found, *found.flagged]
     ]
     if args.json:
         print(json.dumps({"model": args.model, "plane": list(spec["plane"]), "fixed": fixed, "eps": records,
                           "dps_without_eps": [{"params": dp.params, "note": dp.note} for dp in found.diabolical_points if dp.note]}, indent=1))
-        return 0
+        return _failed("eps", failures)
     x, y = spec["plane"]
     print(f"{len(found)} EPs ({len(found.flagged)} flagged) of {args.model} in ({x}, {y}) with {fixed}")
     for ep in [*found, *found.flagged]:
         parent = "flagged" if ep.parent is None else f"from DP at {x} = {ep.parent.params[x]:.8f}, {ep.parent.eigenvalue:.8f}"
         print(f"  {x} = {ep.params[x]:>13.9f}  {y} = {ep.params[y]:>13.9f}  lambda = {ep.eigenvalue:.9f}  residual {ep.residual:.1e}  {parent}")
-    return 0
+    return _failed("eps", failures)
 
 
 def graph_command(args: argparse.Namespace) -> int:
@@ -156,13 +246,15 @@ def graph_command(args: argparse.Namespace) -> int:
 
     if Path(args.output).suffix.lower() not in (".graphml", ".json"):
         raise _UsageError(f"-o must end in .graphml or .json, got {args.output!r}")
+    _output_file(args.output, "-o")
     spec, family, fixed = _model(args.model, args.set, plane_free=True)
-    g = singularity_graph(family, spec["plane"], fixed, _window(spec, args), labels=spec["labels"], cuts=not args.no_cuts,
-                          progress=False if args.quiet else None)
+    window = _window(spec, args)
+    g = singularity_graph(family, spec["plane"], fixed, window, labels=spec["labels"], cuts=not args.no_cuts,
+                          progress=_progress(args))
     write_graph(g, args.output)
     kinds = [a["kind"] for _, a in g.nodes(data=True)]
     print(f"{kinds.count('DP')} DPs, {kinds.count('EP')} EPs, {g.number_of_edges()} edges: {args.output}")
-    return 0
+    return _failed("graph", _graph_failures(g))
 
 
 def reproduce(args: argparse.Namespace) -> int:
@@ -171,22 +263,30 @@ def reproduce(args: argparse.Namespace) -> int:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from tqdm.auto import tqdm
 
     from problems import paper
 
     from .graph import singularity_graph
     from .graphio import write_graph
+    from .progress import progress_bar
 
+    if args.dpi < 1:
+        raise _UsageError(f"--dpi must be a positive integer, got {args.dpi}")
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    graphs = {}
-    for name, spec in tqdm(paper.MODELS.items(), desc="singularity graphs", disable=True if args.quiet else None):
+    if out.exists() and not out.is_dir():
+        raise _UsageError(f"--out {args.out!r} is a file; give a directory (it is created if missing)")
+    if not out.parent.is_dir():
+        raise _UsageError(f"--out {args.out!r}: the directory {str(out.parent)!r} does not exist; create it first")
+    out.mkdir(exist_ok=True)
+    graphs, failures = {}, []
+    for name, spec in progress_bar(paper.MODELS.items(), desc="singularity graphs", progress=_progress(args),
+                                   total=len(paper.MODELS)):
         graphs[name] = singularity_graph(spec["family"](), spec["plane"], spec["fixed"], spec["window"], labels=spec["labels"],
-                                         progress=False)
+                                         progress=_progress(args))
+        failures += _graph_failures(graphs[name], prefix=f"{name}: ")
         for suffix in (".graphml", ".json"):
             write_graph(graphs[name], out / f"{name}_graph{suffix}")
-    for stem, figure in tqdm(paper.FIGURES.items(), desc="figures", disable=True if args.quiet else None):
+    for stem, figure in progress_bar(paper.FIGURES.items(), desc="figures", progress=_progress(args), total=len(paper.FIGURES)):
         fig, _ = figure(graph=graphs["string"]) if stem in ("fig5_string", "fig7_complex_plane") else figure()
         fig.savefig(out / f"{stem}.png", dpi=args.dpi)
         plt.close(fig)
@@ -197,7 +297,7 @@ def reproduce(args: argparse.Namespace) -> int:
     for name, g in graphs.items():
         print("\n".join(paper.summary_rows(g, name)))
         print()
-    return 0
+    return _failed("reproduce", failures)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -253,6 +353,19 @@ def main(argv: list[str] | None = None) -> int:
     except (_UsageError, InvalidInputError) as exc:
         print(f"pathfollow {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except PathfollowError as exc:
+        print(f"pathfollow {args.command}: failed: {exc}", file=sys.stderr)
+        return 1
+    except Exception as exc:  # a bug: say so in one line, with where it happened, and fail
+        frame = traceback.extract_tb(exc.__traceback__)[-1]
+        given = f" with --set {' '.join(args.set)}" if getattr(args, "set", None) else ""
+        print(
+            f"pathfollow {args.command}: internal error{given}: {type(exc).__name__}: {exc} "
+            f"(at {Path(frame.filename).name}:{frame.lineno} in {frame.name}). This is a bug in pathfollow; "
+            "please report it with the command line. Values far from the model's defaults may avoid it.",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":

@@ -97,3 +97,99 @@ def test_reproduce_writes_every_figure_graphs_and_a_table(tmp_path, capsys):
         assert all(a["kind"] in ("DP", "EP") for _, a in g.nodes(data=True))
     table = capsys.readouterr().out
     assert "string  EP0" in table and "rotor6  DP0" in table
+
+
+# ------------------------------------------------------------------ loud failure, checks before work
+def test_demo_out_of_steps_exits_1_and_names_the_failure(capsys):
+    assert main(["demo", "--max-steps", "3", "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "max_steps" in err and "no fold" in err
+
+
+def test_demo_on_a_fine_mesh_reports_the_fold(capsys):
+    # n = 2000: max|F| cannot reach 1e-10 (rounding in A u ~ eps 4 (n + 1)^2 |u| ~ 1e-8); the floor-relative test converges
+    assert main(["demo", "--n", "2000", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    fold_line = next(line for line in out.splitlines() if line.startswith("fold "))
+    assert abs(float(fold_line.split()[1]) - FOLD_1D) <= 3 / 2001**2  # O(h^2), constant ~1.8
+
+
+def test_campbell_with_failed_branches_exits_1_naming_them(tmp_path, capsys, monkeypatch):
+    import importlib
+
+    module = importlib.import_module("pathfollow.campbell")  # (pathfollow.campbell is the function)
+    real = module.campbell
+    monkeypatch.setattr(module, "campbell", lambda *a, **k: real(*a, max_steps=2, **k))  # every branch runs out of steps
+    path = tmp_path / "cd.csv"
+    assert main(["campbell", "shaft", "--span", "0:3", "--points", "11", "--out", str(path), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "branch 0" in err and "max_steps" in err
+    assert path.exists()  # what was computed is still written
+
+
+def test_eps_with_an_unconverged_ep_exits_1(capsys, monkeypatch):
+    import pathfollow.epsearch as module
+
+    real = module.find_eps
+
+    def spoiled(*a, **k):
+        found = real(*a, **k)
+        found[0].status, found[0].message = "not_converged", "spoiled by the test"
+        return found
+
+    monkeypatch.setattr(module, "find_eps", spoiled)
+    assert main(["eps", "shaft", "--set", "mu1=0", "--set", "mu2=0", "--quiet"]) == 1
+    assert "not_converged" in capsys.readouterr().err
+
+
+def test_graph_failures_name_flagged_eps_and_failed_cuts():
+    import networkx as nx
+
+    from pathfollow.cli import _graph_failures
+
+    g = nx.MultiDiGraph()
+    g.add_node("EP0", kind="EP", status="converged", flagged=False)
+    g.add_node("EP1", kind="EP", status="converged", flagged=True)
+    g.add_node("EP2", kind="EP", status="diverged", flagged=False)
+    g.add_edge("EP0", "EP0", key="ray_Im", kind="ray", status="completed")
+    g.add_edge("EP0", "EP2", key="segment_Re", kind="branch_cut", status="failed", message="too many restarts")
+    failures = _graph_failures(g)
+    assert len(failures) == 3
+    assert any("EP1" in f and "flagged" in f for f in failures) and any("diverged" in f for f in failures)
+    assert any("too many restarts" in f for f in failures)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["campbell", "shaft", "--points", "0", "--out", "x.csv"], "--points"),
+    (["campbell", "shaft", "--points", "-5", "--out", "x.csv"], "--points"),
+    (["campbell", "shaft", "--set", "Omega=1", "--out", "x.csv"], "swept parameter"),
+    (["campbell", "shaft", "--span", "3:0", "--out", "x.csv"], "A < B"),
+    (["campbell", "shaft", "--out", "no/such/dir/x.csv"], "does not exist"),
+    (["graph", "shaft", "-o", "no/such/dir/g.json"], "does not exist"),
+    (["demo", "--save", "no/such/dir/b.json"], "does not exist"),
+    (["demo", "--save", "b.txt"], ".npz or .json"),
+    (["reproduce", "--out", "no/such/dir"], "does not exist"),
+    (["eps", "shaft", "--window", "0:1e9"], "narrower"),
+    (["eps", "shaft", "--window", "0:inf"], "finite"),
+])
+def test_bad_input_is_refused_before_any_work(capsys, monkeypatch, tmp_path, argv, message):
+    import importlib
+
+    monkeypatch.chdir(tmp_path)
+
+    def no_work(*a, **k):
+        raise AssertionError("computed before checking the input")
+
+    for module, name in (("campbell", "campbell"), ("epsearch", "find_eps"), ("graph", "singularity_graph")):
+        monkeypatch.setattr(importlib.import_module(f"pathfollow.{module}"), name, no_work)
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
+def test_an_internal_error_is_one_line_and_exit_1(capsys):
+    # the extreme perturbation delta = 1e6 drives a homotopy onto a real EP (a curve of EPs, where the
+    # complex Jordan-chain system is singular); the EP search then indexes an empty path (epsearch.homotopy)
+    code = main(["eps", "rotor6", "--set", "delta=1e6", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 1 and "Traceback" not in err and err.count("\n") <= 3
