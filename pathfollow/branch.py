@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -14,6 +15,9 @@ from .errors import InvalidInputError
 __all__ = ["SpecialPoint", "Branch"]
 
 _ARRAYS = ("p", "x", "s", "ds", "newton_iterations", "residual", "tangent")
+_FORMAT = "pathfollow-branch"
+_KINDS = ("fold", "branch_point")
+"""Kinds of special point the engine itself detects (events add their own names)."""
 
 
 @dataclass(frozen=True)
@@ -126,14 +130,48 @@ class Branch:
             and (self.status, self.message, self.stats) == (other.status, other.message, other.stats)
         )
 
+    def kinds(self) -> list[str]:
+        """Every kind of special point this branch can hold: "fold", "branch_point", its events' names,
+        and any other kind present."""
+        events = [e.name for e in getattr(self.origin, "events", ())]
+        present = [q.kind for q in self.special_points]
+        return list(dict.fromkeys([*_KINDS, *events, *present]))
+
     def points(self, kind: str) -> list[SpecialPoint]:
-        """The special points of one kind."""
+        """The special points of one kind ("fold", "branch_point" or an event's name).
+
+        Raises
+        ------
+        InvalidInputError
+            For a kind this branch cannot hold (a typo such as "folds"); the message lists the
+            kinds present and the known ones.
+        """
+        if kind not in self.kinds():
+            present = sorted({q.kind for q in self.special_points})
+            raise InvalidInputError(
+                f"no special points of kind {kind!r} can exist on this branch; kinds present: {present or 'none'}; "
+                f"known kinds: {self.kinds()}"
+            )
         return [sp for sp in self.special_points if sp.kind == kind]
+
+    def __repr__(self) -> str:
+        """A short summary: status, points, parameter range and special points by kind (not the arrays)."""
+        counts: dict[str, int] = {}
+        for q in self.special_points:
+            counts[q.kind] = counts.get(q.kind, 0) + 1
+        special = ", ".join(f"{k}: {v}" for k, v in counts.items()) or "none"
+        span = f"p in [{np.min(self.p):.6g}, {np.max(self.p):.6g}]" if len(self.p) else "no points"
+        n = self.x.shape[1] if self.x.ndim == 2 else 0
+        return f"Branch(status={self.status!r}, {len(self)} points of {n} unknowns, {span}, special points: {special})"
+
+    __str__ = __repr__
 
     def save(self, path: str | Path) -> None:
         """Write the branch to ``path`` (``.npz`` or ``.json``); :meth:`load` reads it back exactly."""
         path = Path(path)
         meta = {
+            "format": _FORMAT,
+            "version": 1,
             "status": self.status,
             "message": self.message,
             "stats": self.stats,
@@ -157,24 +195,60 @@ class Branch:
 
     @classmethod
     def load(cls, path: str | Path) -> Branch:
-        """Read a branch written by :meth:`save`."""
+        """Read a branch written by :meth:`save`.
+
+        Raises
+        ------
+        InvalidInputError
+            When the file is missing, truncated, not a branch file, or lacks a field; the
+            message names the file and what is wrong.
+        """
         path = Path(path)
+        if path.suffix not in (".json", ".npz"):
+            raise InvalidInputError(f"cannot load a branch from {path.suffix!r}; use a .npz or .json file")
+        if not path.is_file():
+            raise InvalidInputError(f"no branch file {str(path)!r}")
+        try:
+            return cls._read(path)
+        except InvalidInputError as exc:
+            raise InvalidInputError(f"{str(path)!r} is not a readable pathfollow branch: {exc}") from None
+        except (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError, EOFError, OSError,
+                RecursionError, SyntaxError, zipfile.BadZipFile) as exc:  # truncated, foreign or hand-edited
+            raise InvalidInputError(
+                f"{str(path)!r} is not a readable pathfollow branch ({type(exc).__name__}: {str(exc):.200}); "
+                "is it complete and written by Branch.save?"
+            ) from None
+
+    @classmethod
+    def _read(cls, path: Path) -> Branch:
         if path.suffix == ".json":
-            meta = json.loads(path.read_text())
-            arrays = {a: _decode(v) for a, v in meta["arrays"].items()}
+            meta = _checked_meta(json.loads(path.read_text()))
+            if not isinstance(meta.get("arrays"), dict):
+                raise InvalidInputError("no 'arrays' table")
+            arrays = {a: _decode(meta["arrays"][a]) for a in _ARRAYS}
             sp_x = [_decode(e["x"]) for e in meta["special_points"]]
             sp_t = [_decode(e["tangent"]) for e in meta["special_points"]]
-        elif path.suffix == ".npz":
-            with np.load(path) as data:
-                meta = json.loads(str(data["meta"]))
+        else:
+            with np.load(path, allow_pickle=False) as data:
+                meta = _checked_meta(json.loads(str(data["meta"])))
                 arrays = {a: data[a] for a in _ARRAYS}
                 sp_x, sp_t = list(data["sp_x"]), list(data["sp_tangent"])
-        else:
-            raise InvalidInputError(f"cannot load a branch from {path.suffix!r}; use a .npz or .json file")
-        special = [
-            SpecialPoint(e["kind"], e["p"], x, e["index"], e["status"], tuple(e["bracket"]), t)
-            for e, x, t in zip(meta["special_points"], sp_x, sp_t)
-        ]
+        m = arrays["p"].shape[0] if arrays["p"].ndim == 1 else -1
+        n = arrays["x"].shape[1] if arrays["x"].ndim == 2 else -1
+        shapes = {"p": (m,), "x": (m, n), "s": (m,), "ds": (m,), "newton_iterations": (m,), "residual": (m,),
+                  "tangent": (m, n + 1)}
+        for a, shape in shapes.items():
+            if m < 1 or n < 1 or arrays[a].shape != shape or arrays[a].dtype.kind not in "iuf":
+                raise InvalidInputError(f"array {a!r} has shape {arrays[a].shape} and dtype {arrays[a].dtype}, "
+                                        f"expected {shape} numbers")
+        if len(sp_x) != len(meta["special_points"]) or len(sp_t) != len(sp_x):
+            raise InvalidInputError("the special points' states and tangents do not match their records")
+        special = []
+        for e, x, t in zip(meta["special_points"], sp_x, sp_t):
+            x, t = np.asarray(x), np.asarray(t)
+            if x.shape != (n,) or t.shape != (n + 1,) or not 0 <= e["index"] < m:
+                raise InvalidInputError(f"special point {e['kind']!r} does not fit the branch (index {e['index']})")
+            special.append(SpecialPoint(e["kind"], e["p"], x, e["index"], e["status"], tuple(e["bracket"]), t))
         return cls(**arrays, special_points=special, status=meta["status"], message=meta["message"], stats=meta["stats"])
 
     def plot(self, y: int | Callable[[np.ndarray], float] | None = None, ax=None, **line_kwargs):
@@ -209,6 +283,29 @@ class Branch:
         return ax
 
 
+def _checked_meta(meta: Any) -> dict[str, Any]:
+    """The metadata of a saved branch, its fields checked (files before the "format" field are accepted)."""
+    if not isinstance(meta, dict):
+        raise InvalidInputError(f"the metadata is a {type(meta).__name__}, not a table")
+    if meta.get("format", _FORMAT) != _FORMAT:
+        raise InvalidInputError(f"it is a {meta.get('format')!r} file, not a {_FORMAT!r}")
+    fields = {"status": str, "message": str, "stats": dict, "special_points": list}
+    for key, kind in fields.items():
+        if not isinstance(meta.get(key), kind):
+            raise InvalidInputError(f"field {key!r} is missing or not a {kind.__name__}")
+    for e in meta["special_points"]:
+        ok = (
+            isinstance(e, dict) and isinstance(e.get("kind"), str) and isinstance(e.get("status"), str)
+            and isinstance(e.get("p"), (int, float)) and not isinstance(e.get("p"), bool)
+            and isinstance(e.get("index"), int) and not isinstance(e.get("index"), bool)
+            and isinstance(e.get("bracket"), list) and len(e["bracket"]) == 2
+            and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in e["bracket"])
+        )
+        if not ok:
+            raise InvalidInputError(f"a special point record is malformed: {str(e):.120}")
+    return meta
+
+
 def _encode(a: np.ndarray) -> dict[str, Any]:
     """Exact JSON form of a float or integer array (floats by ``float.hex``)."""
     a = np.asarray(a)
@@ -217,6 +314,13 @@ def _encode(a: np.ndarray) -> dict[str, Any]:
 
 
 def _decode(d: dict[str, Any]) -> np.ndarray:
+    if (
+        not isinstance(d, dict) or not isinstance(d.get("values"), list) or not isinstance(d.get("dtype"), str)
+        or not isinstance(d.get("shape"), list) or not all(isinstance(k, int) and k >= 0 for k in d["shape"])
+    ):
+        raise InvalidInputError(f"an encoded array is malformed: {str(d):.80}")
     dtype = np.dtype(d["dtype"])
+    if dtype.str != d["dtype"] or dtype.kind not in "biuf":
+        raise InvalidInputError(f"an encoded array has dtype {dtype}, not numbers")
     values = [float.fromhex(v) for v in d["values"]] if dtype.kind == "f" else d["values"]
     return np.array(values, dtype=dtype).reshape(d["shape"])

@@ -462,6 +462,8 @@ def _checked_event(event: Event) -> Callable[[np.ndarray, float], float]:
             value = event.fun(x, p)
         except Exception as exc:
             raise EventError(f"the event {event.name!r} raised {exc!r} at p = {p:.12g}") from exc
+        if isinstance(value, (str, bytes)):
+            raise EventError(f"the event {event.name!r} returned the text {value!r} at p = {p:.12g}; return a real number")
         if isinstance(value, (complex, np.complexfloating)) or np.iscomplexobj(value):
             raise EventError(f"the event {event.name!r} returned the complex value {value!r} at p = {p:.12g}; return a real number")
         try:
@@ -486,6 +488,8 @@ def _real_vector(value, name: str) -> np.ndarray:
             f"{name} has complex entries; pathfollow continues real systems: write the real and imaginary "
             "parts as separate unknowns"
         )
+    if a.dtype.kind in "USV":
+        raise InvalidInputError(f"{name} must hold real numbers, got text or bytes ({value!r:.80})")
     if a.dtype.kind not in "biuf":
         try:
             a = a.astype(float)

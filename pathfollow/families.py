@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import inspect
+import math
+import numbers
 import warnings
 from typing import Any, Callable, Mapping, Sequence
 
@@ -37,14 +39,26 @@ class Coefficient:
         self.label = label
         if callable(value):
             self.fun = value
-            signature = inspect.signature(value)
+            try:
+                signature = inspect.signature(value)
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(f"{label}: cannot read the parameters of {value!r:.80} ({exc}); pass a function "
+                                        "whose arguments name the parameters, e.g. lambda Omega, kappa=0: ...") from exc
+            odd = [k for k, v in signature.parameters.items() if v.kind in (v.VAR_POSITIONAL, v.VAR_KEYWORD)]
+            if odd:
+                raise InvalidInputError(f"{label}: *args / **kwargs ({odd}) cannot name parameters; list each one by name")
             self.params = tuple(signature.parameters)
-            self.defaults = {
-                k: float(v.default) for k, v in signature.parameters.items() if v.default is not inspect.Parameter.empty
-            }
+            self.defaults = {}
+            for k, v in signature.parameters.items():
+                if v.default is not inspect.Parameter.empty:
+                    self.defaults[k] = _real_value(v.default, f"the default of {k!r} in {label}")
         else:
             self.fun, self.params, self.defaults = None, (), {}
             self._constant = _as_matrix(value, label)
+            data = self._constant.data if sp.issparse(self._constant) else self._constant
+            if not np.all(np.isfinite(data)):
+                bad = "NaN" if np.any(np.isnan(data)) else "inf"
+                raise InvalidInputError(f"the constant matrix {label} contains {bad}; every entry must be finite")
         self._traced: ca.Function | None | bool = False  # False: not tried yet
         self._cache: dict[tuple, Any] = {}
 
@@ -159,13 +173,33 @@ def _as_matrix(A, label: str):
     if sp.issparse(A):
         A = sp.csr_matrix(A)
     else:
-        A = np.asarray(A)
+        try:
+            A = np.asarray(A)
+        except (TypeError, ValueError) as exc:  # ragged nested lists
+            raise InvalidInputError(f"{label} must be a square numeric matrix, got {A!r:.80} ({exc})") from exc
         if A.dtype == object:
             raise InvalidInputError(f"{label} must be a numeric matrix, got an object array")
         A = np.atleast_2d(A)
-    if A.ndim != 2 or A.shape[0] != A.shape[1]:
-        raise InvalidInputError(f"{label} must be a square matrix, got shape {A.shape}")
+    if A.dtype.kind not in "biufc":
+        raise InvalidInputError(f"{label} must be a numeric matrix, got entries of dtype {A.dtype}")
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] == 0:
+        raise InvalidInputError(f"{label} must be a non-empty square matrix, got shape {A.shape}")
     return A
+
+
+def _real_value(value, what: str) -> float:
+    """``value`` as a finite float; complex, non-numeric and non-finite values are an error naming ``what``."""
+    if isinstance(value, (complex, np.complexfloating)) or (isinstance(value, np.ndarray) and value.dtype.kind == "c"):
+        raise InvalidInputError(f"{what} must be a real number, got the complex value {value!r}; parameters are real")
+    if isinstance(value, (str, bytes)) or not isinstance(value, (numbers.Real, np.ndarray, np.generic)):
+        raise InvalidInputError(f"{what} must be a real number, got {value!r:.80} ({type(value).__name__})")
+    try:
+        out = float(np.asarray(value, dtype=float).reshape(()))
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{what} must be one real number, got {value!r:.80}") from exc
+    if not math.isfinite(out):
+        raise InvalidInputError(f"{what} is {out}; give a finite value")
+    return out
 
 
 class PolynomialFamily:
@@ -206,15 +240,23 @@ class PolynomialFamily:
 
     # ----------------------------------------------------------------- parameters
     def resolve(self, values: Mapping[str, float] | None = None, free: Sequence[str] = ()) -> dict[str, float]:
-        """All parameter values: ``values``, then defaults; a missing one is an error naming it."""
-        values = dict(values or {})
+        """All parameter values: ``values``, then defaults; a missing one is an error naming it.
+
+        Values must be finite real numbers: a complex, non-numeric or NaN value is an error naming
+        the parameter (before any computation with it).
+        """
+        try:
+            values = dict(values or {})
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"parameter values must be a mapping {{name: value}}, got {values!r:.80}") from exc
         unknown = set(values) - set(self.params)
         if unknown:
-            raise InvalidInputError(f"unknown parameter(s) {sorted(unknown)}; this family has {list(self.params)}")
+            names = sorted(map(str, unknown))
+            raise InvalidInputError(f"unknown parameter(s) {names}; this family has {list(self.params)}")
         out = {}
         for k in self.params:
             if k in values:
-                out[k] = float(values[k])
+                out[k] = _real_value(values[k], f"the value of parameter {k!r}")
             elif k in self.defaults:
                 out[k] = self.defaults[k]
             elif k in free:

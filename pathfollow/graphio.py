@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import re
+import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
@@ -139,25 +140,59 @@ def write_graph(g: nx.Graph, path) -> None:
 
 
 def read_graph(path) -> nx.Graph:
-    """Read a graph written by :func:`write_graph` (suffix ``.graphml`` or ``.json``)."""
-    if not Path(path).exists():
+    """Read a graph written by :func:`write_graph` (suffix ``.graphml`` or ``.json``).
+
+    Raises
+    ------
+    InvalidInputError
+        When the file is missing, truncated, not written by :func:`write_graph`, or malformed;
+        the message names the file and what is wrong.
+    """
+    suffix = _suffix(path)
+    if not Path(path).is_file():
         raise InvalidInputError(f"no graph file {str(path)!r}")
-    if _suffix(path) == ".json":
-        data = json.loads(Path(path).read_text())
-        if data.get("format") != _FORMAT:
-            raise InvalidInputError(f"{str(path)!r} is not a pathfollow graph file")
-        g = _CLASSES[data["directed"], data["multigraph"]]()
-        g.graph.update(_decode(data["graph"]))
-        for n, a in data["nodes"]:
-            g.add_node(_decode(n), **_decode(a))
-        for u, v, k, a in data["edges"]:
-            if g.is_multigraph():
-                g.add_edge(_decode(u), _decode(v), key=_decode(k), **_decode(a))
-            else:
-                g.add_edge(_decode(u), _decode(v), **_decode(a))
-        return g
+    try:
+        return _read_json(path) if suffix == ".json" else _read_graphml(path)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{str(path)!r} is not a readable pathfollow graph: {exc}") from None
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError, RecursionError, OSError,
+            SyntaxError, ET.ParseError, nx.NetworkXError) as exc:  # truncated, foreign or hand-edited (np.dtype(",") is a SyntaxError)
+        raise InvalidInputError(
+            f"{str(path)!r} is not a readable pathfollow graph ({type(exc).__name__}: {str(exc):.200}); "
+            "is it complete and written by pathfollow.write_graph?"
+        ) from None
+
+
+def _read_json(path) -> nx.Graph:
+    data = json.loads(Path(path).read_text())
+    if not isinstance(data, dict) or data.get("format") != _FORMAT:
+        raise InvalidInputError(f"no \"format\": {_FORMAT!r} field (not written by write_graph)")
+    for key, kind in (("directed", bool), ("multigraph", bool), ("graph", dict), ("nodes", list), ("edges", list)):
+        if not isinstance(data.get(key), kind):
+            raise InvalidInputError(f"field {key!r} is missing or not a {kind.__name__}")
+    if not all(isinstance(e, list) and len(e) == 2 and isinstance(e[1], dict) for e in data["nodes"]):
+        raise InvalidInputError("every node must be a pair [node, attributes]")
+    if not all(isinstance(e, list) and len(e) == 4 and isinstance(e[3], dict) for e in data["edges"]):
+        raise InvalidInputError("every edge must be [u, v, key, attributes]")
+    g = _CLASSES[data["directed"], data["multigraph"]]()
+    g.graph.update(_decode(data["graph"]))
+    for n, a in data["nodes"]:
+        g.add_node(_decode(n), **_decode(a))
+    for u, v, k, a in data["edges"]:
+        if g.is_multigraph():
+            g.add_edge(_decode(u), _decode(v), key=_decode(k), **_decode(a))
+        else:
+            g.add_edge(_decode(u), _decode(v), **_decode(a))
+    return g
+
+
+def _read_graphml(path) -> nx.Graph:
     h = nx.read_graphml(path, force_multigraph=True)
-    multigraph = h.graph.pop("pf_multigraph", True)
+    if "pf_multigraph" not in h.graph:
+        raise InvalidInputError("it has no pf_multigraph attribute, so it was not written by write_graph")
+    multigraph = h.graph.pop("pf_multigraph")
+    if not isinstance(multigraph, bool):
+        raise InvalidInputError(f"its pf_multigraph attribute is {multigraph!r}, not true or false")
     for key in ("node_default", "edge_default"):  # added by networkx's reader
         if h.graph.get(key) == {}:
             del h.graph[key]

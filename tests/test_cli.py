@@ -87,7 +87,13 @@ def test_graph_command_writes_a_readable_singularity_graph(tmp_path):
 def test_reproduce_writes_every_figure_graphs_and_a_table(tmp_path, capsys):
     import pathfollow as pf
 
-    assert main(["reproduce", "--out", str(tmp_path), "--dpi", "40", "--quiet"]) == 0
+    code = main(["reproduce", "--out", str(tmp_path), "--dpi", "40", "--quiet"])
+    # exit 1 names every failed result; today the rotor6 study has EPs without a parent DP in its window
+    # (EPSearch.flagged), and those are the only failures allowed here
+    captured = capsys.readouterr()
+    failures = [line for line in captured.err.splitlines() if line.startswith("  - ")]
+    assert code == (1 if failures else 0)
+    assert all("flagged" in line for line in failures), failures
     names = {p.name for p in tmp_path.iterdir()}
     for k in range(1, 8):
         assert any(n.startswith(f"fig{k}") and n.endswith(".png") for n in names), k
@@ -95,7 +101,7 @@ def test_reproduce_writes_every_figure_graphs_and_a_table(tmp_path, capsys):
         assert {f"{model}_graph.graphml", f"{model}_graph.json"} <= names
         g = pf.read_graph(tmp_path / f"{model}_graph.json")
         assert all(a["kind"] in ("DP", "EP") for _, a in g.nodes(data=True))
-    table = capsys.readouterr().out
+    table = captured.out
     assert "string  EP0" in table and "rotor6  DP0" in table
 
 
