@@ -67,6 +67,10 @@ class CriticalSpeed:
     harmonic: float
 
 
+_CSV_META = "# pathfollow-campbell "
+"""Prefix of the CSV comment line holding the diagram's metadata as JSON."""
+
+
 class CampbellDiagram:
     """Eigenvalue branches of a family over ``param``, with their crossings and stability events."""
 
@@ -248,7 +252,9 @@ class CampbellDiagram:
                 arrays[f"krein{i}"] = np.array([k or 0 for k in b.krein], dtype=int)
             np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
         elif path.suffix == ".csv":
-            lines = [f"# {json.dumps(meta)}", f"branch,{self.param},re,im,krein"]
+            # the header first, the metadata in a comment line after it: genfromtxt(names=True) takes the
+            # first line (commented or not) as the names, and read_csv(comment="#") skips the comment
+            lines = [f"branch,{self.param},re,im,krein", f"{_CSV_META}{json.dumps(meta)}"]
             for r in self.to_records():
                 lines.append(f"{r['branch']},{r[self.param]!r},{r['re']!r},{r['im']!r},{r['krein']}")
             path.write_text("\n".join(lines) + "\n")
@@ -265,8 +271,12 @@ class CampbellDiagram:
                 columns = [(data[f"p{i}"], data[f"lam{i}"], data[f"u{i}"], data[f"krein{i}"]) for i in range(len(meta["branches"]))]
         elif path.suffix == ".csv":
             text = path.read_text().splitlines()
-            meta = json.loads(text[0][2:])
-            rows = [line.split(",") for line in text[2:] if line]
+            comments = [line for line in text if line.startswith("#")]
+            data = [line for line in text if line and not line.startswith("#")]
+            # the metadata line (before the header in files written before the header came first)
+            meta_line = next((c for c in comments if c.startswith(_CSV_META)), comments[0] if comments else "# {}")
+            meta = json.loads(meta_line[len(_CSV_META):] if meta_line.startswith(_CSV_META) else meta_line[2:])
+            rows = [line.split(",") for line in data[1:]]
             columns = []
             for i in range(len(meta["branches"])):
                 mine = [r for r in rows if int(r[0]) == i]

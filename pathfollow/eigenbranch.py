@@ -114,6 +114,19 @@ class EigenBranch:
     message: str = ""
     label: str = ""
 
+    def __repr__(self) -> str:
+        """A short summary: label, status, points, parameter and eigenvalue ranges, EPs passed (not the arrays)."""
+        head = f"EigenBranch({self.label!r}, " if self.label else "EigenBranch("
+        if len(self.p) == 0:
+            return f"{head}status={self.status!r}, no points)"
+        lam = self.eigenvalue
+        return (
+            f"{head}status={self.status!r}, {len(self.p)} points, p in [{np.min(self.p):.6g}, {np.max(self.p):.6g}], "
+            f"lambda from {complex(lam[0]):.6g} to {complex(lam[-1]):.6g}, exceptional points: {len(self.exceptional_points)})"
+        )
+
+    __str__ = __repr__
+
     @property
     def frequency(self) -> np.ndarray:
         """``Im lam``."""
