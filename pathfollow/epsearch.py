@@ -8,15 +8,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.optimize as so
 import scipy.sparse as sp
-from tqdm.auto import tqdm
 
 from .campbell import campbell
 from .epcurves import _follow
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, _newton, locate_ep
 from .jordan import JordanSystem
+from .progress import progress_bar
 from .settings import ContinuationSettings
 from .unfolding import Unfolding, unfold
 
@@ -58,8 +57,12 @@ class DiabolicalPoint:
     kind : str
         "complex" (the 2 x 2 model is complex: isolated EPs) or "real" (a real double eigenvalue of a
         real family: the model is real and its EPs form curves of real EPs).
+    vanished : list of float
+        Amplitudes (fractions of the perturbation) at which a predicted EP, continued from the DP,
+        meets another EP and vanishes: its path in amplitude folds back there, so it does not exist
+        at full amplitude (an outcome, not a failure).
     status : str
-        "ok" (every predicted EP found; a DP for which first order predicts some), "no_ep_predicted"
+        "ok" (every predicted EP found or vanished; a DP for which first order predicts some), "no_ep_predicted"
         (first order predicts none: no EP exists near it), "not_found" (some predicted EP was not
         found: a failure, see ``note``) or "not_unfolded" (no 2 x 2 model: not a semisimple double
         eigenvalue, see ``note``).
@@ -76,6 +79,7 @@ class DiabolicalPoint:
     note: str = ""
     kind: str = "complex"
     status: str = "ok"
+    vanished: list = field(default_factory=list)
 
     @property
     def message(self) -> str:
@@ -220,8 +224,7 @@ def find_eps(
     verify : bool
         Continue each EP found by Newton back to small amplitude to confirm its parent DP.
     progress : bool, optional
-        A tqdm bar over the DPs; None (default) shows it only on a terminal, False never (nor the
-        base diagram's).
+        A progress bar over the DPs on stderr (default: only on a terminal; False: never).
     **campbell_options
         Passed to :func:`campbell` for the base diagram (``k``, ``shift`` for large sparse families).
 
@@ -256,9 +259,7 @@ def find_eps(
         return {k: base_values[k] + t * (target[k] - base_values[k]) for k in others}
 
     rate = {k: target[k] - base_values[k] for k in others}
-    if progress is False:
-        campbell_options.setdefault("progress", False)
-    diagram = campbell(family, plane[0], (a, b), {k: base_values[k] for k in others}, **campbell_options)
+    diagram = campbell(family, plane[0], (a, b), {k: base_values[k] for k in others}, progress=progress, **campbell_options)
     dps = _diabolical_points(family, diagram, plane, base_values, (a, b), (f0, f1))
 
     scale = 1.0 + max(abs(a), abs(b))
@@ -311,7 +312,8 @@ def find_eps(
                 if not len(ts):
                     why = message
                 elif status == "completed":
-                    why = f"folds back at amplitude {float(np.max(ts)):.4g}"
+                    dp.vanished.append(float(np.max(ts)))
+                    why = f"folds back at amplitude {float(np.max(ts)):.4g}: it meets another EP there and vanishes"
                 else:
                     why = f"stops at amplitude {float(ts[-1]):.4g} ({message})"
                 dp._add_note(f"predicted EP {index}: its continuation in amplitude {why}")
@@ -348,7 +350,7 @@ def find_eps(
             for e in found + flagged
         )
 
-    bar = tqdm(dps, desc="EPs from DPs", disable=None if progress is None else not progress, leave=False)
+    bar = progress_bar(dps, desc="EPs from DPs", unit="DP", progress=progress)
     for dp in bar:
         if dp.kind == "real":
             real_found += _real_dp_eps(family, dp, plane, path(1.0), settings)
@@ -376,7 +378,7 @@ def find_eps(
             found.append(ep)
     bar.close()
     for dp in dps:
-        if dp.kind == "complex" and dp.status == "ok" and len(dp.eps) < len(dp.predictions):
+        if dp.kind == "complex" and dp.status == "ok" and len(dp.eps) + len(dp.vanished) < len(dp.predictions):
             dp.status = "not_found"
             if not dp.note:
                 dp.note = (f"{len(dp.predictions) - len(dp.eps)} of {len(dp.predictions)} predicted EPs not found "
