@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import json
 import logging
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -19,8 +20,10 @@ from .eigenbranch import (
     EigenBranch, EigenSystem, _clusters, _continuous_phase, _fixed_p, degenerate_slopes, follow_eigenvalue,
 )
 from .branchep import BranchEP
-from .eigsweep import sweep_dense
-from .errors import InvalidInputError, PathfollowError
+from .eigsweep import krein_signs, sweep_dense
+from .errors import InvalidInputError, PathfollowError, PathfollowWarning
+from .progress import progress_bar
+from .settings import ContinuationSettings
 from .families import PolynomialFamily
 from .tracking import track_branches
 
@@ -89,6 +92,43 @@ class CampbellDiagram:
         self._crossings: list[Crossing] | None = None
         self._events: list[StabilityEvent] | None = None
         self._share_eps()
+
+    @property
+    def status(self) -> str:
+        """"completed" when every branch spans the interval, else "failed" (see :attr:`message`)."""
+        return "completed" if all(br.status == "completed" for br in self.branches) else "failed"
+
+    @property
+    def success(self) -> bool:
+        return self.status == "completed"
+
+    @property
+    def message(self) -> str:
+        """How many branches failed, and why (each branch's label and message); empty when none did."""
+        failed = [br for br in self.branches if br.status != "completed"]
+        if not failed:
+            return ""
+        why = "; ".join(f"{br.label or 'a branch'}: {br.message}" for br in failed[:5])
+        more = f"; and {len(failed) - 5} more" if len(failed) > 5 else ""
+        return f"{len(failed)} of {len(self.branches)} branches failed: {why}{more}"
+
+    def summary(self) -> str:
+        """A few lines: the branches, how many completed, the EPs, crossings and stability events."""
+        ok = sum(br.status == "completed" for br in self.branches)
+        eps = self.exceptional_points
+        lines = [f"Campbell diagram over {self.param} in [{self.span[0]:g}, {self.span[1]:g}]: {len(self.branches)} "
+                 f"branches, {ok} completed; {len(eps)} EPs ({sum(ep.success for ep in eps)} exact)"]
+        if self.family is not None:
+            kinds = [c.kind for c in self.crossings]
+            lines.append(f"crossings: {len(kinds)} ({kinds.count('crossing')} DPs, {kinds.count('exceptional_point')} at EPs); "
+                         f"stability events: {len(self.stability_events)}")
+        if self.message:
+            lines.append(self.message)
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"<CampbellDiagram {self.param} in [{self.span[0]:g}, {self.span[1]:g}], {len(self.branches)} branches, " \
+               f"status {self.status!r}>"
 
     @property
     def exceptional_points(self) -> list[BranchEP]:
@@ -509,7 +549,10 @@ def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int 
         k = k or min(20, d * n - 2)
         # complex operators: for a real family ARPACK would otherwise take the real part of the
         # shift-inverted operator and return eigenvalues near conj(shift) as well
-        lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=shift)
+        # a fixed start vector: ARPACK's default is random, and its result (which of nearly equal eigenvalues,
+        # which basis of a multiple one) would differ from run to run
+        v0 = np.cos(0.7 * np.arange(1, A.shape[0] + 1)) + 1j * np.sin(0.3 * np.arange(1, A.shape[0] + 1))
+        lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=shift, v0=v0)
     else:
         A, B = _companion(mats, sparse=False)
         lam, Z = sla.eig(A, B)
@@ -580,6 +623,77 @@ def _smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: fl
     return U
 
 
+def _checked_p_eval(p_eval, a: float, b: float) -> np.ndarray:
+    """``p_eval`` as floats, strictly monotone from ``a`` towards ``b`` and inside the span, else an error."""
+    try:
+        q = np.asarray(p_eval, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"p_eval must be a sequence of real numbers: {exc}") from exc
+    if q.ndim != 1 or q.size == 0 or not np.all(np.isfinite(q)):
+        raise InvalidInputError(f"p_eval must be a non-empty 1-D sequence of finite numbers, got shape {q.shape}")
+    lo, hi = min(a, b), max(a, b)
+    outside = q[(q < lo) | (q > hi)]
+    if outside.size:
+        raise InvalidInputError(f"p_eval has values outside the span ({a:g}, {b:g}): {outside[:3].tolist()}")
+    steps = np.diff(q) * np.sign(b - a)
+    if np.any(steps <= 0):
+        k = int(np.flatnonzero(steps <= 0)[0])
+        what = "repeats" if steps[k] == 0 else "goes back"
+        raise InvalidInputError(
+            f"p_eval {what} at index {k + 1} ({q[k]!r} then {q[k + 1]!r}): give it strictly "
+            f"{'increasing' if b > a else 'decreasing'}, from span[0] towards span[1]"
+        )
+    return q
+
+
+def _arclength(family, param, values, span, p_eval, starts, progress=None, **options) -> list[EigenBranch]:
+    a, b = span
+    fixed = {k: v for k, v in values.items() if k != param}
+    if progress is not None:
+        options["progress"] = progress
+    return [
+        follow_eigenvalue(family, param, (a, b), lam0, u0, fixed, p_eval=p_eval, label=f"branch {i}", **options)
+        for i, (lam0, u0) in enumerate(progress_bar(starts, desc="branches", unit="branch", progress=progress))
+    ]
+
+
+def _track(family, param, values, span, p_eval, starts, **options) -> list[EigenBranch]:
+    if p_eval is None:
+        raise InvalidInputError('method="track" needs p_eval (the values to track the branches to)')
+    return track_branches(family, param, values, span[0], p_eval, starts, **options)
+
+
+def _eig(family, param, values, span, p_eval, window, progress=None, **options) -> list[EigenBranch]:
+    if not isinstance(family, PolynomialFamily) or family.sparse:
+        raise InvalidInputError('method="eig" needs a dense polynomial family; use method="arclength" or "track"')
+    grid = np.linspace(span[0], span[1], 401) if p_eval is None else p_eval
+    keep = None if window is None else (lambda lam: (lam.imag >= window[0]) & (lam.imag <= window[1]))
+    lam, U, eps = sweep_dense(family, param, values, grid, keep=keep, progress=progress, **options)
+    krein = krein_signs(family, param, values, grid, lam, U)
+    branches = []
+    for i in range(lam.shape[1]):
+        mine = [ep for ep in eps if i in ep.branches]
+        p, z, u, kr = grid.copy(), lam[:, i].copy(), U[:, :, i].copy(), krein[:, i].copy()
+        if p_eval is None:  # its own points: the EPs among them
+            for ep in (e for e in mine if e.success and not np.any(grid == e.p)):
+                k = int(np.searchsorted(np.sign(span[1] - span[0]) * p, np.sign(span[1] - span[0]) * ep.p))
+                p, z = np.insert(p, k, ep.p), np.insert(z, k, ep.eigenvalue)
+                u = np.insert(u, k, ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector), axis=0)
+                kr = np.insert(kr, k, None)
+        _continuous_phase(u)
+        branches.append(EigenBranch(p, z, u, kr, mine, "completed", "", f"branch {i}"))
+    return branches
+
+
+_SETTINGS = frozenset(f.name for f in fields(ContinuationSettings))
+_METHODS = {
+    # name: (implementation, the options it takes, whether it takes starting eigenpairs)
+    "arclength": (_arclength, _SETTINGS | {"max_angle", "max_segments"}),
+    "track": (_track, _SETTINGS | {"max_angle", "max_halvings", "renew_after", "labels"}),
+    "eig": (_eig, frozenset({"progress", "max_depth", "margin"})),
+}
+
+
 def campbell(
     family,
     param: str,
@@ -592,7 +706,7 @@ def campbell(
     shift: complex = 0.0,
     start: Sequence[tuple[complex, np.ndarray]] | None = None,
     method: str = "auto",
-    **changes: Any,
+    **options: Any,
 ) -> CampbellDiagram:
     """Follow every eigenvalue branch of ``family`` over ``param`` from ``span[0]`` to ``span[1]``.
 
@@ -605,7 +719,8 @@ def campbell(
     fixed : mapping, optional
         Values of other parameters; the rest take their defaults.
     p_eval : sequence of float, optional
-        Each branch holds its values at exactly these parameter values, in order.
+        Each branch holds its values at exactly these parameter values: strictly monotone from
+        ``span[0]`` towards ``span[1]``, inside the span.
     window : (f0, f1), optional
         Only branches starting with ``f0 <= Im lam <= f1``.
     k, shift : optional
@@ -613,70 +728,60 @@ def campbell(
     start : list of (lam, u), optional
         Starting eigenpairs (required for a :class:`NonlinearFamily` without guesses).
     method : {"auto", "arclength", "track", "eig"}
-        "auto" (default): "track" for a sparse polynomial family with ``p_eval``, else
-        "arclength". "arclength": pseudo-arclength continuation of each branch, through
-        crossings, veerings and exceptional points, which it records. "track": for
-        polynomial families with ``p_eval``, above all large sparse ones: each branch steps
-        from value to value by a nonlinear Arnoldi corrector with a reused shift-invert
-        factorisation (a band LU for one-dimensional meshes), halving where its eigenvector
-        strays from the prediction, and hands intervals with an EP to the arclength method,
-        so EPs are passed by the same convention and recorded (:mod:`pathfollow.tracking`). "eig": for
-        small dense polynomial families with ``p_eval``, a full eigensolve at each value
-        matched to the first-order prediction from the previous one, refined where the
-        match is not clear-cut (:mod:`pathfollow.eigsweep`); the fastest for them, but EPs
-        on the path are not recorded (nor the stability onsets at them).
-    **changes
-        Continuation settings for each branch (for "track": ``max_angle``, ``progress``,
-        and the settings of the intervals handed to the arclength method).
+        "auto" (default): "eig" for a dense polynomial family (unless ``k`` or ``start`` is given),
+        "track" for a sparse one with ``p_eval``, else "arclength". "arclength": pseudo-arclength
+        continuation of each branch, through crossings, veerings and exceptional points.
+        "track": for polynomial families with ``p_eval``, above all large sparse ones: each
+        branch steps from value to value by a nonlinear Arnoldi corrector with a reused
+        shift-invert factorisation (a band LU for one-dimensional meshes), halving where its
+        eigenvector strays from the prediction, and hands intervals with an EP to the
+        arclength method (:mod:`pathfollow.tracking`). "eig": for small dense polynomial
+        families, one batched eigensolve at every value (at 401 values when ``p_eval`` is not
+        given, the EPs added to the branches' points), matched to the first-order prediction,
+        refined where the match is not clear-cut (:mod:`pathfollow.eigsweep`). Every method
+        records the EPs on the path, exactly (:mod:`pathfollow.branchep`), and passes them by
+        one convention (:mod:`pathfollow.eigenbranch`).
+    **options
+        The method's settings, each an error for a method that does not take it: for
+        "arclength" the continuation settings and ``max_angle``, ``max_segments``; for "track"
+        ``max_angle``, ``max_halvings``, ``renew_after``, ``progress`` and the settings of the
+        intervals handed to the arclength method; for "eig" ``progress``, ``max_depth``, ``margin``.
     """
     fixed = dict(fixed or {})
     if param not in family.params:
         raise InvalidInputError(f"unknown parameter {param!r}; this family has {list(family.params)}")
-    a, b = (float(v) for v in span)
+    if param in fixed:
+        raise InvalidInputError(f"{param!r} is swept over the span; do not also give it in fixed")
+    try:
+        a, b = (float(v) for v in span)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"span must be two numbers (a, b), got {span!r}") from exc
     if not (np.isfinite(a) and np.isfinite(b)) or a == b:
         raise InvalidInputError(f"span must be two different finite numbers, got {span!r}")
-    values = {**family.resolve({k2: v for k2, v in fixed.items() if k2 != param}, free=(param,)), param: a}
-    if start is None:
-        lam, U = initial_eigenpairs(family, values, window, k, shift)
-        U = _smooth_start(family, param, values, lam, U, 1e-7)
-        start = [(complex(lam[i]), U[:, i]) for i in range(len(lam))]
-    fixed_others = {k2: v for k2, v in fixed.items() if k2 != param}
+    p_eval = None if p_eval is None else _checked_p_eval(p_eval, a, b)
     if method == "auto":
-        method = "track" if p_eval is not None and isinstance(family, PolynomialFamily) and family.sparse else "arclength"
+        dense = isinstance(family, PolynomialFamily) and not family.sparse
+        method = "eig" if dense and start is None and k is None else (
+            "track" if p_eval is not None and isinstance(family, PolynomialFamily) else "arclength")
+    if method not in _METHODS:
+        raise InvalidInputError(f"method must be 'auto', {', '.join(map(repr, _METHODS))}, got {method!r}")
+    run, accepted = _METHODS[method]
+    unknown = sorted(set(options) - accepted)
+    if unknown:
+        raise InvalidInputError(f"method={method!r} takes no option(s) {unknown}; it takes {sorted(accepted)}")
+    values = {**family.resolve(fixed, free=(param,)), param: a}
     if method == "eig":
-        return _eig_campbell(family, param, (a, b), fixed_others, p_eval)
-    if method == "track":
-        if p_eval is None:
-            raise InvalidInputError('method="track" needs p_eval (the values to track the branches to)')
-        outside = [q for q in np.ravel(p_eval) if not min(a, b) <= q <= max(a, b)]
-        if outside:
-            raise InvalidInputError(f"p_eval has values outside the span {span!r}: {outside[:3]}")
-        branches = track_branches(family, param, values, a, p_eval, start, **changes)
-        return CampbellDiagram(family, param, (a, b), fixed_others, branches)
-    if method != "arclength":
-        raise InvalidInputError(f"method must be 'auto', 'arclength', 'track' or 'eig', got {method!r}")
-    branches = [
-        follow_eigenvalue(family, param, (a, b), lam0, u0, fixed_others, p_eval=p_eval, label=f"branch {i}", **changes)
-        for i, (lam0, u0) in enumerate(start)
-    ]
-    for br in branches:
-        if br.status != "completed":
-            log.warning("%s: %s", br.label, br.message)
-    return CampbellDiagram(family, param, (a, b), fixed_others, branches)
-
-
-def _eig_campbell(family, param, span, fixed, p_eval) -> CampbellDiagram:
-    if not isinstance(family, PolynomialFamily) or family.sparse or p_eval is None:
-        raise InvalidInputError('method="eig" needs a dense polynomial family and p_eval; use method="arclength"')
-    p_eval = np.asarray(p_eval, dtype=float)
-    values = family.resolve(fixed, free=(param,))
-    lam, U = sweep_dense(family, param, values, p_eval)
-    branches = []
-    for i in range(lam.shape[1]):
-        krein = np.array(
-            [family.krein(lam[k, i], U[k, :, i], {**values, param: p}) for k, p in enumerate(p_eval)], dtype=object
-        )
-        vectors = U[:, :, i].copy()
-        _continuous_phase(vectors)
-        branches.append(EigenBranch(p_eval.copy(), lam[:, i].copy(), vectors, krein, [], "completed", "", f"branch {i}"))
-    return CampbellDiagram(family, param, span, fixed, branches)
+        if start is not None or k is not None:
+            raise InvalidInputError('method="eig" computes every eigenvalue: select branches with window=, not k= or start=')
+        branches = run(family, param, values, (a, b), p_eval, window, **options)
+    else:
+        if start is None:
+            lam, U = initial_eigenpairs(family, values, window, k, shift)
+            U = _smooth_start(family, param, values, lam, U, 1e-7)
+            start = [(complex(lam[i]), U[:, i]) for i in range(len(lam))]
+        branches = run(family, param, values, (a, b), p_eval, start, **options)
+    cd = CampbellDiagram(family, param, (a, b), fixed, branches)
+    failed = [br for br in branches if br.status != "completed"]
+    if failed:
+        warnings.warn(f"campbell: {cd.message}", PathfollowWarning, stacklevel=2)
+    return cd

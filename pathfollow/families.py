@@ -121,6 +121,42 @@ class Coefficient:
         down[name] -= h
         return (self.value(up) - self.value(down)) / (2 * h)
 
+    def expansion(self, name: str, values: Mapping[str, float], max_degree: int = 4) -> np.ndarray | None:
+        """``B`` with ``A(name = q) = sum_k q^k B[k]`` exactly, the other parameters at ``values`` (dense, shape
+        ``(degree + 1, n, n)``), or None when ``A`` is not a polynomial of degree at most ``max_degree`` in
+        ``name``, or cannot be traced (the structure is decided symbolically, never from samples)."""
+        if self.fun is None or name not in self.params:
+            A = self.value(values)
+            return None if sp.issparse(A) else np.asarray(A)[None]
+        if sp.issparse(self.value(values)):
+            return None
+        q = ca.SX.sym(name)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                out = _sx(self.fun(**{k: (q if k == name else values[k]) for k in self.params}))
+        except Exception:  # not traceable
+            return None
+        if out is None:
+            return None
+        terms, derivative = [], ca.vec(out)
+        for k in range(max_degree + 2):
+            if derivative.nnz() == 0 or not ca.depends_on(derivative, q) and k > 0:
+                break
+            terms.append(derivative)
+            derivative = ca.jacobian(derivative, q)
+        else:
+            return None
+        if derivative.nnz() and ca.depends_on(derivative, q):
+            return None
+        if derivative.nnz():  # constant k-th derivative
+            terms.append(derivative)
+        at_zero = ca.Function("taylor", [q], terms)(0.0)
+        at_zero = at_zero if isinstance(at_zero, (list, tuple)) else [at_zero]
+        shape = self.value(values).shape
+        factorial = np.cumprod([1.0, *range(1, len(terms))])
+        return np.array([np.asarray(t.full()).reshape(shape, order="F") / f for t, f in zip(at_zero, factorial)])
+
     def symbolic(self, symbols: Mapping[str, ca.SX]) -> ca.SX | None:
         """The matrix as a CasADi expression of the parameter symbols, or None when it cannot be traced
         (sparse, complex or not written with numpy arithmetic)."""
@@ -302,6 +338,18 @@ class PolynomialFamily:
             return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
         total = sum(lam**j * d for j, d in present)
         return sp.csr_matrix(total) if self.sparse else np.asarray(total)
+
+    def expansion(self, name: str, values: Mapping[str, float]) -> list[np.ndarray] | None:
+        """Every coefficient as an exact polynomial in ``name`` (see :meth:`Coefficient.expansion`), the
+        others at ``values``; None when one is not (or is sparse). Cached per ``(name, values)``."""
+        key = (name, tuple(sorted((k, v) for k, v in values.items() if k != name)))
+        cache = self.__dict__.setdefault("_expansions", {})
+        if key not in cache:
+            if len(cache) >= 8:
+                cache.pop(next(iter(cache)))
+            terms = [c.expansion(name, values) for c in self.coefficients]
+            cache[key] = None if any(t is None for t in terms) else terms
+        return cache[key]
 
     def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
         """Krein signature; defined for gyroscopic quadratic families only (None here)."""
