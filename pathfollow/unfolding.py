@@ -131,17 +131,24 @@ class Unfolding:
         if not self.is_real(names):
             raise InvalidInputError("real_exceptional_points needs a real model (is_real); use exceptional_points")
         H = self.form(names).real
+        # drop rounding noise entry by entry, on each parameter's own scale (units differ between parameters):
+        # H_ij = 2 tr(M_i M_j) - tr M_i tr M_j is exact to ~eps |M_i| |M_j|. A DP located at lambda0 = 1e-35
+        # instead of 0 leaves entries ~1e-35 where the model has exact zeros (a perturbation that only shifts
+        # the double eigenvalue), and without this a tangency of the line would read as two simple roots.
+        sizes = np.array([np.abs(np.linalg.solve(self.Q, self.R[k])).max() for k in names])
+        H = np.where(np.abs(H) > 1e-12 * np.outer(sizes, sizes), H, 0.0)
         z = np.r_[0.0, float(at) - self.params[y_name], [others[k] - self.params[k] for k in sorted(others)]]
         # disc(dx) = H00 dx^2 + 2 (H[0, 1:] z') dx + z'^T H[1:, 1:] z' with z' the rest of the offsets
         a2, a1, a0 = H[0, 0], H[0, 1:] @ z[1:], z[1:] @ H[1:, 1:] @ z[1:]
-        scale = np.abs(H).max() * max(1.0, *(np.abs(z) ** 2)) or 1.0
+        # the size of each coefficient's terms, for "is it zero" tests that cancellation cannot fool
+        b1, b0 = np.abs(H[0, 1:]) @ np.abs(z[1:]), np.abs(z[1:]) @ np.abs(H[1:, 1:]) @ np.abs(z[1:])
         roots: list[float] = []
         if abs(a2) > 1e-12 * np.abs(H).max():
             q = a1 * a1 - a2 * a0
-            if q > 1e-12 * max(a1 * a1, abs(a2 * a0), 1e-300):  # two simple real roots
+            if q > 1e-12 * max(b1 * b1 + abs(a2) * b0, 1e-300):  # two simple real roots
                 r = -a1 - np.copysign(np.sqrt(q), a1) if a1 != 0 else -np.sqrt(q)
                 roots = sorted([r / a2, a0 / r] if r != 0 else [0.0])
-        elif abs(a1) > 1e-12 * scale:  # the line is parallel to an asymptote: one root
+        elif abs(a1) > 1e-12 * max(b1, 1e-300):  # the line is parallel to an asymptote: one root
             roots = [-a0 / (2 * a1)]
         out = []
         for dx in roots:
