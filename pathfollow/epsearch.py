@@ -61,6 +61,9 @@ class DiabolicalPoint:
         Amplitudes (fractions of the perturbation) at which a predicted EP, continued from the DP,
         meets another EP and vanishes: its path in amplitude folds back there, so it does not exist
         at full amplitude (an outcome, not a failure).
+    perturbed_dp : dict or None
+        For a real DP whose real-EP curves run into a DP of the perturbed family (a perturbation that does not
+        split it): that DP, located (``plane`` values and ``"lambda"``); None otherwise.
     status : str
         "ok" (every predicted EP found or vanished; a DP for which first order predicts some), "no_ep_predicted"
         (first order predicts none: no EP exists near it), "not_found" (some predicted EP was not
@@ -80,6 +83,7 @@ class DiabolicalPoint:
     kind: str = "complex"
     status: str = "ok"
     vanished: list = field(default_factory=list)
+    perturbed_dp: dict | None = None
 
     @property
     def message(self) -> str:
@@ -445,7 +449,8 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
     tol = 1e-7 * (abs(y0) + h + abs(dp.params[x]) + h)
     out: list[ExceptionalPoint] = []
     failures: list[str] = []
-    persisting: list[str] = []
+    failed_at: list[tuple] = []  # (line, plane[0]) of a failed Newton from a prediction, (None, None) otherwise
+    persisting: list[tuple[dict, float]] = []
     traced: list[tuple[np.ndarray, np.ndarray]] = []
     gap_stop = 1e-3 * h * size_y / max(1.0, abs(dp.eigenvalue))  # the geometric gap is ~ size_y * distance to a DP
 
@@ -477,6 +482,7 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
                 if probe:
                     continue
                 failures.append(f"Newton from the predicted real EP at {y} = {line:.6g}, {x} = {pred[x]:.6g}: {ep.message}")
+                failed_at.append((line, pred[x]))
                 continue
             if side == 0:
                 ep.found_by = "newton"
@@ -492,8 +498,8 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
             if len(points):
                 traced.append((np.array([q.params[x] for q in points]), np.array([q.params[y] for q in points])))
             if status == "dp" and not folds:  # the curve runs into a DP of the perturbed family, not an EP
-                end = points[-1].params if points else ep.params
-                persisting.append(f"{x} = {end[x]:.6g}, {y} = {end[y]:.6g}")
+                end = points[-1] if points else ep
+                persisting.append((end.params, float(np.real(end.eigenvalue))))
             elif folds:  # the curve turns back before the base line: its extremum in plane[1]
                 ep_turn = folds[0][1]
                 ep_turn.found_by = "fold"
@@ -508,8 +514,10 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
                         out.append(ep_line)
                 else:
                     failures.append(f"the curve through {y} = {line:.6g} reaches {y} = {y0:.6g} but Newton fails there")
+                    failed_at.append((None, None))
             else:
                 failures.append(f"the curve through {y} = {line:.6g}, {x} = {ep.params[x]:.6g} was lost ({status}: {message})")
+                failed_at.append((None, None))
     for ep in out:
         ep.parent = dp
     dp.eps = sorted(out, key=lambda e: (e.params[y], e.params[x]))
@@ -520,10 +528,40 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
         )
         dp._add_note(f"returned: the real EPs where each curve crosses {y} = {y0:g} or turns back in {y}: {kinds}")
     if persisting:
-        dp._add_note(f"the real-EP curves run into a DP of the perturbed family near {persisting[0]}: the fixed "
-                     "perturbation does not split this DP, its curves meet there (a DP, not an EP)")
-        if not dp.eps and not failures:
-            dp.status = "no_ep_predicted"
+        end, lam_end = persisting[0]
+        split = shift - np.trace(shift) / 2 * np.eye(2)
+        how = (f" (at first order it only shifts the double eigenvalue, by {np.real(np.trace(shift)) / 2:.6g}, and "
+               "leaves it double)" if np.abs(split).max() <= 1e-10 * max(np.abs(shift).max(), 1e-300) else "")
+        located = _locate_dp(family, {**end}, lam_end, plane)
+        if located is None:
+            dp._add_note(f"the real-EP curves run into a DP of the perturbed family near {x} = {end[x]:.6g}, {y} = "
+                         f"{end[y]:.6g}: the fixed perturbation does not split this DP{how}, its curves meet there "
+                         "(a DP, not an EP)")
+            if not dp.eps and not failures:
+                dp.status = "no_ep_predicted"
+        else:
+            where, lam_dp, _ = located
+            dp.perturbed_dp = {x: where[x], y: where[y], "lambda": lam_dp}
+            text = (f"the real-EP curves run into a DP of the perturbed family at {x} = {where[x]:.10g}, {y} = "
+                    f"{where[y]:.6g}, lambda = {lam_dp:.10g}: the fixed perturbation does not split this DP{how}, "
+                    "its curves cross there (a DP, not an EP)")
+            if abs(where[y] - y0) <= 1e-9 * (abs(y0) + h):
+                # the curves cross the base line at the perturbed DP itself: a Newton from a prediction on the base
+                # line as close to it as first order can tell (dx) started at a DP, where no EP is to be found
+                dx = h * size_y / size_x if size_x > 0 else h
+                keep = [i for i, (line, px) in enumerate(failed_at)
+                        if not (line is not None and line == y0 and abs(px - where[x]) <= dx)]
+                failures[:] = [failures[i] for i in keep]
+                text += f", on the base line {y} = {y0:g}"
+                if not dp.eps and not failures:
+                    dp.status = "no_ep_predicted"
+                    text += (f": no curve crosses {y} = {y0:g} near this DP elsewhere or turns back in {y}, so no real "
+                             "EP unfolds from it")
+            elif not dp.eps and not failures:
+                dp.status = "not_found"
+                text += (f", off the base line {y} = {y0:g}: the curves through it cross {y} = {y0:g} on its other "
+                         "side, but no real EP was found there")
+            dp._add_note(text)
     if not dp.predictions:
         dp.status = "no_ep_predicted"
         dp._add_note(f"first order predicts no real-EP curve crossing {y} = {y0:g} or {y0:g} +- {h:.3g}: no EP near it")
@@ -542,3 +580,61 @@ def _polish(family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
     c = u / np.vdot(u, u)
     start = {**values, **{k: point.params[k] for k in plane}}
     return _newton(system, start, plane, u, point.generalized_eigenvector, point.eigenvalue, c, 1e-13, 30)
+
+
+def _locate_dp(family, values: Mapping[str, float], lam: float, plane, tol: float = 1e-12, max_iter: int = 30):
+    """A real DP of the family near ``(values, lam)``: a real ``lam`` and ``plane`` values where ``L(lam)`` has a
+    two-dimensional null space. Returns ``(params, lam, residual)`` or None when Gauss-Newton does not converge.
+
+    Method: the bordered matrix ``[[L, B], [C^T, 0]]`` (``B``, ``C`` the left and right singular vectors of the
+    two smallest singular values at the start) is regular near the DP, and its solution block ``S`` (2 x 2,
+    ``L V + B S = 0``, ``C^T V = I``) vanishes exactly where ``rank L = n - 2`` (Govaerts, *Numerical Methods
+    for Bifurcations of Dynamical Equilibria*, 2000, ch. 3); ``dS = -W^T L' V`` with ``W`` from the transposed
+    system. Four complex (eight real) equations in three real unknowns (``plane`` and ``lam``): overdetermined
+    but consistent where a DP persists (a structured family), so Gauss-Newton converges quadratically; where no
+    DP exists it stalls and None is returned.
+    """
+    x, y = plane
+    z = np.array([float(values[x]), float(values[y]), float(np.real(lam))])
+
+    def at(z):
+        return {**values, x: float(z[0]), y: float(z[1])}
+
+    def dense(A):
+        return np.asarray(A.toarray() if sp.issparse(A) else A, dtype=complex)
+
+    L = dense(family.matrix(z[2], at(z)))
+    n = L.shape[0]
+    if n < 2:
+        return None
+    uu, _, vh = np.linalg.svd(L)
+    B, C = uu[:, -2:], vh[-2:].conj().T
+    scale = max(np.linalg.norm(dense(family.dlam(z[2], at(z))) @ C, 2) * max(1.0, abs(z[2])), 1e-300)
+    res = np.inf
+    for _ in range(max_iter):
+        v = at(z)
+        L = dense(family.matrix(z[2], v))
+        big = np.block([[L, B], [C.T, np.zeros((2, 2))]])
+        try:
+            sol = np.linalg.solve(big, np.vstack([np.zeros((n, 2)), np.eye(2)]))
+            solT = np.linalg.solve(big.T, np.vstack([np.zeros((n, 2)), np.eye(2)]))
+        except np.linalg.LinAlgError:
+            return None
+        V, S, W = sol[:n], sol[n:], solT[:n]
+        res = float(np.abs(S).max()) / scale
+        derivs = [dense(family.dparam(x, z[2], v)), dense(family.dparam(y, z[2], v)), dense(family.dlam(z[2], v))]
+        J = np.column_stack([(-W.T @ D @ V).ravel() for D in derivs])
+        J, r = np.vstack([J.real, J.imag]), np.r_[S.ravel().real, S.ravel().imag]
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        z = z + step
+        if np.abs(step).max() <= tol * (1.0 + np.abs(z).max()):
+            break
+    else:
+        return None
+    v = at(z)
+    L = dense(family.matrix(z[2], v))
+    s = np.linalg.svd(L, compute_uv=False)
+    gap = float(s[-2]) / scale
+    if not np.isfinite(gap) or gap > 1e-8:
+        return None
+    return {**v}, float(z[2]), gap
