@@ -10,6 +10,12 @@
 * DPs on the window's edges: the closed form (p5) of the rotor's crossings and its doublets at rest,
   EPs against (cf1).
 * Failures are reported per DP (status, note), never raised: the rotor with ``delta = 1e6``.
+* The shaft (e1) at its critical speeds ``Omega = +-2, lambda = 0``, against its characteristic polynomial
+  ``(lam^2 + mu1 lam + a)(lam^2 + mu2 lam + a + kappa) + (2 Omega lam - beta)^2``, ``a = 4 - Omega^2`` (derived by
+  hand). ``L = 0`` (a DP) where ``lam = beta / (2 Omega)``, ``kappa = lam (mu1 - mu2)``, ``Omega^2 = 4 + lam^2 + mu1
+  lam``: the circulatory force beta does not split the DP, it moves it. With ``mu1 = mu2 = 0`` it stays on the base
+  line ``kappa = 0``, where the polynomial is a sum of two squares: no real eigenvalue, no real EP but the DP. With
+  damping the DP leaves the base line and real EPs appear on it, checked against brute-force ``np.roots``.
 """
 
 import numpy as np
@@ -200,3 +206,96 @@ def test_progress_bar_over_the_dps(progress, capsys):
     pf.find_eps(fam, ("x", "y"), {"c1": 0.05, "c2": 0.02}, {"x": (-0.5, 0.5)}, progress=progress)
     err = capsys.readouterr().err
     assert ("EPs from DPs" in err) == progress
+
+
+# ------------------------------------------------------------------------------ the shaft (e1) at its critical speeds
+SHAFT_WINDOW = {"Omega": (-3.0, 3.0), "frequency": (0.0, 5.0)}
+
+
+def shaft_polynomial(Omega, kappa=0.0, mu1=0.0, mu2=0.0, beta=0.0):
+    a = 4.0 - Omega * Omega
+    return np.polyadd(np.polymul([1, mu1, a], [1, mu2, a + kappa]), np.polymul([2 * Omega, -beta], [2 * Omega, -beta]))
+
+
+def shaft_real_count(Omega, **fixed):
+    r = np.roots(shaft_polynomial(Omega, **fixed))
+    return int(np.sum(np.abs(r.imag) <= 1e-7))
+
+
+def shaft_real_eps_on_base_line(center, **fixed):
+    """Brute force: where the number of real roots changes on kappa = 0 near Omega = center (bisection)."""
+    grid = np.linspace(center - 0.1, center + 0.1, 2001)
+    counts = [shaft_real_count(w, **fixed) for w in grid]
+    out = []
+    for i in range(len(grid) - 1):
+        if counts[i] != counts[i + 1]:
+            lo, hi = grid[i], grid[i + 1]
+            while hi - lo > 1e-12:
+                mid = (lo + hi) / 2
+                lo, hi = (mid, hi) if shaft_real_count(mid, **fixed) == counts[i] else (lo, mid)
+            out.append((lo + hi) / 2)
+    return out
+
+
+def shaft_dp(sign, mu1=0.0, mu2=0.0, beta=0.0):
+    """The closed-form DP (L = 0) of the perturbed shaft near Omega = 2 sign: (Omega, kappa, lambda)."""
+    Omega = 2.0 * sign
+    for _ in range(100):
+        lam = beta / (2 * Omega)
+        Omega = sign * np.sqrt(4 + lam * lam + mu1 * lam)
+    return Omega, lam * (mu1 - mu2), beta / (2 * Omega)
+
+
+@pytest.mark.parametrize("beta", [0.2, 0.05])
+def test_shaft_circulatory_force_moves_the_critical_speed_dp_along_the_base_line(beta):
+    from problems import shaft
+
+    fam = shaft.family()
+    fixed = {"mu1": 0.0, "mu2": 0.0, "beta": beta}
+    res = pf.find_eps(fam, ("Omega", "kappa"), fixed, SHAFT_WINDOW, progress=False)
+    real = [dp for dp in res.diabolical_points if dp.kind == "real"]
+    assert sorted(round(dp.params["Omega"]) for dp in real) == [-2, 2] and res.status == "ok"
+    for dp in real:
+        sign = np.sign(dp.params["Omega"])
+        assert abs(dp.eigenvalue) <= 1e-12 and dp.status == "no_ep_predicted" and not dp.eps, dp.note
+        assert "does not split" in dp.note and "on the base line" in dp.note
+        # first order: beta only shifts the double eigenvalue, by beta / 4 sign (derived: Q = -4 sign J, R_beta = J)
+        shifted = dp.unfolding.eigenvalues({"beta": beta})
+        assert np.allclose(shifted, sign * beta / 4, atol=1e-12)
+        # the DP of the perturbed family, against the closed form (L = 0 exactly there)
+        Omega_d, kappa_d, lam_d = shaft_dp(sign, beta=beta)
+        got = dp.perturbed_dp
+        assert abs(got["Omega"] - Omega_d) <= 1e-9 and abs(got["kappa"]) <= 1e-9 and abs(got["lambda"] - lam_d) <= 1e-9
+        assert np.abs(fam.matrix(lam_d, fam.resolve({**fixed, "Omega": Omega_d}))).max() <= 1e-12
+        # brute force on the base line: no real eigenvalue at all near it (a sum of two squares), so no real EP
+        assert all(shaft_real_count(w, **fixed) == 0 for w in np.linspace(sign * 2 - 0.1, sign * 2 + 0.1, 401))
+    # the EPs at rest (cf3): kappa = +-2 beta from the doublet 2i
+    assert sorted(ep.params["kappa"] for ep in res) == pytest.approx([-2 * beta, 2 * beta], abs=1e-9)
+
+
+def test_shaft_with_damping_real_eps_on_the_base_line_brute_force():
+    from problems import shaft
+    from problems.paper import MODELS
+
+    fam, fixed = shaft.family(), dict(MODELS["shaft"]["fixed"])
+    res = pf.find_eps(fam, ("Omega", "kappa"), fixed, SHAFT_WINDOW, progress=False)
+    real = [dp for dp in res.diabolical_points if dp.kind == "real"]
+    assert len(real) == 2 and res.status == "ok"
+    for dp in real:
+        sign = np.sign(dp.params["Omega"])
+        expected = shaft_real_eps_on_base_line(2 * sign, **fixed)
+        assert len(expected) == 2 and dp.status == "ok"
+        got = sorted(ep.params["Omega"] for ep in dp.eps)
+        assert len(got) == 2 and np.allclose(got, expected, atol=1e-6), (got, expected)
+        for ep in dp.eps:
+            assert ep.params["kappa"] == 0 and ep.eigenvalue.imag == 0
+            p = shaft_polynomial(ep.params["Omega"], **fixed)  # a real double root of the closed form
+            scale = np.abs(p).max()
+            assert abs(np.polyval(p, ep.eigenvalue.real)) <= 1e-10 * scale
+            assert abs(np.polyval(np.polyder(p), ep.eigenvalue.real)) <= 1e-8 * scale
+        # damping moves the perturbed DP off the base line, to kappa = lambda (mu1 - mu2)
+        Omega_d, kappa_d, lam_d = shaft_dp(sign, **fixed)
+        got_dp = dp.perturbed_dp
+        assert got_dp is not None and abs(kappa_d) > 1e-3
+        assert abs(got_dp["Omega"] - Omega_d) <= 1e-9 and abs(got_dp["kappa"] - kappa_d) <= 1e-9
+        assert abs(got_dp["lambda"] - lam_d) <= 1e-9
