@@ -203,7 +203,11 @@ def find_eps(
       the DP as at the critical speeds, from the DP and either side of it); ``h`` is the change of
       ``plane[1]`` that moves the eigenvalues as much as the fixed perturbation does at first
       order. Curves that run into a DP of the perturbed family (a perturbation that does not split
-      the DP, e.g. damping alone at ``lambda = 0``) give no EP (status "no_ep_predicted").
+      the DP, e.g. damping alone at ``lambda = 0``, or the shaft's circulatory force beta, which moves
+      its critical-speed DP to ``lambda = beta / (2 Omega)``) end there: that DP is located
+      (``perturbed_dp``). On the base line it is where the curves cross it, a DP and not an EP: no EP
+      (status "no_ep_predicted"). Off the base line the curves through it cross the base line on its
+      other side, so their real EPs there must be found (status "not_found" otherwise).
 
     Every DP gets a ``status`` and, unless all its predicted EPs were found, a ``note`` with the
     reason; the result's ``status`` / ``message`` summarise them, so that "no EP exists" (status
