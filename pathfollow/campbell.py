@@ -668,7 +668,8 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
         raise InvalidInputError('method="eig" needs a dense polynomial family; use method="arclength" or "track"')
     grid = np.linspace(span[0], span[1], 401) if p_eval is None else p_eval
     keep = None if window is None else (lambda lam: (lam.imag >= window[0]) & (lam.imag <= window[1]))
-    lam, U, eps = sweep_dense(family, param, values, grid, keep=keep, progress=progress, **options)
+    lam, U, eps, failure = sweep_dense(family, param, values, grid, keep=keep, progress=progress, **options)
+    grid = grid[: len(lam)]
     krein = krein_signs(family, param, values, grid, lam, U)
     branches = []
     for i in range(lam.shape[1]):
@@ -681,7 +682,8 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
                 u = np.insert(u, k, ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector), axis=0)
                 kr = np.insert(kr, k, None)
         _continuous_phase(u)
-        branches.append(EigenBranch(p, z, u, kr, mine, "completed", "", f"branch {i}"))
+        status = "completed" if failure is None else "failed"
+        branches.append(EigenBranch(p, z, u, kr, mine, status, failure or "", f"branch {i}"))
     return branches
 
 

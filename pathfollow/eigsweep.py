@@ -32,7 +32,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .branchep import BranchEP, refine
 from .eigenbranch import _clusters, degenerate_slopes
-from .errors import InvalidInputError
+from .errors import InvalidInputError, PathfollowError
 from .progress import progress_bar
 
 __all__ = ["sweep_dense", "krein_signs"]
@@ -48,21 +48,30 @@ class _Coefficients:
         self.real = self.terms is not None and not any(np.iscomplexobj(t) for t in self.terms)
 
     def at(self, ps: np.ndarray) -> np.ndarray:
-        """``(len(ps), d + 1, n, n)``."""
+        """``(len(ps), d + 1, n, n)``; where the model cannot be evaluated, the values before it, and
+        :attr:`failure` says why (None when all could)."""
+        self.failure = None
         if self.terms is not None:
             out = np.empty((len(ps), self.d + 1, self.n, self.n), dtype=complex if not self.real else float)
             for j, B in enumerate(self.terms):
                 out[:, j] = np.tensordot(ps[:, None] ** np.arange(len(B)), B, axes=1)
             return out
         dense = lambda A: A.toarray() if hasattr(A, "toarray") else np.asarray(A)
-        return np.array([[dense(A) for A in self.family.matrices({**self.values, self.param: p})] for p in ps])
+        out = []
+        for p in ps:
+            try:
+                out.append([dense(A) for A in self.family.matrices({**self.values, self.param: p})])
+            except PathfollowError as exc:
+                self.failure = f"the model could not be evaluated at {self.param} = {p:.12g}: {exc}"
+                break
+        return np.array(out).reshape(len(out), self.d + 1, self.n, self.n)
 
 
 def _spectra(coefs: _Coefficients, ps: np.ndarray):
     """Every eigenpair at each of ``ps``: eigenvalues ``(N, d n)`` and unit eigenvectors ``(N, n, d n)``, from
     one batched eigensolve of the companion matrices (monic after dividing by the leading coefficient)."""
     mats = coefs.at(ps)
-    N, n, d = len(ps), coefs.n, coefs.d
+    N, n, d = len(mats), coefs.n, coefs.d
     lead = mats[:, d]
     rcond = 1 / np.linalg.cond(lead)
     if not np.all(rcond > 1e3 * np.finfo(float).eps):
@@ -71,6 +80,8 @@ def _spectra(coefs: _Coefficients, ps: np.ndarray):
             f"the leading coefficient A_{d} is singular at {coefs.param} = {ps[k]:.12g} (infinite eigenvalues): "
             'method="eig" needs an invertible one; use method="arclength" for this family'
         )
+    if N == 0:
+        raise PathfollowError(coefs.failure)
     A = np.zeros((N, d * n, d * n), dtype=mats.dtype)
     A[:, : (d - 1) * n, n:] = np.eye((d - 1) * n)
     lower = -np.linalg.solve(lead, np.concatenate(list(mats[:, :d].transpose(1, 0, 2, 3)), axis=2))
@@ -141,8 +152,9 @@ def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float) -> t
 
 def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], keep=None,
                 max_depth: int = 12, margin: float = 2.0, progress: bool | None = None):
-    """Matched branches at ``p_eval``: eigenvalues ``(N, m)``, unit eigenvectors ``(N, n, m)`` and the EPs
-    on the path (each with ``branches``), columns in branch order, the start sorted by ``(Im, Re)``.
+    """Matched branches at ``p_eval``: eigenvalues ``(N, m)``, unit eigenvectors ``(N, n, m)``, the EPs on the
+    path (each with ``branches``), columns in branch order, the start sorted by ``(Im, Re)``, and None or why
+    the sweep stopped early (a model that cannot be evaluated beyond some value: ``N`` is then the values before).
 
     ``keep(lam) -> bool mask`` selects the branches by their starting eigenvalues (all by default). The
     prediction is the first-order Taylor step at the start and the secant through the two previous
@@ -152,6 +164,8 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequenc
     p_eval = np.asarray(p_eval, dtype=float)
     coefs = _Coefficients(family, param, values)
     lam_all, U_all, mats_all = _spectra(coefs, p_eval)
+    failure = coefs.failure
+    p_eval = p_eval[: len(lam_all)]  # (up to where the model could be evaluated)
     scale = max(1.0, float(np.max(np.abs(lam_all))))
 
     def spectrum(k: int | None, p: float | None = None, slopes: bool = False) -> _Spectrum:
@@ -191,7 +205,7 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequenc
     lam = np.array([s.lam for s in out])
     U = np.array([s.U for s in out])
     eps = _path_eps(family, param, values, p_eval, lam, U, scale)
-    return lam, U, eps
+    return lam, U, eps, failure
 
 
 def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: float) -> list[BranchEP]:
@@ -214,7 +228,7 @@ def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: f
                     i, j = int(i), partners[0]
                     done.add((i, j))
                     ep, swapped = _ep_between(family, param, values, p, lam, U, k, i, j)
-                    found.append(ep)
+                    found += [ep] if ep is not None else []
                     if swapped:
                         on[:, k + 1 :, [i, j]] = on[:, k + 1 :, [j, i]]
     return found + _bubbles(family, param, values, p, lam, U, on, scale)
@@ -275,7 +289,7 @@ def _bubbles(family, param, values, p, lam, U, on, scale) -> list[BranchEP]:
     return found
 
 
-def _ep_between(family, param, values, p, lam, U, k, i, j) -> tuple[BranchEP, bool]:
+def _ep_between(family, param, values, p, lam, U, k, i, j) -> tuple[BranchEP | None, bool]:
     """The EP of branches ``i, j`` between ``p[k]`` and ``p[k + 1]``: the zero of the discriminant
     ``(lam_i - lam_j)^2`` (linear there) as the estimate, Newton on the Jordan chain, the convention
     (the branches' tails exchanged in place where the matching went the other way: returns whether)."""
@@ -287,6 +301,8 @@ def _ep_between(family, param, values, p, lam, U, k, i, j) -> tuple[BranchEP, bo
     u = U[k + (w > 0.5), :, i]
     lo, hi = p[max(k - 1, 0)], p[min(k + 2, len(p) - 1)]
     ep = refine(family, param, values, q, guess, u, bracket=(lo, hi))
+    if not ep.success:  # no EP: the pair crossed the axis at a value (a DP there, or a transversal crossing)
+        return None, False
     ep.branches = (int(i), int(j))
     # the arclength convention: the branch leaves the EP in the direction i (lam_before - lam_EP)
     before = k if p[k] != ep.p else max(k - 1, 0)

@@ -137,7 +137,8 @@ def _finish(system: JordanSystem, x, values, free, c, iterations, history, statu
     gap, floor = _geometric_gap(fam, lam, values, L, u, w)
     defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
     denominator = np.vdot(w, L1 @ v + 0.5 * (L2 @ u))
-    splitting = {k: complex(-np.vdot(w, fam.dparam(k, lam, values) @ u) / denominator) for k in fam.params}
+    with np.errstate(all="ignore"):  # (infinite at a DP, where the denominator vanishes)
+        splitting = {k: complex(-np.vdot(w, fam.dparam(k, lam, values) @ u) / denominator) for k in fam.params}
     if status == "converged" and not defective:
         status = "not_defective"
         message = (

@@ -99,7 +99,7 @@ def test_bad_input_is_named():
         pf.QuadraticFamily(np.eye(2), np.zeros((2, 2)), raises)
 
 
-@pytest.mark.parametrize("method", ["arclength", "track"])
+@pytest.mark.parametrize("method", ["arclength", "track", "eig"])
 def test_branch_failing_midway_keeps_its_points(method):
     def K(Omega):
         if Omega > 0.5:
@@ -108,7 +108,9 @@ def test_branch_failing_midway_keeps_its_points(method):
 
     fam = pf.QuadraticFamily(np.eye(2), lambda Omega: Omega * np.array([[0, -1], [1, 0.0]]), K)
     p_eval = np.linspace(0.0, 1.0, 21)
-    cd = pf.campbell(fam, "Omega", (0.0, 1.0), p_eval=p_eval, method=method)
+    with pytest.warns(pf.PathfollowWarning, match="4 of 4 branches failed"):  # loudly
+        cd = pf.campbell(fam, "Omega", (0.0, 1.0), p_eval=p_eval, method=method)
+    assert cd.status == "failed" and not cd.success and "undefined beyond 0.5" in cd.message
     for br in cd.branches:
         assert br.status == "failed" and "undefined beyond 0.5" in br.message
         assert np.array_equal(br.p, p_eval[: len(br.p)]) and br.p[-1] >= 0.45  # the values up to the failure
