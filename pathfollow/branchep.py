@@ -80,7 +80,7 @@ def refine(family, param: str, values: Mapping[str, float], p: float, lam: compl
     fixed = {k: v for k, v in values.items() if k != param}
     estimate = BranchEP(float(p), complex(lam), "estimate")
     try:
-        ep = locate_ep(family, guess, (param,), fixed, traced=False)
+        ep = locate_ep(family, guess, (param,), fixed)
     except Exception as exc:  # a model that cannot be evaluated there: the estimate stands, with why
         estimate.message = f"the Jordan-chain refinement failed: {exc}"
         return estimate

@@ -86,8 +86,8 @@ def _spectra(coefs: _Coefficients, ps: np.ndarray):
     A[:, : (d - 1) * n, n:] = np.eye((d - 1) * n)
     lower = -np.linalg.solve(lead, np.concatenate(list(mats[:, :d].transpose(1, 0, 2, 3)), axis=2))
     A[:, (d - 1) * n :] = lower
-    lam, Z = np.linalg.eig(A)
-    U = Z[:, :n]
+    lam, Z = np.linalg.eig(A)  # (real arrays when every eigenvalue is real)
+    lam, U = lam.astype(complex, copy=False), Z[:, :n].astype(complex, copy=False)
     return lam, U / np.linalg.norm(U, axis=1, keepdims=True), mats
 
 
@@ -100,7 +100,10 @@ class _Spectrum:
     def smooth(self, family, param: str, values: Mapping[str, float], tol: float = 1e-7) -> _Spectrum:
         """Multiple eigenvalues get the eigenvector basis (and slopes) that continue smoothly."""
         for cluster in _clusters(self.lam, tol):
-            pairs = degenerate_slopes(family, param, {**values, param: self.p}, complex(np.mean(self.lam[cluster])))
+            try:
+                pairs = degenerate_slopes(family, param, {**values, param: self.p}, complex(np.mean(self.lam[cluster])))
+            except (PathfollowError, np.linalg.LinAlgError):  # not semisimple (an EP on this value): as it is
+                continue
             for idx, (u, slope) in zip(cluster, pairs):
                 self.U[:, idx] = u / np.linalg.norm(u)
                 if self.slope is not None:
@@ -227,11 +230,57 @@ def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: f
                 if partners:
                     i, j = int(i), partners[0]
                     done.add((i, j))
-                    ep, swapped = _ep_between(family, param, values, p, lam, U, k, i, j)
+                    ep, swapped = _ep_between(family, param, values, p, lam, U, k, i, j, found)
                     found += [ep] if ep is not None else []
-                    if swapped:
-                        on[:, k + 1 :, [i, j]] = on[:, k + 1 :, [j, i]]
+                    if swapped:  # (from the first value past the EP: here, or the next one when it is on p[k + 1])
+                        a = k + 1 if abs(p[k + 1] - ep.p) > 1e-9 * max(1.0, abs(ep.p)) else k + 2
+                        on[:, a:, [i, j]] = on[:, a:, [j, i]]
+    for ep in list(found):  # an EP on an output value and a second one of the pair beside it
+        second = _beside(family, param, values, p, lam, U, on, ep, found)
+        if second is not None:
+            found.append(second)
     return found + _bubbles(family, param, values, p, lam, U, on, scale)
+
+
+def _beside(family, param, values, p, lam, U, on, ep: BranchEP, found) -> BranchEP | None:
+    """For an EP exactly at an output value ``p[k]``, a second EP of the same pair between ``p[k]`` and a
+    neighbour: where the discriminant there has not the sign that ``D ~ 4 gamma (p - p_EP)`` (``gamma`` the
+    EP's splitting coefficient) gives it just beside the EP. Refined; the pair's order reversed across the two."""
+    at = np.flatnonzero(np.abs(p - ep.p) <= 1e-9 * max(1.0, abs(ep.p)))
+    if not at.size or at[0] in (0, len(p) - 1) or ep.point is None:
+        return None
+    k, (i, j) = int(at[0]), ep.branches
+    gamma = complex(ep.point.splitting.get(param, np.nan)).real
+    D = ((lam[:, i] - lam[:, j]) ** 2).real
+    for m in (k + 1, k - 1):
+        h = p[m] - p[k]
+        if not np.isfinite(gamma) or gamma == 0 or np.sign(D[m]) == np.sign(gamma * h):
+            continue
+        c = (D[m] - 4 * gamma * h) / h**2  # D = 4 gamma (p - p_k) + c (p - p_k)^2 through the value at p[m]
+        t = float(np.clip(-4 * gamma / (c * h), 0.0, 1.0))
+        guess = lam[k, i] + t * ((lam[m, i] + lam[m, j]) / 2 - lam[k, i])
+        second = refine(family, param, values, p[k] + t * h, guess, None, bracket=(p[k], p[m]))
+        tol = 1e-9 * max(1.0, abs(second.p))
+        if not second.success or any(abs(e.p - second.p) <= tol and {i, j} == set(e.branches) for e in found):
+            return None
+        second.branches = (i, j)
+        _reverse_order(lam, U, on, min(k, m) - 1 if m > k else m, max(k, m) + 1 if m < k else m, i, j)
+        return second
+    return None
+
+
+def _reverse_order(lam, U, on, before: int, after: int, i: int, j: int) -> None:
+    """Across two EPs of a pair between ``before`` and ``after`` the convention, applied twice, reverses the
+    pair's order along its axis (across it, for mirror images off the axis): their tails exchanged if not."""
+    if before < 0 or after >= len(lam):
+        return
+    a = 0 if on[0, before, i] == on[0, before, j] else 1
+    real_part = (a == 0) == bool(on[a, before, i])
+    along = (lambda z: z.real) if real_part else (lambda z: z.imag)
+    if np.sign(along(lam[before, i] - lam[before, j])) == np.sign(along(lam[after, i] - lam[after, j])):
+        lam[after:, [i, j]] = lam[after:, [j, i]]
+        U[after:, :, [i, j]] = U[after:, :, [j, i]]
+        on[:, after:, [i, j]] = on[:, after:, [j, i]]
 
 
 def _bubbles(family, param, values, p, lam, U, on, scale) -> list[BranchEP]:
@@ -278,21 +327,15 @@ def _bubbles(family, param, values, p, lam, U, on, scale) -> list[BranchEP]:
         if not all(ep.success for ep in pair) or abs(pair[0].p - pair[1].p) <= 1e-9 * abs(p[k + 1] - p[k]):
             continue
         found += pair
-        # the order of the pair along its axis (across it, for mirror images off the axis) reverses across two EPs
-        a = axes[0]
-        real_part = (a == 0) == bool(on[a, k, i])
-        along = (lambda z: z.real) if real_part else (lambda z: z.imag)
-        if np.sign(along(lam[k, i] - lam[k, j])) == np.sign(along(lam[k + 1, i] - lam[k + 1, j])):
-            lam[k + 1 :, [i, j]] = lam[k + 1 :, [j, i]]
-            U[k + 1 :, :, [i, j]] = U[k + 1 :, :, [j, i]]
-            on[:, k + 1 :, [i, j]] = on[:, k + 1 :, [j, i]]
+        _reverse_order(lam, U, on, k, k + 1, i, j)
     return found
 
 
-def _ep_between(family, param, values, p, lam, U, k, i, j) -> tuple[BranchEP | None, bool]:
+def _ep_between(family, param, values, p, lam, U, k, i, j, found) -> tuple[BranchEP | None, bool]:
     """The EP of branches ``i, j`` between ``p[k]`` and ``p[k + 1]``: the zero of the discriminant
     ``(lam_i - lam_j)^2`` (linear there) as the estimate, Newton on the Jordan chain, the convention
-    (the branches' tails exchanged in place where the matching went the other way: returns whether)."""
+    (the branches' tails exchanged in place where the matching went the other way: returns whether).
+    None for no EP, or one in ``found`` already (an EP on an output value is seen from both sides)."""
     D = (lam[k : k + 2, i] - lam[k : k + 2, j]) ** 2
     w = float(np.clip(D[0].real / (D[0].real - D[1].real), 0.0, 1.0)) if D[0].real != D[1].real else 0.5
     q = p[k] + w * (p[k + 1] - p[k])
@@ -301,29 +344,33 @@ def _ep_between(family, param, values, p, lam, U, k, i, j) -> tuple[BranchEP | N
     u = U[k + (w > 0.5), :, i]
     lo, hi = p[max(k - 1, 0)], p[min(k + 2, len(p) - 1)]
     ep = refine(family, param, values, q, guess, u, bracket=(lo, hi))
-    if not ep.success:  # no EP: the pair crossed the axis at a value (a DP there, or a transversal crossing)
-        return None, False
+    tol = 1e-9 * max(1.0, abs(ep.p))
+    if not ep.success or any(abs(e.p - ep.p) <= tol and {i, j} == set(e.branches) for e in found):
+        return None, False  # no EP (the pair crossed the axis at a value: a DP, or transversally), or a known one
     ep.branches = (int(i), int(j))
     # the arclength convention: the branch leaves the EP in the direction i (lam_before - lam_EP)
-    before = k if p[k] != ep.p else max(k - 1, 0)
-    after = k + 1
-    away = 1j * (lam[before, i] - ep.eigenvalue)
-    stay = (np.conj(away) * (lam[after, i] - ep.eigenvalue)).real
-    swap = (np.conj(away) * (lam[after, j] - ep.eigenvalue)).real
-    if swap > stay:  # the matching went the other way: the branches' tails exchanged
-        lam[after:, [i, j]] = lam[after:, [j, i]]
-        U[after:, :, [i, j]] = U[after:, :, [j, i]]
-    for m in range(len(p)):  # an EP exactly at an output value: both branches hold it there
-        if abs(p[m] - ep.p) <= 1e-12 * max(1.0, abs(ep.p)) and ep.success:
-            lam[m, [i, j]] = ep.eigenvalue
-            u_ep = ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector)
-            U[m, :, i] = U[m, :, j] = u_ep
-    return ep, bool(swap > stay)
+    step = np.sign(p[-1] - p[0])
+    at = np.flatnonzero(np.abs(p - ep.p) <= tol)  # an EP exactly at an output value: both branches hold it
+    before = np.flatnonzero(step * (p - ep.p) < -tol)
+    after = np.flatnonzero(step * (p - ep.p) > tol)
+    swapped = False
+    if before.size and after.size:
+        b, a = before[-1], after[0]
+        away = 1j * (lam[b, i] - ep.eigenvalue)
+        stay = (np.conj(away) * (lam[a, i] - ep.eigenvalue)).real
+        swapped = bool((np.conj(away) * (lam[a, j] - ep.eigenvalue)).real > stay)
+        if swapped:  # the matching went the other way: the branches' tails exchanged
+            lam[a:, [i, j]] = lam[a:, [j, i]]
+            U[a:, :, [i, j]] = U[a:, :, [j, i]]
+    for m in at:
+        lam[m, [i, j]] = ep.eigenvalue
+        U[m, :, i] = U[m, :, j] = ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector)
+    return ep, swapped
 
 
 def krein_signs(family, param: str, values: Mapping[str, float], p: np.ndarray, lam: np.ndarray, U: np.ndarray):
     """Krein signs ``sign Im(u^H L_lam u)`` of the imaginary eigenvalues of a gyroscopic family (an object
-    array ``(N, m)``, None elsewhere), all at once; ``family.krein`` decides for other families."""
+    array ``(N, m)``, None elsewhere), all at once."""
     out = np.full(lam.shape, None, dtype=object)
     gyroscopic = getattr(family, "is_gyroscopic", None)
     if gyroscopic is None or not all(gyroscopic({**values, param: q}) for q in (p[0], p[-1])):
@@ -331,8 +378,7 @@ def krein_signs(family, param: str, values: Mapping[str, float], p: np.ndarray, 
     mats = _Coefficients(family, param, values).at(p)
     on_axis = np.abs(lam.real) <= 1e-9 * np.maximum(1.0, np.abs(lam))
     d = mats.shape[1] - 1
-    # u^H A_j u for every coefficient, value and branch
-    quad = np.einsum("kni,kjnm,kmi->kji", U.conj(), mats, U)
+    quad = np.einsum("kni,kjnm,kmi->kji", U.conj(), mats, U)  # u^H A_j u for every value, coefficient, branch
     L_lam = sum(j * lam ** (j - 1) * quad[:, j] for j in range(1, d + 1))
     signs = np.sign(L_lam.imag).astype(int)
     out[on_axis & (signs != 0)] = signs[on_axis & (signs != 0)]

@@ -12,7 +12,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
-from .errors import InvalidInputError
+from .errors import InvalidInputError, PathfollowError
 
 __all__ = ["Coefficient", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
 
@@ -155,7 +155,19 @@ class Coefficient:
         at_zero = at_zero if isinstance(at_zero, (list, tuple)) else [at_zero]
         shape = self.value(values).shape
         factorial = np.cumprod([1.0, *range(1, len(terms))])
-        return np.array([np.asarray(t.full()).reshape(shape, order="F") / f for t, f in zip(at_zero, factorial)])
+        B = np.array([np.asarray(t.full()).reshape(shape, order="F") / f for t, f in zip(at_zero, factorial)])
+        # a trace is believed only where it reproduces the callable (numpy casts a symbol written into a float
+        # array to nan, say): at the given value and at another
+        for q0 in (values[name], values[name] + 1.0):
+            try:
+                direct = np.asarray(self.value({**values, name: q0}))
+            except PathfollowError:
+                return None
+            series = np.tensordot(q0 ** np.arange(len(B)), B, axes=1)
+            if not np.all(np.isfinite(series)) or not np.allclose(series, direct, rtol=1e-12, atol=1e-12 * (
+                    1 + np.abs(direct).max())):
+                return None
+        return B
 
     def symbolic(self, symbols: Mapping[str, ca.SX]) -> ca.SX | None:
         """The matrix as a CasADi expression of the parameter symbols, or None when it cannot be traced

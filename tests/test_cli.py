@@ -123,7 +123,8 @@ def test_campbell_with_failed_branches_exits_1_naming_them(tmp_path, capsys, mon
 
     module = importlib.import_module("pathfollow.campbell")  # (pathfollow.campbell is the function)
     real = module.campbell
-    monkeypatch.setattr(module, "campbell", lambda *a, **k: real(*a, max_steps=2, **k))  # every branch runs out of steps
+    # every branch runs out of steps
+    monkeypatch.setattr(module, "campbell", lambda *a, **k: real(*a, method="arclength", max_steps=2, **k))
     path = tmp_path / "cd.csv"
     assert main(["campbell", "shaft", "--span", "0:3", "--points", "11", "--out", str(path), "--quiet"]) == 1
     err = capsys.readouterr().err
