@@ -126,11 +126,6 @@ class _UsageError(Exception):
     """Bad command-line input: reported in one line, exit code 2."""
 
 
-_WIDEST = 1e8
-"""Widest --span / --window the eigen-branch continuation can follow: its first step is at most
-0.02 and its smallest step 1e-10 of the range (``follow_eigenvalue``), so beyond 2e8 they clash."""
-
-
 def _range(text: str, what: str, strict: bool = True) -> tuple[float, float]:
     try:
         a, b = (float(v) for v in text.split(":"))
@@ -140,11 +135,6 @@ def _range(text: str, what: str, strict: bool = True) -> tuple[float, float]:
         raise _UsageError(f"{what} {text}: both ends must be finite numbers")
     if b < a or (strict and a == b):
         raise _UsageError(f"{what} {text}: need A < B (an increasing range), e.g. {what} {min(a, b):g}:{max(a, b):g}")
-    if strict and b - a > _WIDEST:
-        raise _UsageError(
-            f"{what} {text} is {b - a:.3g} wide; eigenvalue branches can be followed over at most {_WIDEST:.0e} "
-            "(the steps are fractions of the range): choose a narrower range around the values of interest"
-        )
     return a, b
 
 

@@ -201,7 +201,7 @@ def follow_eigenvalue(
     # matrices (a fine mesh, ||L|| ~ 1/h^2) need a tolerance relative to it
     scale = rounding_scale(family, complex(lam0), {**values, param: a})
     settings = ContinuationSettings(
-        ds=min(0.02, width / 40), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
+        ds=max(min(0.02, width / 40), 1e-9 * width), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
         detect_branch_points=False, newton_tol=max(1e-10, 1e3 * np.finfo(float).eps * scale),
     )
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)

@@ -176,7 +176,6 @@ def test_graph_failures_name_failed_eps_dps_and_cuts():
     (["demo", "--save", "no/such/dir/b.json"], "does not exist"),
     (["demo", "--save", "b.txt"], ".npz or .json"),
     (["reproduce", "--out", "no/such/dir"], "does not exist"),
-    (["eps", "shaft", "--window", "0:1e9"], "narrower"),
     (["eps", "shaft", "--window", "0:inf"], "finite"),
 ])
 def test_bad_input_is_refused_before_any_work(capsys, monkeypatch, tmp_path, argv, message):
@@ -192,6 +191,13 @@ def test_bad_input_is_refused_before_any_work(capsys, monkeypatch, tmp_path, arg
     assert main(argv) == 2
     assert message in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+def test_a_huge_window_is_computed_not_refused(capsys):
+    # the branches' steps are fractions of the range: a range of 1e9 gives an answer (or says per DP why not)
+    code = main(["eps", "shaft", "--window", "0:1e9", "--quiet"])
+    err = capsys.readouterr().err
+    assert code in (0, 1) and "internal error" not in err and "Traceback" not in err
 
 
 def test_an_extreme_perturbation_fails_per_dp_with_exit_1(capsys):
