@@ -11,9 +11,8 @@ import scipy.sparse as sp
 
 from .continuation import Continuation
 from .errors import InvalidInputError, PathfollowError
-from .exceptional import ExceptionalPoint, _finish, _geometric_gap, _newton
+from .exceptional import ExceptionalPoint, _finish, _left_and_gap, _newton
 from .jordan import JordanSystem, _norm
-from .linalg import null_space
 from .settings import ContinuationSettings
 
 __all__ = ["EPCurve", "track_ep"]
@@ -143,9 +142,7 @@ def _follow(
                 stop["why"] = "renormalise"
                 return True
             values = values_at(x, run.p)
-            L = family.matrix(ll, values)
-            w = null_space(L, 1, transpose=True)[:, 0]
-            gap, _ = _geometric_gap(family, ll, values, L, uu, w)
+            _, gap, _ = _left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)
             if gap < gap_stop:
                 stop["why"] = "dp"
                 return True

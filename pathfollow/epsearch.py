@@ -588,7 +588,8 @@ def _polish(family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
 
 def _locate_dp(family, values: Mapping[str, float], lam: float, plane, tol: float = 1e-12, max_iter: int = 30):
     """A real DP of the family near ``(values, lam)``: a real ``lam`` and ``plane`` values where ``L(lam)`` has a
-    two-dimensional null space. Returns ``(params, lam, residual)`` or None when Gauss-Newton does not converge.
+    two-dimensional null space. Returns ``(params, lam, gap)`` (the relative second singular value) or None when
+    Gauss-Newton does not converge.
 
     Method: the bordered matrix ``[[L, B], [C^T, 0]]`` (``B``, ``C`` the left and right singular vectors of the
     two smallest singular values at the start) is regular near the DP, and its solution block ``S`` (2 x 2,
@@ -614,7 +615,6 @@ def _locate_dp(family, values: Mapping[str, float], lam: float, plane, tol: floa
     uu, _, vh = np.linalg.svd(L)
     B, C = uu[:, -2:], vh[-2:].conj().T
     scale = max(np.linalg.norm(dense(family.dlam(z[2], at(z))) @ C, 2) * max(1.0, abs(z[2])), 1e-300)
-    res = np.inf
     for _ in range(max_iter):
         v = at(z)
         L = dense(family.matrix(z[2], v))
@@ -625,7 +625,6 @@ def _locate_dp(family, values: Mapping[str, float], lam: float, plane, tol: floa
         except np.linalg.LinAlgError:
             return None
         V, S, W = sol[:n], sol[n:], solT[:n]
-        res = float(np.abs(S).max()) / scale
         derivs = [dense(family.dparam(x, z[2], v)), dense(family.dparam(y, z[2], v)), dense(family.dlam(z[2], v))]
         J = np.column_stack([(-W.T @ D @ V).ravel() for D in derivs])
         J, r = np.vstack([J.real, J.imag]), np.r_[S.ravel().real, S.ravel().imag]

@@ -110,14 +110,16 @@ def _real_direction(z: np.ndarray) -> np.ndarray:
     return z / np.linalg.norm(z)
 
 
-def _geometric_gap(family, lam: complex, values, L, u: np.ndarray, w: np.ndarray) -> tuple[float, float]:
-    """``(gap, floor)``: the second smallest singular value of ``L`` (for sparse ``L``, the smallest of
-    the bordered ``[[L, s w], [s u^H, 0]]``) over ``s = max(1, |lam|) |L_lam u| / |u|``, which makes it
-    a relative distance in eigenvalue units (zero at a DP); ``floor`` is the noise level."""
-    scale = max(1.0, abs(lam)) * np.linalg.norm(family.dlam(lam, values) @ u) / np.linalg.norm(u)
+def _left_and_gap(L, L1, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """The unit left null vector ``w`` of ``L`` and ``(gap, floor)``: the second smallest singular value of
+    ``L`` (for sparse ``L``, the smallest of the bordered ``[[L, s w], [s u^H, 0]]``) over
+    ``s = max(1, |lam|) |L_lam u| / |u|``, which makes it a relative distance in eigenvalue units (zero at
+    a DP); ``floor`` is the noise level. One SVD when ``L`` is dense."""
+    scale = max(1.0, abs(lam)) * np.linalg.norm(L1 @ u) / np.linalg.norm(u)
     if not sp.issparse(L):
-        s = np.linalg.svd(L, compute_uv=False)
-        return float(s[-2] / scale), float(s[-1] / scale)
+        left, s, _ = np.linalg.svd(L)
+        return left[:, -1], float(s[-2] / scale), float(s[-1] / scale)
+    w = null_space(L, 1, transpose=True)[:, 0]
     n = L.shape[0]
     B = sp.bmat([[L, scale * w[:, None]], [scale * u.conj()[None, :] / np.linalg.norm(u), None]], format="csc")
     lu = Factorization(B)
@@ -125,16 +127,15 @@ def _geometric_gap(family, lam: complex, values, L, u: np.ndarray, w: np.ndarray
     for _ in range(6):  # inverse iteration on B^H B for the smallest singular value of B
         y = lu.solve(y / np.linalg.norm(y))
         y = lu.solve(y.conj(), transpose=True).conj()
-    return float(1.0 / np.sqrt(np.linalg.norm(y)) / scale), float(np.finfo(float).eps)
+    return w, float(1.0 / np.sqrt(np.linalg.norm(y)) / scale), float(np.finfo(float).eps)
 
 
 def _finish(system: JordanSystem, x, values, free, c, iterations, history, status, message) -> ExceptionalPoint:
     fam = system.family
     u, v, lam = system.unpack(x)
     L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
-    w = null_space(L, 1, transpose=True)[:, 0]
     residual = system.relative_residual(x, values)
-    gap, floor = _geometric_gap(fam, lam, values, L, u, w)
+    w, gap, floor = _left_and_gap(L, L1, lam, u)
     defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
     denominator = np.vdot(w, L1 @ v + 0.5 * (L2 @ u))
     with np.errstate(all="ignore"):  # (infinite at a DP, where the denominator vanishes)
@@ -219,15 +220,15 @@ def locate_ep(
     if real:
         lam = complex(lam.real)
     system = JordanSystem(family, real, traced=traced)
-    L, L1 = family.matrix(lam, values), family.dlam(lam, values)
-    u, v, _, c = _start_vectors(L, L1, real)
-    if "eigenvector" in guess:
+    if "eigenvector" in guess:  # (the generalised vector solves a linear equation: Newton's first step finds it)
         u = np.asarray(guess["eigenvector"], dtype=complex)
         u = _real_direction(u) if real else u
         c = u / np.vdot(u, u)
         v = np.asarray(guess.get("generalized_eigenvector", np.zeros_like(u)))
         v = v.real if real else v.astype(complex)
         v = v - np.vdot(c, v) * u
+    else:
+        u, v, _, c = _start_vectors(family.matrix(lam, values), family.dlam(lam, values), real)
     return _newton(system, values, free, u, v, lam, c, tol, max_iter)
 
 
@@ -243,7 +244,9 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
         for k, p in zip(free, x[system.size :]):
             values[k] = float(p)
         R, Jw, Jp = system.evaluate(x, values, c, free)
-        history.append(system.relative_residual(x, values))
+        if not history:
+            norms = system.norms(x, values)
+        history.append(system.relative_residual(x, values, R, norms))
         if not np.all(np.isfinite(R)):
             status, message = "diverged", "the residual became non-finite"
             break

@@ -107,14 +107,28 @@ class JordanSystem:
             Jw = np.block([[A.real, -A.imag], [A.imag, A.real]])
         return np.r_[r.real, r.imag], Jw, np.r_[P.real, P.imag]
 
-    def relative_residual(self, x: np.ndarray, values: Mapping[str, float]) -> float:
-        """``max(|L u| / (|L| |u|), |L v + L_lam u| / (|L| |v| + |L_lam| |u|))`` in 1-norms."""
+    def norms(self, x: np.ndarray, values: Mapping[str, float]) -> tuple[float, float]:
+        """The 1-norms of ``L`` and ``L_lam`` at ``x``."""
+        lam = self.unpack(x)[2]
+        return _norm(self.family.matrix(lam, values)), _norm(self.family.dlam(lam, values))
+
+    def relative_residual(self, x: np.ndarray, values: Mapping[str, float], R: np.ndarray | None = None,
+                          norms: tuple[float, float] | None = None) -> float:
+        """``max(|L u| / (|L| |u|), |L v + L_lam u| / (|L| |v| + |L_lam| |u|))`` in 1-norms; from the residual
+        ``R`` of :meth:`evaluate` and the ``norms`` of :meth:`norms` when given (no matrix evaluated)."""
         u, v, lam = self.unpack(x)
-        L, L1 = self.family.matrix(lam, values), self.family.dlam(lam, values)
-        nL, n1 = _norm(L), _norm(L1)
+        n = self.n
+        if R is None:
+            L, L1 = self.family.matrix(lam, values), self.family.dlam(lam, values)
+            chain = np.r_[L @ u, L @ v + L1 @ u]
+            norms = _norm(L), _norm(L1)
+        else:
+            m = 2 * n + 2
+            chain = R[: 2 * n] if self.real else R[: 2 * n] + 1j * R[m : m + 2 * n]
+        nL, n1 = norms
         nu, nv = np.abs(u).sum(), np.abs(v).sum()
-        r1 = np.abs(L @ u).sum() / (nL * nu)
-        r2 = np.abs(L @ v + L1 @ u).sum() / (nL * nv + n1 * nu)
+        r1 = np.abs(chain[:n]).sum() / (nL * nu)
+        r2 = np.abs(chain[n:]).sum() / (nL * nv + n1 * nu)
         return float(max(r1, r2))
 
 
