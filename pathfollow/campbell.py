@@ -626,9 +626,12 @@ def _smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: fl
 def _checked_p_eval(p_eval, a: float, b: float) -> np.ndarray:
     """``p_eval`` as floats, strictly monotone from ``a`` towards ``b`` and inside the span, else an error."""
     try:
-        q = np.asarray(p_eval, dtype=float)
+        raw = np.asarray(p_eval)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"p_eval must be a sequence of real numbers: {exc}") from exc
+    if raw.size and raw.dtype.kind not in "biuf":
+        raise InvalidInputError(f"p_eval must hold real numbers, got {raw.dtype.name} values such as {raw.flat[0]!r}")
+    q = raw.astype(float)
     if q.ndim != 1 or q.size == 0 or not np.all(np.isfinite(q)):
         raise InvalidInputError(f"p_eval must be a non-empty 1-D sequence of finite numbers, got shape {q.shape}")
     lo, hi = min(a, b), max(a, b)

@@ -153,7 +153,7 @@ def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float) -> t
 
 
 def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], keep=None,
-                max_depth: int = 12, margin: float = 2.0, progress: bool | None = None):
+                max_depth: int = 12, margin: float = 2.0, progress: bool | None = None, max_rounds: int = 4):
     """Matched branches at ``p_eval``: eigenvalues ``(N, m)``, unit eigenvectors ``(N, n, m)``, the EPs on the
     path (each with ``branches``), columns in branch order, the start sorted by ``(Im, Re)``, and None or why
     the sweep stopped early (a model that cannot be evaluated beyond some value: ``N`` is then the values before).
@@ -162,8 +162,57 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequenc
     prediction is the first-order Taylor step at the start and the secant through the two previous
     values afterwards (both second-order accurate). A match is clear-cut when every branch's
     second-best cost is at least ``margin`` times its assigned one.
+
+    Fewer than 99 intervals are matched on their even subdivision into 200 or more. The result is checked
+    against the spectrum's symmetry: in a real family the branch holding the
+    conjugate of a branch's eigenvalue can change only at an EP of the pair. An interval where it does
+    otherwise was matched wrongly (a grid too coarse for the EPs in it): the sweep is redone with three
+    more values in each such interval, up to ``max_rounds`` times, and the result says so if it still fails.
     """
     p_eval = np.asarray(p_eval, dtype=float)
+    # identity is decided on at least 200 intervals when fewer than 99 are asked for (their even subdivision)
+    parts = int(np.ceil(200 / (len(p_eval) - 1))) if 1 < len(p_eval) < 100 else 1
+    grid = p_eval if parts == 1 else np.r_[
+        (p_eval[:-1, None] + np.outer(np.diff(p_eval), np.arange(parts) / parts)).ravel(), p_eval[-1]]
+    for _ in range(max_rounds):
+        lam, U, eps, failure = _sweep(family, param, values, grid, keep, max_depth, margin, progress)
+        bad = _unsymmetric(lam, grid[: len(lam)], eps)
+        if not bad:
+            break
+        extra = [grid[k] + (grid[k + 1] - grid[k]) * f for k in bad for f in (0.25, 0.5, 0.75)]
+        grid = np.array(sorted({*grid.tolist(), *extra}, reverse=bool(p_eval[-1] < p_eval[0])))
+    else:
+        where = ", ".join(f"({grid[k]:.6g}, {grid[k + 1]:.6g})" for k in bad[:3])
+        failure = failure or (f"identity uncertain between {param} = {where}: the conjugate pairs change without an EP "
+                              "(use a finer p_eval, or method='arclength')")
+    rows = np.flatnonzero(np.isin(grid[: len(lam)], p_eval))
+    return lam[rows], U[rows], eps, failure
+
+
+def _unsymmetric(lam: np.ndarray, p: np.ndarray, eps: list[BranchEP]) -> list[int]:
+    """Intervals where, for a real family (eigenvalues in conjugate pairs at every value), the branch holding
+    the conjugate of a complex branch's eigenvalue changes without an EP of it in between."""
+    if len(lam) < 2:
+        return []
+    tol = 1e-6 * max(1.0, float(np.max(np.abs(lam))))
+    dist = np.abs(lam[:, :, None] - lam[:, None, :].conj())  # (N, m, m): |lam_i - conj(lam_j)|
+    if np.any(dist.min(axis=2) > tol):
+        return []  # the branches are not closed under conjugation (a complex family, a window): nothing to check
+    partner = np.argmin(dist, axis=2)
+    # a complex eigenvalue whose conjugate one branch alone holds (not a doublet's: there either would do)
+    complex_ = (np.abs(lam.imag) > tol) & (np.sum(dist <= tol, axis=2) == 1)
+    bad = []
+    for k in np.flatnonzero(np.any((partner[1:] != partner[:-1]) & complex_[1:] & complex_[:-1], axis=1)):
+        lo, hi = min(p[k], p[k + 1]), max(p[k], p[k + 1])
+        changed = np.flatnonzero((partner[k + 1] != partner[k]) & complex_[k + 1] & complex_[k])
+        explained = {i for ep in eps if lo <= ep.p <= hi for i in ep.branches}
+        if not set(changed.tolist()) <= explained:
+            bad.append(int(k))
+    return bad
+
+
+def _sweep(family, param, values, p_eval, keep, max_depth, margin, progress):
+    """One predictor-corrector sweep (:func:`sweep_dense` without the symmetry check)."""
     coefs = _Coefficients(family, param, values)
     lam_all, U_all, mats_all = _spectra(coefs, p_eval)
     failure = coefs.failure
@@ -182,35 +231,43 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequenc
     if keep is not None:
         order = order[np.asarray(keep(first.lam[order]), dtype=bool)]
     first.take(order)
-    out = [first]
+    out, trail = [first], [first]  # the output values' spectra; all matched ones (refinements included), in order
+
+    def tangent(a: _Spectrum, b: _Spectrum) -> np.ndarray:
+        """The first-order prediction from ``a``'s slopes (computed, in ``a``'s branch order, if it has none)."""
+        if a.slope is None:
+            b0 = spectrum(None, a.p, slopes=True)
+            cost = np.abs(a.lam[:, None] - b0.lam[None, :]) + (1 - np.abs(a.U.conj().T @ b0.U) ** 2)
+            b0.take(linear_sum_assignment(cost)[1])
+            a.slope = b0.slope
+        return a.lam + (b.p - a.p) * a.slope
 
     def advance(prev: _Spectrum | None, a: _Spectrum, b: _Spectrum, depth: int, parent: float) -> _Spectrum:
         if prev is not None:
             predicted = a.lam + (a.lam - prev.lam) * (b.p - a.p) / (a.p - prev.p)
         else:
-            if a.slope is None:  # (a midpoint's): its slopes, its branch order kept
-                b0 = spectrum(None, a.p, slopes=True)
-                cost = np.abs(a.lam[:, None] - b0.lam[None, :]) + (1 - np.abs(a.U.conj().T @ b0.U) ** 2)
-                b0.take(linear_sum_assignment(cost)[1])
-                a = b0
-            predicted = a.lam + (b.p - a.p) * a.slope
+            predicted = tangent(a, b)
         cols, ambiguity = _match(predicted, a, b, scale)
         # refine while halving sharpens the match (second-order prediction: the ratio drops ~4x per halving)
         if ambiguity * margin > 1 and depth < max_depth and ambiguity < 0.8 * parent:
             mid = advance(prev, a, spectrum(None, (a.p + b.p) / 2), depth + 1, ambiguity)
             return advance(a, mid, b, depth + 1, ambiguity)
         b.take(cols)
+        trail.append(b)
         return b
 
     for k in progress_bar(range(1, len(p_eval)), desc="eig sweep", unit="value", progress=progress):
         out.append(advance(out[-2] if k > 1 else None, out[-1], spectrum(k), 0, np.inf))
-    lam = np.array([s.lam for s in out])
-    U = np.array([s.U for s in out])
-    eps = _path_eps(family, param, values, p_eval, lam, U, scale)
-    return lam, U, eps, failure
+    # EPs are sought on every matched value, the refinements too (where the match was ambiguous: near them)
+    rows = {id(s): r for r, s in enumerate(trail)}
+    lam, U = np.array([s.lam for s in trail]), np.array([s.U for s in trail])
+    sample = lambda q: _spectra(coefs, np.array([q]))[0][0]
+    eps = _path_eps(family, param, values, np.array([s.p for s in trail]), lam, U, scale, sample)
+    keep = [rows[id(s)] for s in out]
+    return lam[keep], U[keep], eps, failure
 
 
-def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: float) -> list[BranchEP]:
+def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: float, sample) -> list[BranchEP]:
     """The EPs between output values, refined; the two branches' tails swapped (in place) where the matching
     passed an EP against the arclength convention."""
     band = 1e-8 * scale
@@ -229,16 +286,13 @@ def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: f
                 if partners:
                     i, j = int(i), partners[0]
                     done.add((i, j))
-                    ep, swapped = _ep_between(family, param, values, p, lam, U, k, i, j, found)
+                    ep = _ep_between(family, param, values, p, lam, U, on, k, i, j, found)
                     found += [ep] if ep is not None else []
-                    if swapped:  # (from the first value past the EP: here, or the next one when it is on p[k + 1])
-                        a = k + 1 if abs(p[k + 1] - ep.p) > 1e-9 * max(1.0, abs(ep.p)) else k + 2
-                        on[:, a:, [i, j]] = on[:, a:, [j, i]]
     for ep in list(found):  # an EP on an output value and a second one of the pair beside it
         second = _beside(family, param, values, p, lam, U, on, ep, found)
         if second is not None:
             found.append(second)
-    return found + _bubbles(family, param, values, p, lam, U, on, scale)
+    return found + _bubbles(family, param, values, p, lam, U, on, scale, sample)
 
 
 def _beside(family, param, values, p, lam, U, on, ep: BranchEP, found) -> BranchEP | None:
@@ -268,6 +322,24 @@ def _beside(family, param, values, p, lam, U, on, ep: BranchEP, found) -> Branch
     return None
 
 
+def _rematch(lam, U, on, p, k: int, ep: BranchEP, param: str) -> None:
+    """The columns from ``p[k + 1]`` on re-assigned past ``ep`` (between ``p[k]`` and ``p[k + 1]``): the pair's
+    eigenvalues predicted there by the square-root law ``lam_EP +- sqrt(gamma (p - p_EP))`` of the EP, the
+    other branches' by the secant, matched by the Hungarian method. (The predictor of the sweep extrapolates
+    across the EP, where it is wrong; the pair's order within itself is the convention's business.)"""
+    a, (i, j) = k + 1, ep.branches
+    gamma = complex(ep.point.splitting.get(param, np.nan)) if ep.point is not None else np.nan
+    if not np.isfinite(gamma) or a >= len(p):
+        return
+    predicted = lam[k] + ((lam[k] - lam[k - 1]) * (p[a] - p[k]) / (p[k] - p[k - 1]) if k >= 1 else 0.0)
+    root = np.sqrt(gamma * (p[a] - ep.p))
+    predicted[[i, j]] = ep.eigenvalue + root, ep.eigenvalue - root
+    perm = linear_sum_assignment(np.abs(predicted[:, None] - lam[a][None, :]))[1]
+    pair = {int(perm[i]), int(perm[j])}
+    if pair != {i, j} or np.any(np.delete(perm, [i, j]) != np.delete(np.arange(len(perm)), [i, j])):
+        lam[a:], U[a:], on[:, a:] = lam[a:, perm], U[a:, :, perm], on[:, a:, perm]
+
+
 def _reverse_order(lam, U, on, before: int, after: int, i: int, j: int) -> None:
     """Across two EPs of a pair between ``before`` and ``after`` the convention, applied twice, reverses the
     pair's order along its axis (across it, for mirror images off the axis): their tails exchanged if not."""
@@ -282,89 +354,98 @@ def _reverse_order(lam, U, on, before: int, after: int, i: int, j: int) -> None:
         on[:, after:, [i, j]] = on[:, after:, [j, i]]
 
 
-def _bubbles(family, param, values, p, lam, U, on, scale) -> list[BranchEP]:
-    """Pairs of EPs between two output values: a pair on one axis at both (or off it, mirror images) whose
-    discriminant ``D = (lam_i - lam_j)^2`` dips through zero in between (a cubic through the four values
-    around the interval has two roots in it; tried where ``|D|`` has a local minimum). Each EP is refined;
-    across the two the branches exchange their order along the axis (the convention, applied twice)."""
+def _bubbles(family, param, values, p, lam, U, on, scale, sample) -> list[BranchEP]:
+    """Pairs of EPs between two values: a pair on one axis at both (or off it, mirror images) whose
+    discriminant ``D = (lam_i - lam_j)^2`` changes sign and back in between. Candidates are where a parabola
+    through three values around the interval dips through zero; the spectrum at its vertex
+    (``sample(q)``, every eigenvalue at ``q``) decides, and each EP is refined in its half. Across the two
+    the branches exchange their order along the axis (the convention, applied twice)."""
     found: list[BranchEP] = []
     N, m = lam.shape
     if N < 3:
         return found
     iu, ju = np.triu_indices(m, 1)
     D_all = ((lam[:, iu] - lam[:, ju]) ** 2).real  # (N, pairs)
-    size = np.abs(D_all)
     lo, hi = np.r_[0, np.arange(N - 2)], np.r_[np.arange(2, N), N - 1]  # the values around each interval
     sign = np.sign(D_all[:-1])
     e_m, e_0, e_1, e_2 = (sign * D_all[idx] for idx in (lo, slice(0, -1), slice(1, None), hi))
-    dips = np.zeros(e_0.shape, dtype=bool)
-    for a, b, c, shift in ((e_m, e_0, e_1, 1.0), (e_0, e_1, e_2, 0.0)):  # parabolas through three values
-        curve, slope = (a + c - 2 * b) / 2, (c - a) / 2
-        with np.errstate(all="ignore"):
-            vertex = -slope / (2 * curve)
-            dips |= (curve > 0) & (b - slope**2 / (4 * curve) < 0) & (vertex + shift > -0.5) & (vertex + shift < 1.5)
-    candidates = (size[:-1] <= (0.1 * scale) ** 2) & (sign == np.sign(D_all[1:])) & (sign != 0) & dips
-    for k, c in zip(*np.nonzero(candidates)):
+    h = (p[1:] - p[:-1])[:, None]  # in units of the interval: t = (p - p[k]) / h
+    t_m, t_2 = ((p[lo] - p[:-1])[:, None] / h), ((p[hi] - p[:-1])[:, None] / h)
+    vertex = np.full(e_0.shape, np.nan)
+    for (x0, y0), (x1, y1), (x2, y2) in (((t_m, e_m), (0.0, e_0), (1.0, e_1)), ((0.0, e_0), (1.0, e_1), (t_2, e_2))):
+        with np.errstate(all="ignore"):  # the parabola through three values (divided differences)
+            f01, f12 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
+            a = (f12 - f01) / (x2 - x0)
+            b = f01 - a * (x0 + x1)
+            c = y0 - a * x0**2 - b * x0
+            t = -b / (2 * a)
+            dips = (a > 0) & (c - b**2 / (4 * a) < 0) & (t > 0) & (t < 1)
+        vertex = np.where(dips & np.isnan(vertex), t, vertex)
+    candidates = (np.abs(D_all[:-1]) <= (0.1 * scale) ** 2) & (sign == np.sign(D_all[1:])) & (sign != 0)
+    for k, c in zip(*np.nonzero(candidates & np.isfinite(vertex))):
         i, j = int(iu[c]), int(ju[c])
-        axes = [a for a in (0, 1) if on[a, k, i] == on[a, k, j] == on[a, k + 1, i] == on[a, k + 1, j]]
-        if not axes:
+        if not any(on[a, k, i] == on[a, k, j] == on[a, k + 1, i] == on[a, k + 1, j] for a in (0, 1)):
             continue
-        D = ((lam[:, i] - lam[:, j]) ** 2).real
-        ks = np.arange(max(k - 1, 0), min(k + 2, N - 1) + 1)
-        t = (p[ks] - p[k]) / (p[k + 1] - p[k])
-        roots = np.roots(np.polyfit(t, D[ks], len(ks) - 1))
-        inside = np.sort([r.real for r in roots if abs(r.imag) <= 1e-9 and 0 < r.real < 1])
-        if len(inside) != 2:
-            continue
-        mean = (lam[k, i] + lam[k, j]) / 2, (lam[k + 1, i] + lam[k + 1, j]) / 2
+        t = float(np.clip(vertex[k, c], 0.1, 0.9))
+        q = p[k] + t * (p[k + 1] - p[k])
+        mean = (1 - t) * (lam[k, i] + lam[k, j]) / 2 + t * (lam[k + 1, i] + lam[k + 1, j]) / 2
+        z = sample(q)
+        z = z[np.argsort(np.abs(z - mean))[:2]]
+        D_q = ((z[0] - z[1]) ** 2).real
+        if np.sign(D_q) == sign[k, c]:
+            continue  # no bubble there
         pair = []
-        for r in inside:
-            ep = refine(family, param, values, p[k] + r * (p[k + 1] - p[k]), mean[0] + r * (mean[1] - mean[0]), None,
-                        bracket=(p[k], p[k + 1]))
+        for (p0, D0, l0), (p1, D1, l1) in (((p[k], D_all[k, c], lam[k, i]), (q, D_q, z.mean())),
+                                           ((q, D_q, z.mean()), (p[k + 1], D_all[k + 1, c], lam[k + 1, i]))):
+            w = D0 / (D0 - D1)  # the zero of D, linear in between
+            ep = refine(family, param, values, p0 + w * (p1 - p0), (lam[k, i] + lam[k, j]) / 2 if p0 == p[k] else
+                        z.mean(), None, bracket=(p0, p1))
             ep.branches = (i, j)
             pair.append(ep)
         if not all(ep.success for ep in pair) or abs(pair[0].p - pair[1].p) <= 1e-9 * abs(p[k + 1] - p[k]):
             continue
         found += pair
+        last = max(pair, key=lambda ep: ep.p * np.sign(p[-1] - p[0]))
+        for kk in (k, k + 1):
+            _rematch(lam, U, on, p, kk, last, param)
         _reverse_order(lam, U, on, k, k + 1, i, j)
     return found
 
-
-def _ep_between(family, param, values, p, lam, U, k, i, j, found) -> tuple[BranchEP | None, bool]:
+def _ep_between(family, param, values, p, lam, U, on, k, i, j, found) -> BranchEP | None:
     """The EP of branches ``i, j`` between ``p[k]`` and ``p[k + 1]``: the zero of the discriminant
-    ``(lam_i - lam_j)^2`` (linear there) as the estimate, Newton on the Jordan chain, the convention
-    (the branches' tails exchanged in place where the matching went the other way: returns whether).
-    None for no EP, or one in ``found`` already (an EP on an output value is seen from both sides)."""
+    ``(lam_i - lam_j)^2`` (linear there) as the estimate, Newton on the Jordan chain, the columns past it
+    re-matched (:func:`_rematch`) and the convention applied (the branches' tails exchanged in place where
+    the matching went the other way). None for no EP, or one in ``found`` already (an EP on an output
+    value is seen from both sides)."""
     D = (lam[k : k + 2, i] - lam[k : k + 2, j]) ** 2
     w = float(np.clip(D[0].real / (D[0].real - D[1].real), 0.0, 1.0)) if D[0].real != D[1].real else 0.5
-    q = p[k] + w * (p[k + 1] - p[k])
     mean = (lam[k : k + 2, i] + lam[k : k + 2, j]) / 2
-    guess = mean[0] + w * (mean[1] - mean[0])
-    u = U[k + (w > 0.5), :, i]
-    lo, hi = p[max(k - 1, 0)], p[min(k + 2, len(p) - 1)]
-    ep = refine(family, param, values, q, guess, u, bracket=(lo, hi))
+    for t in (w, 0.5, 0.15, 0.85):  # from the discriminant's zero, then across the interval (another EP is near)
+        ep = refine(family, param, values, p[k] + t * (p[k + 1] - p[k]), mean[0] + t * (mean[1] - mean[0]),
+                    U[k + (t > 0.5), :, i], bracket=(p[k], p[k + 1]))
+        if ep.success:
+            break
     tol = 1e-9 * max(1.0, abs(ep.p))
     if not ep.success or any(abs(e.p - ep.p) <= tol and {i, j} == set(e.branches) for e in found):
-        return None, False  # no EP (the pair crossed the axis at a value: a DP, or transversally), or a known one
+        return None  # no EP (the pair crossed the axis at a value: a DP, or transversally), or a known one
     ep.branches = (int(i), int(j))
     # the arclength convention: the branch leaves the EP in the direction i (lam_before - lam_EP)
     step = np.sign(p[-1] - p[0])
     at = np.flatnonzero(np.abs(p - ep.p) <= tol)  # an EP exactly at an output value: both branches hold it
     before = np.flatnonzero(step * (p - ep.p) < -tol)
     after = np.flatnonzero(step * (p - ep.p) > tol)
-    swapped = False
     if before.size and after.size:
         b, a = before[-1], after[0]
+        for kk in (a - 1, a):  # the interval with the EP, and the next (whose prediction extrapolated across it)
+            _rematch(lam, U, on, p, kk, ep, param)
         away = 1j * (lam[b, i] - ep.eigenvalue)
         stay = (np.conj(away) * (lam[a, i] - ep.eigenvalue)).real
-        swapped = bool((np.conj(away) * (lam[a, j] - ep.eigenvalue)).real > stay)
-        if swapped:  # the matching went the other way: the branches' tails exchanged
-            lam[a:, [i, j]] = lam[a:, [j, i]]
-            U[a:, :, [i, j]] = U[a:, :, [j, i]]
+        if (np.conj(away) * (lam[a, j] - ep.eigenvalue)).real > stay:  # the matching went the other way
+            lam[a:, [i, j]], U[a:, :, [i, j]], on[:, a:, [i, j]] = lam[a:, [j, i]], U[a:, :, [j, i]], on[:, a:, [j, i]]
     for m in at:
         lam[m, [i, j]] = ep.eigenvalue
         U[m, :, i] = U[m, :, j] = ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector)
-    return ep, swapped
+    return ep
 
 
 def krein_signs(family, param: str, values: Mapping[str, float], p: np.ndarray, lam: np.ndarray, U: np.ndarray):

@@ -256,3 +256,49 @@ def test_a_missing_file_is_named(tmp_path):
 def test_switch_branch_index_out_of_range():
     with pytest.raises(pf.InvalidInputError, match="out of range"):
         pf.switch_branch(BRANCH, 99)
+
+
+# ------------------------------------------------------------------ pf.campbell: p_eval, options, methods
+def _shaft():
+    from problems import shaft
+
+    return shaft.family()
+
+
+p_evals = st.one_of(
+    st.just([]),
+    st.just([0.0, 0.5, 0.5, 1.0]),  # a repeat
+    st.just([0.0, 1.0, 0.5]),  # goes back
+    st.just([0.0, 1.5]),  # outside the span (0, 1)
+    st.just([[0.0, 1.0]]),
+    st.lists(not_finite, min_size=1, max_size=3),
+    st.lists(st.text(min_size=1, max_size=2), min_size=1, max_size=2),
+)
+
+
+@FAST
+@given(p_evals, st.sampled_from(["auto", "arclength", "track", "eig"]))
+def test_campbell_names_a_malformed_p_eval_on_every_method(p_eval, method):
+    with pytest.raises(pf.InvalidInputError, match="p_eval"):
+        pf.campbell(_shaft(), "Omega", (0.0, 1.0), p_eval=p_eval, method=method)
+
+
+@pytest.mark.parametrize("method, options, match", [
+    ("eig", {"bogus": 1}, "takes no option"),
+    ("eig", {"max_steps": 10}, "takes no option"),
+    ("arclength", {"max_halvings": 3}, "takes no option"),
+    ("track", {"max_segments": 3}, "takes no option"),
+    ("eig", {"k": 2}, "window="),
+    ("nope", {}, "method must be"),
+])
+def test_campbell_refuses_options_its_method_does_not_take(method, options, match):
+    with pytest.raises(pf.InvalidInputError, match=match):
+        pf.campbell(_shaft(), "Omega", (0.0, 1.0), p_eval=[0.0, 1.0], method=method, **options)
+
+
+def test_eig_honours_the_window_and_refuses_a_singular_leading_matrix():
+    cd = pf.campbell(_shaft(), "Omega", (0.0, 1.0), p_eval=[0.0, 0.5, 1.0], method="eig", window=(0.0, 10.0))
+    assert len(cd.branches) == 2 and all(b.eigenvalue[0].imag >= 0 for b in cd.branches)
+    singular = pf.QuadraticFamily(np.diag([1.0, 0.0]), np.eye(2), lambda Omega: np.eye(2) * (1 + Omega))
+    with pytest.raises(pf.InvalidInputError, match="leading coefficient"):
+        pf.campbell(singular, "Omega", (0.0, 1.0), p_eval=[0.0, 1.0], method="eig")

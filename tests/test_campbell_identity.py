@@ -1,6 +1,7 @@
 """Branch identity of the perturbed Fig. 1 rotor against an independent fine dense sweep."""
 
 import numpy as np
+import pytest
 from scipy.optimize import linear_sum_assignment
 
 import pathfollow as pf
@@ -33,17 +34,18 @@ def test_fig1_branches_follow_the_reference_without_jumps():
             assert any(p_eval[k - 1] - 1e-9 <= q <= p_eval[k] + 1e-9 for q in ep_ps), f"branch {i} jumped near Omega = {p_eval[k]}"
 
 
-def test_eig_method_agrees_with_arclength():
+@pytest.mark.parametrize("m", [161, 77, 21])
+def test_eig_method_agrees_with_arclength_through_the_eps(m):
+    # both pass the EPs by one convention: the same branches along the whole span, and the same EPs
     fam = rotor6.family()
-    p_eval = np.linspace(0.0, 8.0, 161)
-    slow = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=p_eval)
+    p_eval = np.linspace(0.0, 8.0, m)
+    slow = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=p_eval, method="arclength")
     fast = pf.campbell(fam, "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=p_eval, method="eig")
-    # the same branches (matched at the start), equal up to their first EP, where identity becomes a convention
-    for a in slow.branches:
-        j = int(np.argmin([abs(b.eigenvalue[0] - a.eigenvalue[0]) for b in fast.branches]))
-        first_ep = min([ep.p for ep in a.exceptional_points], default=np.inf)
-        before = p_eval < first_ep - 0.05
-        assert np.abs(fast.branches[j].eigenvalue[before] - a.eigenvalue[before]).max() <= 1e-8
+    for a, b in zip(slow.branches, fast.branches):
+        assert np.abs(b.eigenvalue - a.eigenvalue).max() <= 1e-8
+    assert len(fast.exceptional_points) == len(slow.exceptional_points) == 6
+    for e, f in zip(slow.exceptional_points, fast.exceptional_points):
+        assert abs(e.p - f.p) <= 1e-12 * e.p and e.branches == f.branches
     for br in fast.branches:
         for p, lam, u in zip(br.p, br.eigenvalue, br.eigenvector):
             L = fam.matrix(lam, {"Omega": p, **rotor6.FIG1})
