@@ -219,12 +219,17 @@ def _sweep(family, param, values, p_eval, keep, max_depth, margin, progress):
     p_eval = p_eval[: len(lam_all)]  # (up to where the model could be evaluated)
     scale = max(1.0, float(np.max(np.abs(lam_all))))
 
+    # the values with a (numerically) multiple eigenvalue, all at once: only they need a smooth basis
+    gaps = np.abs(lam_all[:, :, None] - lam_all[:, None, :]) + np.where(np.eye(lam_all.shape[1], dtype=bool), np.inf, 0)
+    multiple = np.any(gaps <= 1e-7 * np.maximum(1.0, np.abs(lam_all))[:, :, None], axis=(1, 2))
+
     def spectrum(k: int | None, p: float | None = None, slopes: bool = False) -> _Spectrum:
         if k is None:
             s = _Spectrum(p, *(x[0] for x in _spectra(coefs, np.array([p]))))
         else:
             s = _Spectrum(p_eval[k], lam_all[k].copy(), U_all[k].copy(), mats_all[k])
-        return (s.with_slopes(coefs) if slopes else s).smooth(family, param, values)
+        s = s.with_slopes(coefs) if slopes else s
+        return s.smooth(family, param, values) if k is None or multiple[k] else s
 
     first = spectrum(0, slopes=True)
     order = np.lexsort((first.lam.real, first.lam.imag))
@@ -366,12 +371,15 @@ def _bubbles(family, param, values, p, lam, U, on, scale, sample) -> list[Branch
         return found
     iu, ju = np.triu_indices(m, 1)
     D_all = ((lam[:, iu] - lam[:, ju]) ** 2).real  # (N, pairs)
-    lo, hi = np.r_[0, np.arange(N - 2)], np.r_[np.arange(2, N), N - 1]  # the values around each interval
     sign = np.sign(D_all[:-1])
-    e_m, e_0, e_1, e_2 = (sign * D_all[idx] for idx in (lo, slice(0, -1), slice(1, None), hi))
-    h = (p[1:] - p[:-1])[:, None]  # in units of the interval: t = (p - p[k]) / h
-    t_m, t_2 = ((p[lo] - p[:-1])[:, None] / h), ((p[hi] - p[:-1])[:, None] / h)
-    vertex = np.full(e_0.shape, np.nan)
+    # intervals where a near pair keeps the sign of D at both ends: only they are looked at further
+    ks, cs = np.nonzero((np.abs(D_all[:-1]) <= (0.1 * scale) ** 2) & (sign == np.sign(D_all[1:])) & (sign != 0))
+    lo, hi = np.maximum(ks - 1, 0), np.minimum(ks + 2, N - 1)  # the values around each interval
+    s_ = sign[ks, cs]
+    e_m, e_0, e_1, e_2 = (s_ * D_all[idx, cs] for idx in (lo, ks, ks + 1, hi))
+    h = p[ks + 1] - p[ks]  # in units of the interval: t = (p - p[k]) / h
+    t_m, t_2 = (p[lo] - p[ks]) / h, (p[hi] - p[ks]) / h
+    vertex = np.full(ks.shape, np.nan)
     for (x0, y0), (x1, y1), (x2, y2) in (((t_m, e_m), (0.0, e_0), (1.0, e_1)), ((0.0, e_0), (1.0, e_1), (t_2, e_2))):
         with np.errstate(all="ignore"):  # the parabola through three values (divided differences)
             f01, f12 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
@@ -381,12 +389,13 @@ def _bubbles(family, param, values, p, lam, U, on, scale, sample) -> list[Branch
             t = -b / (2 * a)
             dips = (a > 0) & (c - b**2 / (4 * a) < 0) & (t > 0) & (t < 1)
         vertex = np.where(dips & np.isnan(vertex), t, vertex)
-    candidates = (np.abs(D_all[:-1]) <= (0.1 * scale) ** 2) & (sign == np.sign(D_all[1:])) & (sign != 0)
-    for k, c in zip(*np.nonzero(candidates & np.isfinite(vertex))):
+    for k, c, t in zip(ks, cs, vertex):
+        if not np.isfinite(t):
+            continue
         i, j = int(iu[c]), int(ju[c])
         if not any(on[a, k, i] == on[a, k, j] == on[a, k + 1, i] == on[a, k + 1, j] for a in (0, 1)):
             continue
-        t = float(np.clip(vertex[k, c], 0.1, 0.9))
+        t = float(np.clip(t, 0.1, 0.9))
         q = p[k] + t * (p[k + 1] - p[k])
         mean = (1 - t) * (lam[k, i] + lam[k, j]) / 2 + t * (lam[k + 1, i] + lam[k + 1, j]) / 2
         z = sample(q)
