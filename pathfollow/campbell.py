@@ -287,7 +287,7 @@ class CampbellDiagram:
         if self.family is None:
             return False
         values = {**self.family.resolve(self.fixed, free=(self.param,)), self.param: self.span[0]}
-        L = self.family.matrix(0.5772156649, values)
+        L = self.family.matrix(0.5772156649, values)  # (at a real lam of no particular significance)
         return not np.any((L.data if sp.issparse(L) else np.asarray(L)).imag)
 
     def _branch_events(self, i: int, band: float) -> list[StabilityEvent]:
@@ -692,7 +692,7 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
 
 _SETTINGS = frozenset(f.name for f in fields(ContinuationSettings))
 _METHODS = {
-    # name: (implementation, the options it takes, whether it takes starting eigenpairs)
+    # name: (implementation, the options it takes)
     "arclength": (_arclength, _SETTINGS | {"max_angle", "max_segments"}),
     "track": (_track, _SETTINGS | {"max_angle", "max_halvings", "renew_after", "labels"}),
     "eig": (_eig, frozenset({"progress", "max_depth", "margin"})),

@@ -285,6 +285,7 @@ class PolynomialFamily:
         self.n = next(iter(shapes.values()))[0]
         self.sparse = any(sp.issparse(c.value(probe)) for c in self.coefficients)
         self.degree = len(self.coefficients) - 1
+        self._expansions: dict[tuple, list | None] = {}
 
     # ----------------------------------------------------------------- parameters
     def resolve(self, values: Mapping[str, float] | None = None, free: Sequence[str] = ()) -> dict[str, float]:
@@ -355,7 +356,7 @@ class PolynomialFamily:
         """Every coefficient as an exact polynomial in ``name`` (see :meth:`Coefficient.expansion`), the
         others at ``values``; None when one is not (or is sparse). Cached per ``(name, values)``."""
         key = (name, tuple(sorted((k, v) for k, v in values.items() if k != name)))
-        cache = self.__dict__.setdefault("_expansions", {})
+        cache = self._expansions
         if key not in cache:
             if len(cache) >= 8:
                 cache.pop(next(iter(cache)))
