@@ -238,6 +238,9 @@ def _sweep(family, param, values, p_eval, keep, max_depth, margin, progress):
     first.take(order)
     out, trail = [first], [first]  # the output values' spectra; all matched ones (refinements included), in order
 
+    band = 1e-8 * scale
+    on_axes = lambda lam: np.stack([np.abs(lam.imag) <= band, np.abs(lam.real) <= band])
+
     def tangent(a: _Spectrum, b: _Spectrum) -> np.ndarray:
         """The first-order prediction from ``a``'s slopes (computed, in ``a``'s branch order, if it has none)."""
         if a.slope is None:
@@ -247,16 +250,22 @@ def _sweep(family, param, values, p_eval, keep, max_depth, margin, progress):
             a.slope = b0.slope
         return a.lam + (b.p - a.p) * a.slope
 
-    def advance(prev: _Spectrum | None, a: _Spectrum, b: _Spectrum, depth: int, parent: float) -> _Spectrum:
+    def advance(prev: _Spectrum | None, a: _Spectrum, b: _Spectrum, depth: int, parent: float,
+                stalls: int = 0) -> _Spectrum:
         if prev is not None:
             predicted = a.lam + (a.lam - prev.lam) * (b.p - a.p) / (a.p - prev.p)
         else:
             predicted = tangent(a, b)
         cols, ambiguity = _match(predicted, a, b, scale)
-        # refine while halving sharpens the match (second-order prediction: the ratio drops ~4x per halving)
-        if ambiguity * margin > 1 and depth < max_depth and ambiguity < 0.8 * parent:
-            mid = advance(prev, a, spectrum(None, (a.p + b.p) / 2), depth + 1, ambiguity)
-            return advance(a, mid, b, depth + 1, ambiguity)
+        # refine while the match is not clear-cut and halving sharpens it (the ratio drops ~4x per halving); where
+        # it does not, three levels more unless a branch reaches or leaves an axis (an EP on the path, where
+        # identity is a convention): a sharp veering needs a step below its width before the ratio drops
+        sharper = ambiguity < 0.8 * parent
+        if ambiguity * margin > 1 and depth < max_depth and (
+                sharper or stalls < 3 and not np.any(on_axes(a.lam) != on_axes(b.lam[cols]))):
+            stalls = 0 if sharper else stalls + 1
+            mid = advance(prev, a, spectrum(None, (a.p + b.p) / 2), depth + 1, ambiguity, stalls)
+            return advance(a, mid, b, depth + 1, ambiguity, stalls)
         b.take(cols)
         trail.append(b)
         return b
@@ -429,15 +438,23 @@ def _ep_between(family, param, values, p, lam, U, on, k, i, j, found) -> BranchE
     D = (lam[k : k + 2, i] - lam[k : k + 2, j]) ** 2
     w = float(np.clip(D[0].real / (D[0].real - D[1].real), 0.0, 1.0)) if D[0].real != D[1].real else 0.5
     mean = (lam[k : k + 2, i] + lam[k : k + 2, j]) / 2
-    for t in (w, 0.5, 0.15, 0.85):  # from the discriminant's zero, then across the interval (another EP is near)
-        ep = refine(family, param, values, p[k] + t * (p[k + 1] - p[k]), mean[0] + t * (mean[1] - mean[0]),
-                    U[k + (t > 0.5), :, i], bracket=(p[k], p[k + 1]))
-        if ep.success:
+    h = p[k + 1] - p[k]
+    known = lambda ep: any(abs(e.p - ep.p) <= 1e-9 * max(1.0, abs(ep.p)) and {i, j} == set(e.branches) for e in found)
+    # from the discriminant's zero, then across the interval (another EP may be near); in the interval, then in
+    # one interval's width beside it (values next to an EP may sit on the wrong side of the axis by rounding)
+    for bracket in ((p[k], p[k + 1]), (p[k] - h, p[k + 1] + h)):
+        for t, u in ((w, U[k + (w > 0.5), :, i]), (w, None), (0.5, None), (0.15, None), (0.85, None)):
+            # (the nearer value's eigenvector, then the null vector at the estimate: an eigenvector from the side
+            # off the axis is no start for a real EP)
+            ep = refine(family, param, values, p[k] + t * h, mean[0] + t * (mean[1] - mean[0]), u, bracket=bracket)
+            if ep.success and not known(ep):
+                break
+        if ep.success and not known(ep):
             break
-    tol = 1e-9 * max(1.0, abs(ep.p))
-    if not ep.success or any(abs(e.p - ep.p) <= tol and {i, j} == set(e.branches) for e in found):
+    if not ep.success or known(ep):
         return None  # no EP (the pair crossed the axis at a value: a DP, or transversally), or a known one
     ep.branches = (int(i), int(j))
+    tol = 1e-9 * max(1.0, abs(ep.p))
     # the arclength convention: the branch leaves the EP in the direction i (lam_before - lam_EP)
     step = np.sign(p[-1] - p[0])
     at = np.flatnonzero(np.abs(p - ep.p) <= tol)  # an EP exactly at an output value: both branches hold it

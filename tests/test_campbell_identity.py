@@ -34,7 +34,7 @@ def test_fig1_branches_follow_the_reference_without_jumps():
             assert any(p_eval[k - 1] - 1e-9 <= q <= p_eval[k] + 1e-9 for q in ep_ps), f"branch {i} jumped near Omega = {p_eval[k]}"
 
 
-@pytest.mark.parametrize("m", [161, 77, 21])
+@pytest.mark.parametrize("m", [161, 102, 101, 77, 21])
 def test_eig_method_agrees_with_arclength_through_the_eps(m):
     # both pass the EPs by one convention: the same branches along the whole span, and the same EPs
     fam = rotor6.family()
