@@ -19,10 +19,9 @@ quadratic predictions differ by more than that. Against fine dense sweeps of the
 An interval where stepping in the parameter is not safe is handed to
 :func:`~pathfollow.eigenbranch.follow_eigenvalue` (pseudo-arclength), which passes
 exceptional points by its documented convention and records them: where the eigenvalue
-reaches or leaves the real or the imaginary axis (in a real, gyroscopic or PT-symmetric family
-only an EP on the path can do that; every family is checked alike, and a plain crossing of an
-axis handed over costs little), where two branches land on one eigenpair, and where halving
-reaches its floor. Branches from a multiple starting eigenvalue leave it along the
+reaches or leaves the real axis of a real family, the imaginary axis of a gyroscopic one, or
+either axis of a family with complex coefficients (PT-symmetric ones among them): only an EP on
+the path can do that; where two branches land on one eigenpair; and where halving reaches its floor. Branches from a multiple starting eigenvalue leave it along the
 eigenvectors and slopes of its degenerate perturbation problem (the first interval goes to
 arclength continuation only where that problem does not separate them).
 """
@@ -271,6 +270,16 @@ def _shift(lam_pred: complex, lam_last: complex) -> complex:
     return lam_last + 1e-6 * max(1.0, abs(lam_last)) * (1 + 1j)
 
 
+def _axes(family, values: Mapping[str, float]) -> tuple[bool, bool]:
+    """Which of (the real, the imaginary) axis eigenvalues can reach or leave only at an EP: the real one of a
+    real family (its spectrum is closed under conjugation), the imaginary one too if it is gyroscopic (closed
+    under ``lam -> -conj(lam)``); both for a family with complex coefficients, which may be PT-symmetric (its
+    symmetry is not checked: a plain crossing of an axis handed over costs little where it is rare)."""
+    real = not any(np.any((A.data if sp.issparse(A) else np.asarray(A)).imag) for A in family.matrices(values))
+    gyroscopic = getattr(family, "is_gyroscopic", lambda values: False)(values)
+    return True, (gyroscopic or not real)
+
+
 def _on_axes(lam: complex) -> tuple[bool, bool]:
     tiny = 1e-8 * max(1.0, abs(lam))
     return abs(lam.imag) <= tiny, abs(lam.real) <= tiny
@@ -382,6 +391,7 @@ def track_branches(
     tol = max(1e-10, 1e3 * np.finfo(float).eps * rounding_scale(family, lam_max, {**values, param: p_eval[0]}))
     cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
     mac_min = cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
+    symmetric = _axes(family, {**values, param: p_eval[0]})
 
     def step(br: _Branch, p_to: float) -> bool:
         """Advance ``br`` from its last output value to ``p_to``; False to hand the interval over.
@@ -415,8 +425,8 @@ def track_branches(
                 level, done = level + 1, 2 * done
                 continue
             lam, u, solves = got
-            if _on_axes(lam) != _on_axes(lam_last):  # an EP on the path (a symmetry axis reached or left): arclength
-                return False  # passes it by its convention (a mere crossing of an axis, too: harmlessly)
+            if any(np.logical_and(symmetric, np.not_equal(_on_axes(lam), _on_axes(lam_last)))):
+                return False  # an EP on the path (a symmetry axis reached or left): arclength passes it by its convention
             if solves > renew_after:  # slow convergence: a shift nearer the branch for the next values
                 br.solve = None
             br.accept(q, lam, u, output=q == p_to)
