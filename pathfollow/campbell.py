@@ -25,7 +25,7 @@ from .errors import InvalidInputError, PathfollowError, PathfollowWarning
 from .progress import progress_bar
 from .settings import ContinuationSettings
 from .families import PolynomialFamily
-from .tracking import track_branches
+from .tracking import EigenpairCorrector, track_branches
 
 __all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "CampbellDiagram", "campbell", "initial_eigenpairs"]
 
@@ -167,15 +167,39 @@ class CampbellDiagram:
 
     # ----------------------------------------------------------------- evaluation of a branch at any p
     def eigenpair(self, i: int, p: float) -> tuple[complex, np.ndarray]:
-        """Branch ``i`` at ``p``: interpolated from its points, then corrected by Newton."""
+        """Branch ``i`` at ``p``: its own point there, else predicted from its points and corrected.
+
+        For a sparse polynomial family the corrector is the tracker's
+        (:class:`~pathfollow.tracking.EigenpairCorrector`: nonlinear Arnoldi from the prediction,
+        with one band or sparse LU of the ``n x n`` matrix ``L`` at the predicted eigenvalue), from
+        the cubic through the branch's four nearest points (fewer where an EP of the branch lies
+        between them and ``p``, whose square-root law no polynomial follows). Otherwise, and where
+        that corrector fails or turns away from the prediction, Newton at fixed ``p`` on the
+        real-ified ``(2n + 2)``-sized eigenpair system: small for a dense or a nonlinear family,
+        but a sparse LU of twice the size per iteration for a sparse one, which is what the fast
+        path avoids. The eigenvector has unit norm and the phase of the branch's neighbouring points.
+        """
+        return self._evaluate(i, p)
+
+    def _evaluate(self, i: int, p: float, known: Sequence[tuple[float, complex, np.ndarray]] = ()):
+        """:meth:`eigenpair`, with ``known`` exact points ``(q, lam, u)`` of the branch from earlier
+        evaluations joining its own in the prediction (a root search's iterates: each the best
+        predictor of the next)."""
         br = self.branches[i]
-        j = int(np.clip(np.searchsorted(br.p, p), 1, len(br.p) - 1))
-        w = (p - br.p[j - 1]) / (br.p[j] - br.p[j - 1])
+        j, w = self._bracket(br, p)
         if w in (0.0, 1.0):
             k = j - 1 if w == 0.0 else j
             return complex(br.eigenvalue[k]), br.eigenvector[k]
-        lam = (1 - w) * br.eigenvalue[j - 1] + w * br.eigenvalue[j]
-        u = (1 - w) * br.eigenvector[j - 1] + w * br.eigenvector[j]
+        fast = self._corrector()
+        prediction = _prediction(br, j, p, known) if fast is not None else None
+        if prediction is not None:
+            got = fast(p, *prediction)
+            if got is not None:
+                return got
+            lam, u = prediction  # Newton from the same prediction
+        else:
+            lam = (1 - w) * br.eigenvalue[j - 1] + w * br.eigenvalue[j]
+            u = (1 - w) * br.eigenvector[j - 1] + w * br.eigenvector[j]
         values = self.family.resolve(self.fixed, free=(self.param,))
         system = EigenSystem(self.family, self.param, values, u / np.vdot(u, u))
         x = system.pack(u / np.vdot(system.c, u), lam)
@@ -190,6 +214,27 @@ class CampbellDiagram:
             raise PathfollowError(f"branch {i} could not be evaluated at {self.param} = {p:.15g}")
         v, lam = system.unpack(X[:-1])
         return lam, v / np.linalg.norm(v)
+
+    @staticmethod
+    def _bracket(br: EigenBranch, p: float) -> tuple[int, float]:
+        """``(j, w)``: ``p`` lies between the branch's points ``j - 1`` and ``j``, at the fraction ``w`` (either order of ``br.p``)."""
+        step = 1.0 if br.p[-1] >= br.p[0] else -1.0
+        j = int(np.clip(np.searchsorted(step * br.p, step * p), 1, len(br.p) - 1))
+        return j, float((p - br.p[j - 1]) / (br.p[j] - br.p[j - 1]))
+
+    def _corrector(self):
+        """The tracker's corrector for a sparse polynomial family (built once), else None."""
+        if not hasattr(self, "_fast"):
+            fast = None
+            if isinstance(self.family, PolynomialFamily) and self.family.sparse:
+                values = self.family.resolve(self.fixed, free=(self.param,))
+                a, b = self.span
+                # between two points of a branch the prediction may be off by more than the tracker allows itself per
+                # step (it halves the step there); half a radian still tells a neighbour apart, whose eigenvector
+                # lies near the orthogonal complement of the branch's
+                fast = EigenpairCorrector(self.family, self.param, values, samples=(a, (a + b) / 2, b), max_angle=0.5)
+            self._fast = fast
+        return self._fast
 
     def _locate(self, f, a: float, b: float) -> float:
         return so.brentq(f, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps, maxiter=100)
@@ -213,6 +258,8 @@ class CampbellDiagram:
         return np.interp(grid, br.p, br.eigenvalue.real) + 1j * np.interp(grid, br.p, br.eigenvalue.imag)
 
     def _find_crossings(self) -> list[Crossing]:
+        """Sign changes of ``Im`` and ``Re`` of each pair's interpolated difference on their common grid,
+        each located by :meth:`_crossing_at`; pairs meeting at their shared EP are listed from its record."""
         out: list[Crossing] = [self._ep_crossing(ep) for ep in self.exceptional_points if len(ep.branches) == 2]
         scale = self._scale()
         tiny = 1e-9 * scale
@@ -228,7 +275,8 @@ class CampbellDiagram:
                     for a, b in _sign_changes(part(d), grid, 1e-6 * scale):
                         if any(min(a, b) - 1e-9 * width <= q <= max(a, b) + 1e-9 * width for q in shared):
                             continue  # the pair meets at its EP there (listed from the EP record)
-                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny)
+                        guess = _cubic_root(grid, part(d), a, b)
+                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny, guess)
                         if found is not None:
                             out.append(found)
                 for k in np.flatnonzero(np.abs(d) <= tiny):  # exactly at a computed point (a DP start)
@@ -247,26 +295,44 @@ class CampbellDiagram:
         signature = None if None in krein else ("definite" if krein[0] == krein[1] else "mixed")
         return Crossing("exceptional_point", ep.p, ep.eigenvalue, (i, j), krein, signature, ep)
 
-    def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny) -> Crossing | None:
-        f = lambda q: float(part(self.eigenpair(i, q)[0] - self.eigenpair(j, q)[0]))
+    def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny, guess=None) -> Crossing | None:
+        """The crossing of branches ``i`` and ``j`` in the bracket ``[a, b]`` of the difference's ``part``
+        (None when the exact difference does not change sign there: interpolation noise).
+
+        Located by :func:`_secant_root` from ``guess`` (the interpolating cubic's root and slope). Each
+        evaluation of the pair is kept: it predicts the branches at the next iterate (far better than
+        their points do, from the second iterate on), and the crossing is recorded from the eigenpairs
+        at the last one.
+        """
+        seen: dict[float, tuple[tuple[complex, np.ndarray], tuple[complex, np.ndarray]]] = {}
+        known: tuple[list, list] = ([], [])
+
+        def f(q: float) -> float:
+            if q not in seen:
+                seen[q] = tuple(self._evaluate(k, q, known[m]) for m, k in enumerate((i, j)))
+                for m in (0, 1):
+                    known[m].append((q, *seen[q][m]))
+            return float(part(seen[q][0][0] - seen[q][1][0]))
+
         try:
             fa, fb = f(a), f(b)
             if min(abs(fa), abs(fb)) <= tiny or fa * fb > 0:  # interpolation noise, not a crossing
                 return None
-            p = self._locate(f, a, b)
+            p = _secant_root(f, a, fa, b, fb, guess)
         except Exception as exc:
             log.info("could not locate a crossing of branches %d and %d: %s", i, j, exc)
             return None
-        li, lj = self.eigenpair(i, p)[0], self.eigenpair(j, p)[0]
+        (li, ui), (lj, uj) = seen[p]
         kind = "crossing" if abs(li - lj) <= 1e3 * tiny else kind_if_alone
         # (a crossing seen in both parts is found twice and listed once; two real eigenvalues, or two with equal
         # imaginary parts, cross in the real parts only)
         if kind == "frequency" and max(abs(li.imag), abs(lj.imag)) <= 1e3 * tiny:
             return None  # two real eigenvalues: their (zero) frequencies do not cross
-        return self._record(i, j, p, kind)
+        return self._record(i, j, p, kind, seen[p])
 
-    def _record(self, i: int, j: int, p: float, kind: str) -> Crossing:
-        (li, ui), (lj, uj) = self.eigenpair(i, p), self.eigenpair(j, p)
+    def _record(self, i: int, j: int, p: float, kind: str, pairs=None) -> Crossing:
+        """The crossing at ``p``, from the branches' eigenpairs there (``pairs``, evaluated when not given)."""
+        (li, ui), (lj, uj) = pairs if pairs is not None else (self.eigenpair(i, p), self.eigenpair(j, p))
         values = {**self.family.resolve(self.fixed, free=(self.param,)), self.param: p}
         ki, kj = self.family.krein(li, ui, values), self.family.krein(lj, uj, values)
         signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
@@ -535,6 +601,95 @@ def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list
     flips = np.flatnonzero(np.sign(values[big[:-1]]) != np.sign(values[big[1:]]))
     return [(float(grid[big[k]]), float(grid[big[k + 1]])) for k in flips]
 
+
+def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, np.ndarray] | None:
+    """The eigenpair of ``br`` at ``p`` (between its points ``j - 1`` and ``j``) by Lagrange interpolation
+    through the four points nearest ``p`` among the branch's own ``j - 2 .. j + 1`` and the exact ones
+    ``known`` (``(q, lam, u)``, phase-aligned with the branch), leaving out those an EP of the branch
+    separates from ``p``; None when an EP lies on that interval itself (near it the branch follows a
+    square-root law, not a polynomial)."""
+    eps = [ep.p for ep in br.exceptional_points]
+    lo, hi = sorted((float(br.p[j - 1]), float(br.p[j])))
+    if any(lo <= e <= hi for e in eps):
+        return None
+    points = [(float(br.p[k]), br.eigenvalue[k], br.eigenvector[k]) for k in range(max(0, j - 2), min(len(br.p), j + 2))]
+    points += [(float(q), lam, u) for q, lam, u in known]
+    chosen: list = []
+    for x, lam, u in sorted(points, key=lambda point: abs(point[0] - p)):
+        if len(chosen) < 4 and x != p and all(x != c[0] for c in chosen) and not any(min(p, x) <= e <= max(p, x) for e in eps):
+            chosen.append((x, lam, u))
+    x = np.array([c[0] for c in chosen])
+    weights = np.array([np.prod([(p - x[m]) / (x[k] - x[m]) for m in range(len(x)) if m != k]) for k in range(len(x))])
+    # sums of scaled vectors, not a matrix product: a BLAS call this small costs more in waking its threads
+    return complex(sum(w * c[1] for w, c in zip(weights, chosen))), sum(w * c[2] for w, c in zip(weights, chosen))
+
+
+def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> tuple[float, float]:
+    """A first guess of the root of the sampled ``values`` in the bracket ``[a, b]`` (points of the ascending
+    ``grid``) and the slope there: of the cubic through the four samples nearest the secant's root (its real
+    root in the bracket nearest that), else the secant's. The cubic's error is the fourth power of the
+    spacing: a guess within about 1e-6 of the root on a grid of a hundred values, where the secant is off by
+    the square."""
+    ka, kb = int(np.searchsorted(grid, a)), int(np.searchsorted(grid, b))
+    fa, fb = float(values[ka]), float(values[kb])
+    x_lin, slope = a - fa * (b - a) / (fb - fa), (fb - fa) / (b - a)
+    if grid.size < 4:
+        return x_lin, slope
+    k = int(np.clip(np.searchsorted(grid, x_lin) - 2, 0, grid.size - 4))
+    t = (grid[k : k + 4] - x_lin) / (b - a)
+    c = np.polyfit(t, values[k : k + 4], 3)
+    roots = np.roots(c)
+    roots = roots[(np.abs(roots.imag) <= 1e-12) & (roots.real >= (a - x_lin) / (b - a)) & (roots.real <= (b - x_lin) / (b - a))]
+    if roots.size == 0:
+        return x_lin, slope
+    r = float(roots.real[np.argmin(np.abs(roots.real))])
+    dc = float(np.polyval(np.polyder(c), r)) / (b - a)
+    return x_lin + r * (b - a), (dc if dc != 0 and np.isfinite(dc) else slope)
+
+
+def _secant_root(f, a: float, fa: float, b: float, fb: float, guess: tuple[float, float] | None = None,
+                 xtol: float = 1e-13, max_iter: int = 100) -> float:
+    """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``.
+
+    From ``guess = (x0, slope)``: a Newton step with that slope, then secant steps through the
+    last two iterates; the bracket shrinks to the last iterates of either sign. A step that
+    leaves the bracket, or is not below half the step before the last, is replaced by
+    bisection (Brent's safeguard: never much slower than bisection). From a cubic
+    interpolant's guess the root is reached in a handful of evaluations, where Brent's method
+    from the bracket's ends spends about ten. Returns the last point evaluated, once the next
+    step is below the tolerance (the error of superlinear iterates is about their next step)
+    or the bracket is: the caller keeps its evaluations.
+    """
+    lo, flo, hi, fhi = a, fa, b, fb
+    inside = lambda x: min(lo, hi) < x < max(lo, hi)
+    x, slope = guess if guess is not None else (np.nan, None)
+    if not (np.isfinite(x) and inside(x)):
+        x, slope = lo - flo * (hi - lo) / (fhi - flo), None
+    steps, prev = [abs(hi - lo), abs(hi - lo)], None
+    for _ in range(max_iter):
+        fx = f(x)
+        if fx == 0.0:
+            return x
+        if np.sign(fx) == np.sign(flo):
+            lo, flo = x, fx
+        else:
+            hi, fhi = x, fx
+        tol = xtol + 4 * np.finfo(float).eps * abs(x)
+        if abs(hi - lo) <= 2 * tol:
+            return x
+        if prev is not None and fx != prev[1]:
+            step = -fx * (x - prev[0]) / (fx - prev[1])
+        elif slope:
+            step = -fx / slope
+        else:
+            step = lo - flo * (hi - lo) / (fhi - flo) - x
+        if not inside(x + step) or abs(step) >= steps[-2] / 2:
+            step = (lo + hi) / 2 - x
+        elif abs(step) <= tol:
+            return x
+        steps.append(abs(step))
+        prev, x = (x, fx), x + step
+    raise PathfollowError(f"no root to {xtol:g} in [{a:.15g}, {b:.15g}] after {max_iter} evaluations")
 
 def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
     """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest ``shift``."""

@@ -40,7 +40,7 @@ import scipy.linalg.lapack as lapack
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import reverse_cuthill_mckee
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController, threadpool_limits
 from tqdm.auto import tqdm
 
 from scipy.optimize import linear_sum_assignment
@@ -51,7 +51,7 @@ from .eigenbranch import (
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily, _polynomial
 
-__all__ = ["track_branches"]
+__all__ = ["track_branches", "EigenpairCorrector"]
 
 log = logging.getLogger(__name__)
 
@@ -524,3 +524,110 @@ def _assemble(family, param: str, values: Mapping[str, float], br: _Branch, labe
     _continuous_phase(vectors)
     krein = np.array([family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam, vectors)], dtype=object)
     return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)
+
+
+_CONTROLLER: list = []
+
+
+def _inf_norm(A) -> float:
+    """``||A||_inf``; of a CSR matrix from its data by cumulative sums (no sparse temporaries)."""
+    if not sp.issparse(A):
+        return float(np.abs(A).sum(axis=1).max()) if np.size(A) else 0.0
+    A = A.tocsr()
+    sums = np.concatenate([[0.0], np.cumsum(np.abs(A.data))])
+    return float(np.max(sums[A.indptr[1:]] - sums[A.indptr[:-1]], initial=0.0))
+
+
+def _one_blas_thread():
+    """A context of one BLAS thread (a controller made once: ``threadpool_limits`` inspects the loaded
+    libraries at every call, which would cost more than a small evaluation)."""
+    if not _CONTROLLER:
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0].limit(limits=1, user_api="blas")
+
+
+class EigenpairCorrector:
+    """The eigenpair of a polynomial family nearest a prediction, at any value of one parameter.
+
+    The tracker's corrector made callable on its own, for evaluating branches between their
+    points (:meth:`pathfollow.CampbellDiagram.eigenpair` and the crossing search): the
+    nonlinear Arnoldi iteration :func:`_refine` from the predicted eigenvector, with
+    ``L(sigma)`` factorised at the predicted eigenvalue (a band LU where reverse Cuthill-McKee
+    finds a narrow band, as in :func:`track_branches`). From a good prediction that is one
+    cheap factorisation of the ``n x n`` complex ``L`` and a few solves, where Newton on the
+    real-ified eigenpair system factorises a ``(2n + 2)``-sized sparse matrix at every
+    iteration. The residual target is the tracker's (``1e3 eps`` times the size of the terms of
+    ``L(lam) u``, at least 1e-10): the eigenvalue is then as accurate as the arclength method's.
+
+    The coefficients at the last ``cache`` parameter values are kept: two branches evaluated
+    at one value (a crossing search) evaluate them once.
+
+    Parameters
+    ----------
+    family : PolynomialFamily
+    param : str
+        The parameter that varies from call to call.
+    values : mapping
+        The other parameters' values (``param``'s own, if given, is ignored).
+    samples : sequence of float
+        Values of ``param`` at which to read the coefficients' sparsity pattern (the span's
+        ends and middle, say) for the band; a pattern reaching outside that band at another
+        value is factorised by a general sparse LU there.
+    max_angle : float
+        A corrected eigenvector more than this angle (radians) from the predicted one is a
+        jump to another branch: the call returns None.
+    """
+
+    def __init__(self, family, param: str, values: Mapping[str, float], samples: Sequence[float] = (),
+                 max_angle: float = 0.2, cache: int = 8) -> None:
+        if not isinstance(family, PolynomialFamily):
+            raise InvalidInputError("EigenpairCorrector needs a polynomial family")
+        self.family, self.param, self.cache = family, param, int(cache)
+        self.values = {k: v for k, v in values.items() if k != param}
+        self.band = None
+        if family.sparse:
+            patterns = []
+            for p in samples:
+                try:
+                    patterns.append(family.matrices({**self.values, param: float(p)}))
+                except PathfollowError:
+                    pass
+            if patterns:
+                band = _Band(patterns)
+                self.band = band if band.narrow else None
+        self.cos_max = float(np.cos(max_angle))
+        self.mac_min = self.cos_max**2 - 1e-3
+        self._at: dict[float, tuple[_At, np.ndarray]] = {}
+
+    def at(self, p: float) -> tuple[_At, np.ndarray]:
+        """The coefficients at ``p`` (cached) and their infinity norms."""
+        p = float(p)
+        if p not in self._at:
+            if len(self._at) >= self.cache:
+                self._at.pop(next(iter(self._at)))
+            at = _At(self.family, {**self.values, self.param: p}, self.band)
+            self._at[p] = (at, np.array([_inf_norm(A) for A in at.mats]))
+        return self._at[p]
+
+    def __call__(self, p: float, lam_pred: complex, u_pred: np.ndarray) -> tuple[complex, np.ndarray] | None:
+        """``(lam, u)`` at ``p`` with ``|L(lam) u| <= tol``, ``|u| = 1``, the eigenvector within ``max_angle`` of
+        ``u_pred`` and in its phase (``u_pred^H u > 0``); None when the corrector fails or lands farther
+        (then use a more careful method). One BLAS thread, as in :func:`track_branches`."""
+        at, norms = self.at(p)
+        lam_pred = complex(lam_pred)
+        u_pred = np.asarray(u_pred, dtype=complex)
+        u_pred = u_pred / np.linalg.norm(u_pred)
+        scale = float(norms @ (abs(lam_pred) ** np.arange(len(norms))))  # rounding_scale, from cached norms
+        tol = max(1e-10, 1e3 * np.finfo(float).eps * scale)
+        try:
+            with _one_blas_thread():
+                got = _refine(at, lam_pred, u_pred, at.shift(lam_pred), tol, self.mac_min)
+        except PathfollowError:
+            return None
+        if got is None:
+            return None
+        lam, u, _ = got
+        phase = np.vdot(u_pred, u)
+        if abs(phase) < self.cos_max:
+            return None
+        return lam, u * (abs(phase) / phase)  # the prediction's phase
