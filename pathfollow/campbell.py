@@ -299,7 +299,7 @@ class CampbellDiagram:
         """The crossing of branches ``i`` and ``j`` in the bracket ``[a, b]`` of the difference's ``part``
         (None when the exact difference does not change sign there: interpolation noise).
 
-        Located by :func:`_secant_root` from ``guess`` (the interpolating cubic's root and slope). Each
+        Located by :func:`_secant_root` from ``guess`` (the interpolating cubic's root). Each
         evaluation of the pair is kept: it predicts the branches at the next iterate (far better than
         their points do, from the second iterate on), and the crossing is recorded from the eigenpairs
         at the last one.
@@ -624,48 +624,44 @@ def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, n
     return complex(sum(w * c[1] for w, c in zip(weights, chosen))), sum(w * c[2] for w, c in zip(weights, chosen))
 
 
-def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> tuple[float, float]:
+def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> float:
     """A first guess of the root of the sampled ``values`` in the bracket ``[a, b]`` (points of the ascending
-    ``grid``) and the slope there: of the cubic through the four samples nearest the secant's root (its real
-    root in the bracket nearest that), else the secant's. The cubic's error is the fourth power of the
-    spacing: a guess within about 1e-6 of the root on a grid of a hundred values, where the secant is off by
-    the square."""
+    ``grid``): the root of the cubic through the four samples nearest the secant's root (its real root in
+    the bracket nearest that), else the secant's. Where the difference is smooth on the grid's scale the
+    cubic's error is the fourth power of the spacing; at a veering it is not, and the guess is merely a
+    point inside the bracket (about a tenth of the spacing off on the README's FD string)."""
     ka, kb = int(np.searchsorted(grid, a)), int(np.searchsorted(grid, b))
     fa, fb = float(values[ka]), float(values[kb])
-    x_lin, slope = a - fa * (b - a) / (fb - fa), (fb - fa) / (b - a)
+    x_lin = a - fa * (b - a) / (fb - fa)
     if grid.size < 4:
-        return x_lin, slope
+        return x_lin
     k = int(np.clip(np.searchsorted(grid, x_lin) - 2, 0, grid.size - 4))
     t = (grid[k : k + 4] - x_lin) / (b - a)
-    c = np.polyfit(t, values[k : k + 4], 3)
-    roots = np.roots(c)
+    roots = np.roots(np.polyfit(t, values[k : k + 4], 3))
     roots = roots[(np.abs(roots.imag) <= 1e-12) & (roots.real >= (a - x_lin) / (b - a)) & (roots.real <= (b - x_lin) / (b - a))]
     if roots.size == 0:
-        return x_lin, slope
-    r = float(roots.real[np.argmin(np.abs(roots.real))])
-    dc = float(np.polyval(np.polyder(c), r)) / (b - a)
-    return x_lin + r * (b - a), (dc if dc != 0 and np.isfinite(dc) else slope)
+        return x_lin
+    return x_lin + float(roots.real[np.argmin(np.abs(roots.real))]) * (b - a)
 
 
-def _secant_root(f, a: float, fa: float, b: float, fb: float, guess: tuple[float, float] | None = None,
+def _secant_root(f, a: float, fa: float, b: float, fb: float, guess: float | None = None,
                  xtol: float = 1e-13, max_iter: int = 100) -> float:
-    """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``.
+    """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``, from ``guess``.
 
-    From ``guess = (x0, slope)``: a Newton step with that slope, then secant steps through the
-    last two iterates; the bracket shrinks to the last iterates of either sign. A step that
-    leaves the bracket, or is not below half the step before the last, is replaced by
-    bisection (Brent's safeguard: never much slower than bisection). From a cubic
-    interpolant's guess the root is reached in a handful of evaluations, where Brent's method
-    from the bracket's ends spends about ten. Returns the last point evaluated, once the next
-    step is below the tolerance (the error of superlinear iterates is about their next step)
-    or the bracket is: the caller keeps its evaluations.
+    Brent's method started inside the bracket: inverse quadratic interpolation through the
+    last three points (the bracket's ends and the guess to begin with), a secant step where
+    two values coincide; the bracket shrinks to the last points of either sign, and a step
+    that leaves it, or is not below half the step before the last, is replaced by bisection
+    (never much slower than bisection). From a guess a tenth of the bracket off, the
+    README's FD string needs six evaluations on average, where ``brentq`` from the ends
+    spends about twelve. Returns the last point evaluated, once the next step is below the
+    tolerance (the error of superlinear iterates is about their next step) or the bracket
+    is: the caller keeps its evaluations.
     """
     lo, flo, hi, fhi = a, fa, b, fb
     inside = lambda x: min(lo, hi) < x < max(lo, hi)
-    x, slope = guess if guess is not None else (np.nan, None)
-    if not (np.isfinite(x) and inside(x)):
-        x, slope = lo - flo * (hi - lo) / (fhi - flo), None
-    steps, prev = [abs(hi - lo), abs(hi - lo)], None
+    x = guess if guess is not None and np.isfinite(guess) and inside(guess) else lo - flo * (hi - lo) / (fhi - flo)
+    steps, points = [abs(hi - lo), abs(hi - lo)], [(a, fa), (b, fb)]
     for _ in range(max_iter):
         fx = f(x)
         if fx == 0.0:
@@ -677,18 +673,21 @@ def _secant_root(f, a: float, fa: float, b: float, fb: float, guess: tuple[float
         tol = xtol + 4 * np.finfo(float).eps * abs(x)
         if abs(hi - lo) <= 2 * tol:
             return x
-        if prev is not None and fx != prev[1]:
-            step = -fx * (x - prev[0]) / (fx - prev[1])
-        elif slope:
-            step = -fx / slope
+        points.append((x, fx))
+        (x0, f0), (x1, f1), (x2, f2) = points[-3:]
+        if f0 != f1 and f0 != f2 and f1 != f2:
+            step = x0 * f1 * f2 / ((f0 - f1) * (f0 - f2)) + x1 * f0 * f2 / ((f1 - f0) * (f1 - f2)) \
+                + x2 * f0 * f1 / ((f2 - f0) * (f2 - f1)) - x
+        elif f1 != f2:
+            step = -f2 * (x2 - x1) / (f2 - f1)
         else:
-            step = lo - flo * (hi - lo) / (fhi - flo) - x
+            step = (lo + hi) / 2 - x
         if not inside(x + step) or abs(step) >= steps[-2] / 2:
             step = (lo + hi) / 2 - x
         elif abs(step) <= tol:
             return x
         steps.append(abs(step))
-        prev, x = (x, fx), x + step
+        x = x + step
     raise PathfollowError(f"no root to {xtol:g} in [{a:.15g}, {b:.15g}] after {max_iter} evaluations")
 
 def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):

@@ -619,9 +619,16 @@ class EigenpairCorrector:
         u_pred = u_pred / np.linalg.norm(u_pred)
         scale = float(norms @ (abs(lam_pred) ** np.arange(len(norms))))  # rounding_scale, from cached norms
         tol = max(1e-10, 1e3 * np.finfo(float).eps * scale)
+        factored: list = []
+
+        def solve(b: np.ndarray) -> np.ndarray:  # factorised on first use: a prediction this good needs no solve
+            if not factored:
+                factored.append(at.shift(lam_pred))
+            return factored[0](b)
+
         try:
             with _one_blas_thread():
-                got = _refine(at, lam_pred, u_pred, at.shift(lam_pred), tol, self.mac_min)
+                got = _refine(at, lam_pred, u_pred, solve, tol, self.mac_min)
         except PathfollowError:
             return None
         if got is None:
