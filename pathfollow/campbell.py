@@ -299,7 +299,7 @@ class CampbellDiagram:
         """The crossing of branches ``i`` and ``j`` in the bracket ``[a, b]`` of the difference's ``part``
         (None when the exact difference does not change sign there: interpolation noise).
 
-        Located by :func:`_secant_root` from ``guess`` (the interpolating cubic's root). Each
+        Located by :func:`_bracketed_root` from ``guess`` (the interpolating cubic's root). Each
         evaluation of the pair is kept: it predicts the branches at the next iterate (far better than
         their points do, from the second iterate on), and the crossing is recorded from the eigenpairs
         at the last one.
@@ -318,7 +318,7 @@ class CampbellDiagram:
             fa, fb = f(a), f(b)
             if min(abs(fa), abs(fb)) <= tiny or fa * fb > 0:  # interpolation noise, not a crossing
                 return None
-            p = _secant_root(f, a, fa, b, fb, guess)
+            p = _bracketed_root(f, a, fa, b, fb, guess)
         except Exception as exc:
             log.info("could not locate a crossing of branches %d and %d: %s", i, j, exc)
             return None
@@ -644,7 +644,7 @@ def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> flo
     return x_lin + float(roots.real[np.argmin(np.abs(roots.real))]) * (b - a)
 
 
-def _secant_root(f, a: float, fa: float, b: float, fb: float, guess: float | None = None,
+def _bracketed_root(f, a: float, fa: float, b: float, fb: float, guess: float | None = None,
                  xtol: float = 1e-13, max_iter: int = 100) -> float:
     """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``, from ``guess``.
 
@@ -689,6 +689,7 @@ def _secant_root(f, a: float, fa: float, b: float, fb: float, guess: float | Non
         steps.append(abs(step))
         x = x + step
     raise PathfollowError(f"no root to {xtol:g} in [{a:.15g}, {b:.15g}] after {max_iter} evaluations")
+
 
 def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
     """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest ``shift``."""
