@@ -68,7 +68,7 @@ class Coefficient:
             return self._constant
         key = tuple(values[k] for k in self.params)
         if key not in self._cache:
-            if len(self._cache) >= 8:
+            while len(self._cache) >= 16:
                 self._cache.pop(next(iter(self._cache)))
             self._cache[key] = self._evaluate(values)
         return self._cache[key]
@@ -90,19 +90,22 @@ class Coefficient:
         central differences (the last few are cached)."""
         if name not in self.params:
             return None
-        key = (name,) + tuple(values[k] for k in self.params)
+        at = tuple(values[k] for k in self.params)
+        key = (name,) + at
         if key not in self._cache:
-            if len(self._cache) >= 8:
+            while len(self._cache) >= 16:
                 self._cache.pop(next(iter(self._cache)))
-            self._cache[key] = self._derivative(name, values)
+            traced = self._trace(values)
+            if traced is not None:  # one CasADi call gives the derivatives in every parameter: keep them all
+                full = np.asarray(traced(list(at)).full())
+                for i, k in enumerate(self.params):
+                    self._cache[(k,) + at] = full[:, i].reshape(self._shape, order="F")
+            else:
+                self._cache[key] = self._derivative(name, values)
         return self._cache[key]
 
     def _derivative(self, name: str, values: Mapping[str, float]):
-        traced = self._trace(values)
-        if traced is not None:
-            i = self.params.index(name)
-            d = np.asarray(traced([values[k] for k in self.params]).full())[:, i]
-            return d.reshape(self._shape, order="F")
+        """By complex step, or central differences (an untraceable callable)."""
         h = 1e-30 * max(1.0, abs(values[name]))  # complex step: exact for a real matrix analytic in its arguments
         base = self.value(values)
         try:
