@@ -825,12 +825,14 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
     if not isinstance(family, PolynomialFamily) or family.sparse:
         raise InvalidInputError('method="eig" needs a dense polynomial family; use method="arclength" or "track"')
     grid = np.linspace(span[0], span[1], 401) if p_eval is None else p_eval
-    keep = None if window is None else (lambda lam: (lam.imag >= window[0]) & (lam.imag <= window[1]))
-    lam, U, eps, failure = sweep_dense(family, param, values, grid, keep=keep, progress=progress, **options)
+    # every branch is swept (an EP's partner may lie outside the window), those in it kept
+    lam, U, eps, failure = sweep_dense(family, param, values, grid, progress=progress, **options)
     grid = grid[: len(lam)]
     krein = krein_signs(family, param, values, grid, lam, U)
+    inside = np.ones(lam.shape[1], dtype=bool) if window is None else (
+        (lam[0].imag >= window[0]) & (lam[0].imag <= window[1]))
     branches = []
-    for i in range(lam.shape[1]):
+    for i in np.flatnonzero(inside):
         mine = [ep for ep in eps if i in ep.branches]
         p, z, u, kr = grid.copy(), lam[:, i].copy(), U[:, :, i].copy(), krein[:, i].copy()
         if p_eval is None:  # its own points: the EPs among them
@@ -841,7 +843,7 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
                 kr = np.insert(kr, k, None)
         _continuous_phase(u)
         status = "completed" if failure is None else "failed"
-        branches.append(EigenBranch(p, z, u, kr, mine, status, failure or "", f"branch {i}"))
+        branches.append(EigenBranch(p, z, u, kr, mine, status, failure or "", f"branch {len(branches)}"))
     return branches
 
 

@@ -152,14 +152,13 @@ def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float) -> t
     return cols, float(np.max(chosen / np.maximum(second, 1e-300)))
 
 
-def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], keep=None,
-                max_depth: int = 12, margin: float = 2.0, progress: bool | None = None, max_rounds: int = 4):
+def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], max_depth: int = 12,
+                margin: float = 2.0, progress: bool | None = None, max_rounds: int = 4):
     """Matched branches at ``p_eval``: eigenvalues ``(N, m)``, unit eigenvectors ``(N, n, m)``, the EPs on the
     path (each with ``branches``), columns in branch order, the start sorted by ``(Im, Re)``, and None or why
     the sweep stopped early (a model that cannot be evaluated beyond some value: ``N`` is then the values before).
 
-    ``keep(lam) -> bool mask`` selects the branches by their starting eigenvalues (all by default). The
-    prediction is the first-order Taylor step at the start and the secant through the two previous
+    The prediction is the first-order Taylor step at the start and the secant through the two previous
     values afterwards (both second-order accurate). A match is clear-cut when every branch's
     second-best cost is at least ``margin`` times its assigned one.
 
@@ -175,7 +174,7 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequenc
     grid = p_eval if parts == 1 else np.r_[
         (p_eval[:-1, None] + np.outer(np.diff(p_eval), np.arange(parts) / parts)).ravel(), p_eval[-1]]
     for _ in range(max_rounds):
-        lam, U, eps, failure = _sweep(family, param, values, grid, keep, max_depth, margin, progress)
+        lam, U, eps, failure = _sweep(family, param, values, grid, max_depth, margin, progress)
         bad = _unsymmetric(lam, grid[: len(lam)], eps)
         if not bad:
             break
@@ -197,7 +196,7 @@ def _unsymmetric(lam: np.ndarray, p: np.ndarray, eps: list[BranchEP]) -> list[in
     tol = 1e-6 * max(1.0, float(np.max(np.abs(lam))))
     dist = np.abs(lam[:, :, None] - lam[:, None, :].conj())  # (N, m, m): |lam_i - conj(lam_j)|
     if np.any(dist.min(axis=2) > tol):
-        return []  # the branches are not closed under conjugation (a complex family, a window): nothing to check
+        return []  # the branches are not closed under conjugation (a complex family): nothing to check
     partner = np.argmin(dist, axis=2)
     # a complex eigenvalue whose conjugate one branch alone holds (not a doublet's: there either would do)
     complex_ = (np.abs(lam.imag) > tol) & (np.sum(dist <= tol, axis=2) == 1)
@@ -211,7 +210,7 @@ def _unsymmetric(lam: np.ndarray, p: np.ndarray, eps: list[BranchEP]) -> list[in
     return bad
 
 
-def _sweep(family, param, values, p_eval, keep, max_depth, margin, progress):
+def _sweep(family, param, values, p_eval, max_depth, margin, progress):
     """One predictor-corrector sweep (:func:`sweep_dense` without the symmetry check)."""
     coefs = _Coefficients(family, param, values)
     lam_all, U_all, mats_all = _spectra(coefs, p_eval)
@@ -232,10 +231,7 @@ def _sweep(family, param, values, p_eval, keep, max_depth, margin, progress):
         return s.smooth(family, param, values) if k is None or multiple[k] else s
 
     first = spectrum(0, slopes=True)
-    order = np.lexsort((first.lam.real, first.lam.imag))
-    if keep is not None:
-        order = order[np.asarray(keep(first.lam[order]), dtype=bool)]
-    first.take(order)
+    first.take(np.lexsort((first.lam.real, first.lam.imag)))
     out, trail = [first], [first]  # the output values' spectra; all matched ones (refinements included), in order
 
     band = 1e-8 * scale
