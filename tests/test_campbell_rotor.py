@@ -90,3 +90,14 @@ def test_fig1_rotor_branches_are_eigenpairs_and_pass_six_real_eps():
         assert all(any(e is ep for e in cd.branches[i].exceptional_points) for i in ep.branches)
     listed = [c for c in cd.crossings if c.kind == "exceptional_point"]
     assert sorted(id(c.ep) for c in listed) == sorted(id(ep) for ep in cd.exceptional_points if len(ep.branches) == 2)
+
+
+def test_a_window_keeps_the_eps_whose_partner_lies_outside_it():
+    # above the real axis alone, each real EP's partner (the conjugate) is outside the window: still recorded
+    fam = rotor6.family()
+    full = pf.campbell(fam, "Omega", (0.0, 2.5), fixed=rotor6.FIG1, method="arclength", window=(-2.5, 2.5))
+    upper = pf.campbell(fam, "Omega", (0.0, 2.5), fixed=rotor6.FIG1, window=(0.0, 2.5))
+    assert all(b.eigenvalue[0].imag >= 0 for b in upper.branches)
+    expected = sorted(ep.p for ep in full.exceptional_points if abs(ep.eigenvalue.imag) <= 1e-9)
+    found = sorted(ep.p for ep in upper.exceptional_points)
+    assert len(found) == len(expected) == 6 and np.allclose(found, expected, rtol=1e-12, atol=0)
