@@ -439,9 +439,10 @@ def _ep_between(family, param, values, p, lam, U, on, k, i, j, found) -> BranchE
     # from the discriminant's zero, then across the interval (another EP may be near); in the interval, then in
     # one interval's width beside it (values next to an EP may sit on the wrong side of the axis by rounding)
     for bracket in ((p[k], p[k + 1]), (p[k] - h, p[k + 1] + h)):
-        for t, u in ((w, U[k + (w > 0.5), :, i]), (w, None), (0.5, None), (0.15, None), (0.85, None)):
-            # (the nearer value's eigenvector, then the null vector at the estimate: an eigenvector from the side
-            # off the axis is no start for a real EP)
+        side = min((k, k + 1), key=lambda m: min(abs(lam[m, i].real), abs(lam[m, i].imag)))
+        for t, u in ((w, U[side, :, i]), (w, None), (0.5, None), (0.15, None), (0.85, None)):
+            # (the eigenvector on the axis' side, then the null vector at the estimate: an eigenvector from the
+            # side off the axis is no start for a real EP)
             ep = refine(family, param, values, p[k] + t * h, mean[0] + t * (mean[1] - mean[0]), u, bracket=bracket)
             if ep.success and not known(ep):
                 break

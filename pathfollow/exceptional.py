@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 
 from .errors import InvalidInputError
@@ -261,9 +263,16 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
         J = sp.hstack([Jw, sp.csc_matrix(Jp)], format="csc") if sp.issparse(Jw) else np.hstack([Jw, Jp])
         if J.shape[0] > J.shape[1]:  # a codimension-one EP of complex unknowns: Gauss-Newton
             dx = -least_squares(J, R)
-        else:
+        elif sp.issparse(J):
             lu = Factorization(J)
             dx = -lu.solve(R) if not lu.singular else np.full(R.shape, np.nan)
+        else:  # (a plain dense solve: no determinant wanted here)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", sla.LinAlgWarning)
+                    dx = -sla.solve(J, R, check_finite=False)
+            except np.linalg.LinAlgError:
+                dx = np.full(R.shape, np.nan)
         if not np.all(np.isfinite(dx)):
             status, message = "diverged", "the Jordan-chain Jacobian is singular here (a curve of EPs or a DP)"
             break
