@@ -13,6 +13,7 @@ import numpy as np
 import scipy.optimize as so
 
 from .branch import Branch, SpecialPoint
+from .checks import real_number
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning, SingularStartError
 from .corrector import Corrector, Point, StepFailure
 from .linalg import bordered, null_vector
@@ -462,17 +463,7 @@ def _checked_event(event: Event) -> Callable[[np.ndarray, float], float]:
             value = event.fun(x, p)
         except Exception as exc:
             raise EventError(f"the event {event.name!r} raised {exc!r} at p = {p:.12g}") from exc
-        if isinstance(value, (str, bytes)):
-            raise EventError(f"the event {event.name!r} returned the text {value!r} at p = {p:.12g}; return a real number")
-        if isinstance(value, (complex, np.complexfloating)) or np.iscomplexobj(value):
-            raise EventError(f"the event {event.name!r} returned the complex value {value!r} at p = {p:.12g}; return a real number")
-        try:
-            value = float(np.asarray(value, dtype=float).reshape(()))
-        except (TypeError, ValueError) as exc:
-            raise EventError(f"the event {event.name!r} returned {value!r} at p = {p:.12g}; it must return one real number") from exc
-        if not math.isfinite(value):
-            raise EventError(f"the event {event.name!r} returned {value} at p = {p:.12g}; it must be finite along the branch")
-        return value
+        return real_number(value, f"the value of the event {event.name!r} at p = {p:.12g}", EventError)
 
     return g
 

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import inspect
-import math
-import numbers
 import warnings
 from typing import Any, Callable, Mapping, Sequence
 
@@ -12,6 +10,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
+from .checks import real_number
 from .errors import InvalidInputError, PathfollowError
 
 __all__ = ["Coefficient", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
@@ -51,7 +50,7 @@ class Coefficient:
             self.defaults = {}
             for k, v in signature.parameters.items():
                 if v.default is not inspect.Parameter.empty:
-                    self.defaults[k] = _real_value(v.default, f"the default of {k!r} in {label}")
+                    self.defaults[k] = real_number(v.default, f"the default of {k!r} in {label}")
         else:
             self.fun, self.params, self.defaults = None, (), {}
             self._constant = _as_matrix(value, label)
@@ -238,21 +237,6 @@ def _as_matrix(A, label: str):
     return A
 
 
-def _real_value(value, what: str) -> float:
-    """``value`` as a finite float; complex, non-numeric and non-finite values are an error naming ``what``."""
-    if isinstance(value, (complex, np.complexfloating)) or (isinstance(value, np.ndarray) and value.dtype.kind == "c"):
-        raise InvalidInputError(f"{what} must be a real number, got the complex value {value!r}; parameters are real")
-    if isinstance(value, (str, bytes)) or not isinstance(value, (numbers.Real, np.ndarray, np.generic)):
-        raise InvalidInputError(f"{what} must be a real number, got {value!r:.80} ({type(value).__name__})")
-    try:
-        out = float(np.asarray(value, dtype=float).reshape(()))
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{what} must be one real number, got {value!r:.80}") from exc
-    if not math.isfinite(out):
-        raise InvalidInputError(f"{what} is {out}; give a finite value")
-    return out
-
-
 class PolynomialFamily:
     """``L(lam; p) = sum_j lam^j A_j(p)``.
 
@@ -308,7 +292,7 @@ class PolynomialFamily:
         out = {}
         for k in self.params:
             if k in values:
-                out[k] = _real_value(values[k], f"the value of parameter {k!r}")
+                out[k] = real_number(values[k], f"the value of parameter {k!r}")
             elif k in self.defaults:
                 out[k] = self.defaults[k]
             elif k in free:
