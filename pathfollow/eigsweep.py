@@ -45,6 +45,21 @@ class _Coefficients:
         self.n, self.d = family.n, family.degree
         self.terms = family.expansion(param, values)
         self.real = self.terms is not None and not any(np.iscomplexobj(t) for t in self.terms)
+        self.failure: str | None = None
+        self.lower = self._companion()
+
+    def _companion(self) -> np.ndarray | None:
+        """``-A_d^{-1} [A_0 ... A_{d-1}]`` (the companion matrix's last block row) as a polynomial in the
+        parameter, ``(degree + 1, n, d n)``, when ``A_d`` is constant; None otherwise."""
+        if self.terms is None or len(self.terms[self.d]) != 1:
+            return None
+        n, d = self.n, self.d
+        lead = self.terms[d][0]
+        _check_lead(lead[None], self, None)
+        blocks = np.zeros((max(len(B) for B in self.terms[:d]), n, d * n), dtype=np.result_type(*self.terms))
+        for j, B in enumerate(self.terms[:d]):
+            blocks[: len(B), :, j * n : (j + 1) * n] = B
+        return -np.linalg.solve(lead[None], blocks)
 
     def at(self, ps: np.ndarray) -> np.ndarray:
         """``(len(ps), d + 1, n, n)``; where the model cannot be evaluated, the values before it, and
@@ -66,35 +81,42 @@ class _Coefficients:
         return np.array(out).reshape(len(out), self.d + 1, self.n, self.n)
 
 
+def _check_lead(lead: np.ndarray, coefs: _Coefficients, ps: np.ndarray | None) -> None:
+    """The leading coefficients ``(N, n, n)`` (at ``ps``; constant for None) are invertible, or an error."""
+    rcond = 1 / np.linalg.cond(lead)
+    if not np.all(rcond > 1e3 * np.finfo(float).eps):
+        at = "" if ps is None else f" at {coefs.param} = {ps[int(np.argmin(rcond))]:.12g}"
+        raise InvalidInputError(
+            f"the leading coefficient A_{coefs.d} is singular{at} (infinite eigenvalues): "
+            'method="eig" needs an invertible one; use method="arclength" for this family'
+        )
+
+
 def _spectra(coefs: _Coefficients, ps: np.ndarray):
     """Every eigenpair at each of ``ps``: eigenvalues ``(N, d n)`` and unit eigenvectors ``(N, n, d n)``, from
     one batched eigensolve of the companion matrices (monic after dividing by the leading coefficient)."""
-    mats = coefs.at(ps)
-    N, n, d = len(mats), coefs.n, coefs.d
-    lead = mats[:, d]
-    rcond = 1 / np.linalg.cond(lead)
-    if not np.all(rcond > 1e3 * np.finfo(float).eps):
-        k = int(np.argmin(rcond))
-        raise InvalidInputError(
-            f"the leading coefficient A_{d} is singular at {coefs.param} = {ps[k]:.12g} (infinite eigenvalues): "
-            'method="eig" needs an invertible one; use method="arclength" for this family'
-        )
-    if N == 0:
-        raise PathfollowError(coefs.failure)
-    A = np.zeros((N, d * n, d * n), dtype=mats.dtype)
+    n, d = coefs.n, coefs.d
+    if coefs.lower is not None:
+        lower = np.tensordot(ps[:, None] ** np.arange(len(coefs.lower)), coefs.lower, axes=1)
+    else:
+        mats = coefs.at(ps)
+        if len(mats) == 0:
+            raise PathfollowError(coefs.failure)
+        _check_lead(mats[:, d], coefs, ps)
+        lower = -np.linalg.solve(mats[:, d], np.concatenate(list(mats[:, :d].transpose(1, 0, 2, 3)), axis=2))
+    A = np.zeros((len(lower), d * n, d * n), dtype=lower.dtype)
     A[:, : (d - 1) * n, n:] = np.eye((d - 1) * n)
-    lower = -np.linalg.solve(lead, np.concatenate(list(mats[:, :d].transpose(1, 0, 2, 3)), axis=2))
     A[:, (d - 1) * n :] = lower
     lam, Z = np.linalg.eig(A)  # (real arrays when every eigenvalue is real)
     lam, U = lam.astype(complex, copy=False), Z[:, :n].astype(complex, copy=False)
-    return lam, U / np.linalg.norm(U, axis=1, keepdims=True), mats
+    return lam, U / np.linalg.norm(U, axis=1, keepdims=True)
 
 
 class _Spectrum:
     """All eigenpairs at one value of ``p`` (``slope``: ``dlam/dp``, when asked for)."""
 
-    def __init__(self, p: float, lam: np.ndarray, U: np.ndarray, mats: np.ndarray) -> None:
-        self.p, self.lam, self.U, self.mats, self.slope = p, lam, U, mats, None
+    def __init__(self, p: float, lam: np.ndarray, U: np.ndarray) -> None:
+        self.p, self.lam, self.U, self.slope = p, lam, U, None
 
     def smooth(self, family, param: str, values: Mapping[str, float], tol: float = 1e-7) -> _Spectrum:
         """Multiple eigenvalues get the eigenvector basis (and slopes) that continue smoothly."""
@@ -111,7 +133,7 @@ class _Spectrum:
 
     def with_slopes(self, coefs: _Coefficients) -> _Spectrum:
         """First-order slopes ``-v^H L_p u / v^H L_lam u`` from left eigenvectors (of ``L^H``)."""
-        n, d, mats = coefs.n, coefs.d, self.mats
+        n, d, mats = coefs.n, coefs.d, coefs.at(np.array([self.p]))[0]
         V = np.empty_like(self.U)
         for k, lam in enumerate(self.lam):  # the left null vector of L(lam): smallest singular vector of L^H
             L = sum(lam**j * mats[j] for j in range(d + 1))
@@ -213,7 +235,7 @@ def _unsymmetric(lam: np.ndarray, p: np.ndarray, eps: list[BranchEP]) -> list[in
 def _sweep(family, param, values, p_eval, max_depth, margin, progress):
     """One predictor-corrector sweep (:func:`sweep_dense` without the symmetry check)."""
     coefs = _Coefficients(family, param, values)
-    lam_all, U_all, mats_all = _spectra(coefs, p_eval)
+    lam_all, U_all = _spectra(coefs, p_eval)
     failure = coefs.failure
     p_eval = p_eval[: len(lam_all)]  # (up to where the model could be evaluated)
     scale = max(1.0, float(np.max(np.abs(lam_all))))
@@ -226,7 +248,7 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress):
         if k is None:
             s = _Spectrum(p, *(x[0] for x in _spectra(coefs, np.array([p]))))
         else:
-            s = _Spectrum(p_eval[k], lam_all[k].copy(), U_all[k].copy(), mats_all[k])
+            s = _Spectrum(p_eval[k], lam_all[k].copy(), U_all[k].copy())
         s = s.with_slopes(coefs) if slopes else s
         return s.smooth(family, param, values) if k is None or multiple[k] else s
 
