@@ -242,7 +242,8 @@ class CampbellDiagram:
     # ----------------------------------------------------------------- crossings
     @property
     def crossings(self) -> list[Crossing]:
-        """Coincidences of two branches, located to about 1e-12 in the parameter."""
+        """Coincidences of two branches, located to about 1e-12 in the parameter (to the eigenvalues' rounding
+        noise, 1e-12 of their scale, over the difference's slope, where that is larger)."""
         if self._crossings is None:
             self._crossings = self._find_crossings()
         return self._crossings
@@ -271,8 +272,10 @@ class CampbellDiagram:
                     continue
                 shared = [ep.p for ep in self.branches[i].exceptional_points if j in ep.branches]
                 d = self._interp(i, grid) - self._interp(j, grid)
-                for part, kind_if_alone in ((np.imag, "frequency"), (np.real, "decay_rate")):
-                    for a, b in _sign_changes(part(d), grid, 1e-6 * scale):
+                # (deadbands: a frequency a millionth of the scale from another's is a crossing still near, e.g.
+                # a torsional mode beside a lateral doublet at rest; real parts of an undamped model are noise)
+                for part, kind_if_alone, deadband in ((np.imag, "frequency", 1e-8), (np.real, "decay_rate", 1e-6)):
+                    for a, b in _sign_changes(part(d), grid, deadband * scale):
                         if any(min(a, b) - 1e-9 * width <= q <= max(a, b) + 1e-9 * width for q in shared):
                             continue  # the pair meets at its EP there (listed from the EP record)
                         guess = _cubic_root(grid, part(d), a, b)
@@ -318,7 +321,7 @@ class CampbellDiagram:
             fa, fb = f(a), f(b)
             if min(abs(fa), abs(fb)) <= tiny or fa * fb > 0:  # interpolation noise, not a crossing
                 return None
-            p = _bracketed_root(f, a, fa, b, fb, guess)
+            p = _bracketed_root(f, a, fa, b, fb, guess, ftol=1e-3 * tiny)
         except Exception as exc:
             log.info("could not locate a crossing of branches %d and %d: %s", i, j, exc)
             return None
@@ -615,8 +618,10 @@ def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, n
     points = [(float(br.p[k]), br.eigenvalue[k], br.eigenvector[k]) for k in range(max(0, j - 2), min(len(br.p), j + 2))]
     points += [(float(q), lam, u) for q, lam, u in known]
     chosen: list = []
+    # (points bunched much closer together than to p, a root search's last iterates, would extrapolate their noise)
     for x, lam, u in sorted(points, key=lambda point: abs(point[0] - p)):
-        if len(chosen) < 4 and x != p and all(x != c[0] for c in chosen) and not any(min(p, x) <= e <= max(p, x) for e in eps):
+        if len(chosen) < 4 and x != p and all(abs(x - c[0]) > 0.1 * abs(x - p) for c in chosen) and not any(
+                min(p, x) <= e <= max(p, x) for e in eps):
             chosen.append((x, lam, u))
     x = np.array([c[0] for c in chosen])
     weights = np.array([np.prod([(p - x[m]) / (x[k] - x[m]) for m in range(len(x)) if m != k]) for k in range(len(x))])
@@ -645,8 +650,9 @@ def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> flo
 
 
 def _bracketed_root(f, a: float, fa: float, b: float, fb: float, guess: float | None = None,
-                 xtol: float = 1e-13, max_iter: int = 100) -> float:
-    """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``, from ``guess``.
+                 xtol: float = 1e-13, ftol: float = 0.0, max_iter: int = 100) -> float:
+    """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``, from ``guess``;
+    a point where ``|f| <= ftol`` (the noise of ``f``, below which its sign means nothing) is one.
 
     Brent's method started inside the bracket: inverse quadratic interpolation through the
     last three points (the bracket's ends and the guess to begin with), a secant step where
@@ -664,7 +670,7 @@ def _bracketed_root(f, a: float, fa: float, b: float, fb: float, guess: float | 
     steps, points = [abs(hi - lo), abs(hi - lo)], [(a, fa), (b, fb)]
     for _ in range(max_iter):
         fx = f(x)
-        if fx == 0.0:
+        if abs(fx) <= ftol:
             return x
         if np.sign(fx) == np.sign(flo):
             lo, flo = x, fx
@@ -693,6 +699,8 @@ def _bracketed_root(f, a: float, fa: float, b: float, fb: float, guess: float | 
 
 _DENSE_LIMIT = 200
 """Companion sizes up to which a sparse model's starting eigenpairs are computed dense (ARPACK cannot return them all)."""
+_EIG_LIMIT = 200
+"""Companion sizes up to which method="eig" (every eigenvalue at every value) is the default, and allowed."""
 
 
 def _lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bool):
@@ -760,9 +768,7 @@ def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int 
 
 
 def _has_rigid_body_modes(family, values) -> bool:
-    """Whether a small dense polynomial family has eigenvalues at 0 at ``values`` (a singular ``K``)."""
-    if not isinstance(family, PolynomialFamily) or family.sparse:
-        return False
+    """Whether a small polynomial family has eigenvalues at 0 at ``values`` (a singular ``K``)."""
     mats = family.matrices(values)
     K = np.asarray(mats[0].toarray() if sp.issparse(mats[0]) else mats[0])
     s = np.linalg.svd(K, compute_uv=False)
@@ -890,11 +896,15 @@ def _track(family, param, values, span, p_eval, starts, **options) -> list[Eigen
 
 
 def _eig(family, param, values, span, p_eval, window, progress=None, **options) -> list[EigenBranch]:
-    if not isinstance(family, PolynomialFamily) or family.sparse:
-        raise InvalidInputError('method="eig" needs a dense polynomial family; use method="arclength" or "track"')
+    if not isinstance(family, PolynomialFamily):
+        raise InvalidInputError('method="eig" needs a polynomial family; use method="arclength"')
+    if family.degree * family.n > _EIG_LIMIT:
+        raise InvalidInputError(f'method="eig" computes every eigenvalue: {family.degree * family.n} of them at each value '
+                                f'is too many (at most {_EIG_LIMIT}); use method="track" (with p_eval) or "arclength"')
     grid = np.linspace(span[0], span[1], 401) if p_eval is None else p_eval
-    # every branch is swept (an EP's partner may lie outside the window), those in it kept
-    lam, U, eps, failure = sweep_dense(family, param, values, grid, progress=progress, **options)
+    # every branch is swept (an EP's partner may lie outside the window), those in it kept; rigid-body modes not
+    lam, U, eps, failure = sweep_dense(family, param, values, grid, progress=progress,
+                                       rigid=_has_rigid_body_modes(family, values), **options)
     grid = grid[: len(lam)]
     krein = krein_signs(family, param, values, grid, lam, U)
     inside = np.ones(lam.shape[1], dtype=bool) if window is None else (
@@ -996,15 +1006,11 @@ def campbell(
     p_eval = None if p_eval is None else _checked_p_eval(p_eval, a, b)
     if n_modes is not None and not (isinstance(n_modes, (int, np.integer)) and not isinstance(n_modes, bool) and n_modes >= 1):
         raise InvalidInputError(f"n_modes must be a positive integer, got {n_modes!r}")
-    rigid = method in ("auto", "eig") and _has_rigid_body_modes(family, {**family.resolve(fixed, free=(param,)), param: a})
-    if method == "auto":
-        dense = isinstance(family, PolynomialFamily) and not family.sparse
-        method = "eig" if dense and start is None and k is None and not rigid else (
-            "track" if p_eval is not None and isinstance(family, PolynomialFamily) else "arclength")
-    if method == "eig" and rigid:
-        raise InvalidInputError(
-            'the model has rigid-body modes (eigenvalues at 0 of a singular K), which method="eig" cannot tell from '
-            'the slow modes beside them: use method="track" (with p_eval) or "arclength", with n_modes= or window=')
+    if method == "auto":  # chosen by size: every eigenvalue of a small model, shift-invert tracking of a large one
+        polynomial = isinstance(family, PolynomialFamily)
+        small = polynomial and family.degree * family.n <= _EIG_LIMIT
+        method = "eig" if small and start is None and k is None else (
+            "track" if p_eval is not None and polynomial else "arclength")
     if method not in _METHODS:
         raise InvalidInputError(f"method must be 'auto', {', '.join(map(repr, _METHODS))}, got {method!r}")
     run, accepted = _METHODS[method]

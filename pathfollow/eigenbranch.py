@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -520,23 +521,37 @@ def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings,
     return system, np.array([p0, p0 + h]), np.array([x0, X1[:-1]]), None
 
 
-def degenerate_slopes(family, param: str, values: Mapping[str, float], lam0: complex, tol: float = 1e-8):
+def degenerate_slopes(family, param: str, values: Mapping[str, float], lam0: complex, tol: float = 1e-7):
     """Smooth eigenvectors and eigenvalue slopes ``dlam/dparam`` at a semisimple multiple eigenvalue.
 
     With ``U``/``V`` the right/left null spaces of ``L(lam0)``, the slopes are the eigenvalues
     of ``-(V^H L_lam U)^{-1} V^H L_p U``; the returned vectors ``U a`` are the limits of the
-    branches' eigenvectors. Returns a list of ``(u, slope)``. The null spaces are those of
-    the singular values up to ``tol ||L||``: from the SVD when ``L`` is dense, from block
-    inverse iteration on a sparse LU when it is sparse.
+    branches' eigenvectors. Returns a list of ``(u, slope)``. The null spaces are those of the
+    eigenvalues within ``tol max(1, |lam0|)`` of ``lam0`` (the first-order pencil of the near-null
+    singular vectors tells them from a simple eigenvalue close by: in SI units a relative singular
+    value cannot): from the SVD when ``L`` is dense, from block inverse iteration on a sparse LU.
     """
-    L = family.matrix(lam0, values)
-    U, V, smallest = _null_spaces(L, tol)
+    L, L1 = family.matrix(lam0, values), family.dlam(lam0, values)
+    U, V, smallest = _null_spaces(L, 1e-6)
+    if U.shape[1]:
+        U, V = _within(L, L1, U, V, tol * max(1.0, abs(lam0)))
     if U.shape[1] == 0:
         raise PathfollowError(f"lambda = {lam0} is not an eigenvalue at {dict(values)} (smallest singular value {smallest:.3g})")
-    Q = V.conj().T @ (family.dlam(lam0, values) @ U)
+    Q = V.conj().T @ (L1 @ U)
     R = V.conj().T @ (family.dparam(param, lam0, values) @ U)
     slopes, A = np.linalg.eig(-np.linalg.solve(Q, R))
     return [(U @ A[:, i], complex(slopes[i])) for i in range(U.shape[1])]
+
+
+def _within(L, L1, U, V, distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """The parts of the near-null spaces ``U``, ``V`` of ``L(lam0)`` that belong to eigenvalues within
+    ``distance`` of ``lam0``: ``lam0 + mu`` to first order, ``(V^H L U) a = -mu (V^H L_lam U) a``."""
+    A, B = V.conj().T @ (L @ U), V.conj().T @ (L1 @ U)
+    mu, left, right = sla.eig(A, -B, left=True, right=True)
+    keep = np.abs(mu) <= distance
+    if np.all(keep):
+        return U, V
+    return np.linalg.qr(U @ right[:, keep])[0], np.linalg.qr(V @ left[:, keep])[0]
 
 
 def _clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:

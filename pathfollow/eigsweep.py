@@ -118,9 +118,13 @@ class _Spectrum:
     def __init__(self, p: float, lam: np.ndarray, U: np.ndarray) -> None:
         self.p, self.lam, self.U, self.slope = p, lam, U, None
 
-    def smooth(self, family, param: str, values: Mapping[str, float], tol: float = 1e-7) -> _Spectrum:
-        """Multiple eigenvalues get the eigenvector basis (and slopes) that continue smoothly."""
+    def smooth(self, family, param: str, values: Mapping[str, float], zero: float = 0.0,
+               tol: float = 1e-7) -> _Spectrum:
+        """Multiple eigenvalues (other than the rigid-body modes' within ``zero`` of 0) get the eigenvector
+        basis (and slopes) that continue smoothly."""
         for cluster in _clusters(self.lam, tol):
+            if zero and np.all(np.abs(self.lam[cluster]) <= zero):
+                continue
             try:
                 pairs = degenerate_slopes(family, param, {**values, param: self.p}, complex(np.mean(self.lam[cluster])))
             except (PathfollowError, np.linalg.LinAlgError):  # not semisimple (an EP on this value): as it is
@@ -155,27 +159,33 @@ class _Spectrum:
             self.slope = self.slope[cols]
 
 
-def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float) -> tuple[np.ndarray, float]:
+def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float,
+           zero: float = 0.0) -> tuple[np.ndarray, float]:
     """Assignment of ``b``'s eigenpairs to the predicted eigenvalues of ``a``'s branches, and its
-    ambiguity: the largest ratio of a branch's assigned cost to its second-best one."""
+    ambiguity: the largest ratio of a branch's assigned cost to its second-best one, over the branches
+    not at 0 (within ``zero``) at both ends: rigid-body modes, whose identity is rounding."""
     mac = np.abs(a.U.conj().T @ b.U)
     cost = np.abs(predicted[:, None] - b.lam[None, :]) / scale + (1 - mac * mac)
     best = np.argmin(cost, axis=1)
     if cost.shape[1] < 2:
         return best, 0.0
     if len(set(best.tolist())) == len(best):  # row minima in distinct columns: that is the assignment
+        cols = best
         two = np.partition(cost, 1, axis=1)
-        return best, float(np.max(two[:, 0] / np.maximum(two[:, 1], 1e-300)))
-    cols = linear_sum_assignment(cost)[1]
-    rows = np.arange(len(cols))
-    chosen = cost[rows, cols]
-    cost[rows, cols] = np.inf
-    second = cost.min(axis=1)
-    return cols, float(np.max(chosen / np.maximum(second, 1e-300)))
+        ratio = two[:, 0] / np.maximum(two[:, 1], 1e-300)
+    else:
+        cols = linear_sum_assignment(cost)[1]
+        rows = np.arange(len(cols))
+        chosen = cost[rows, cols]
+        cost[rows, cols] = np.inf
+        ratio = chosen / np.maximum(cost.min(axis=1), 1e-300)
+    if zero:
+        ratio = ratio[(np.abs(predicted) > zero) | (np.abs(b.lam[cols]) > zero)]
+    return cols, float(np.max(ratio, initial=0.0))
 
 
 def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], max_depth: int = 12,
-                margin: float = 2.0, progress: bool | None = None, max_rounds: int = 4):
+                margin: float = 2.0, progress: bool | None = None, max_rounds: int = 4, rigid: bool = False):
     """Matched branches at ``p_eval``: eigenvalues ``(N, m)``, unit eigenvectors ``(N, n, m)``, the EPs on the
     path (each with ``branches``), columns in branch order, the start sorted by ``(Im, Re)``, and None or why
     the sweep stopped early (a model that cannot be evaluated beyond some value: ``N`` is then the values before).
@@ -196,7 +206,7 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequenc
     grid = p_eval if parts == 1 else np.r_[
         (p_eval[:-1, None] + np.outer(np.diff(p_eval), np.arange(parts) / parts)).ravel(), p_eval[-1]]
     for _ in range(max_rounds):
-        lam, U, eps, failure = _sweep(family, param, values, grid, max_depth, margin, progress)
+        lam, U, eps, failure = _sweep(family, param, values, grid, max_depth, margin, progress, rigid)
         bad = _unsymmetric(lam, grid[: len(lam)], eps)
         if not bad:
             break
@@ -232,17 +242,22 @@ def _unsymmetric(lam: np.ndarray, p: np.ndarray, eps: list[BranchEP]) -> list[in
     return bad
 
 
-def _sweep(family, param, values, p_eval, max_depth, margin, progress):
+def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
     """One predictor-corrector sweep (:func:`sweep_dense` without the symmetry check)."""
     coefs = _Coefficients(family, param, values)
     lam_all, U_all = _spectra(coefs, p_eval)
     failure = coefs.failure
     p_eval = p_eval[: len(lam_all)]  # (up to where the model could be evaluated)
     scale = max(1.0, float(np.max(np.abs(lam_all))))
+    # rigid-body modes: eigenvalues at 0 (defective; rounding splits them by about sqrt(eps) of the scale)
+    zero = 1e-6 * scale if rigid else 0.0
 
     # the values with a (numerically) multiple eigenvalue, all at once: only they need a smooth basis
     gaps = np.abs(lam_all[:, :, None] - lam_all[:, None, :]) + np.where(np.eye(lam_all.shape[1], dtype=bool), np.inf, 0)
-    multiple = np.any(gaps <= 1e-7 * np.maximum(1.0, np.abs(lam_all))[:, :, None], axis=(1, 2))
+    close = gaps <= 1e-7 * np.maximum(1.0, np.abs(lam_all))[:, :, None]
+    if rigid:
+        close &= (np.abs(lam_all) > zero)[:, :, None]
+    multiple = np.any(close, axis=(1, 2))
 
     def spectrum(k: int | None, p: float | None = None, slopes: bool = False) -> _Spectrum:
         if k is None:
@@ -250,7 +265,7 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress):
         else:
             s = _Spectrum(p_eval[k], lam_all[k].copy(), U_all[k].copy())
         s = s.with_slopes(coefs) if slopes else s
-        return s.smooth(family, param, values) if k is None or multiple[k] else s
+        return s.smooth(family, param, values, zero) if k is None or multiple[k] else s
 
     first = spectrum(0, slopes=True)
     first.take(np.lexsort((first.lam.real, first.lam.imag)))
@@ -274,7 +289,7 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress):
             predicted = a.lam + (a.lam - prev.lam) * (b.p - a.p) / (a.p - prev.p)
         else:
             predicted = tangent(a, b)
-        cols, ambiguity = _match(predicted, a, b, scale)
+        cols, ambiguity = _match(predicted, a, b, scale, zero)
         # refine while the match is not clear-cut and halving sharpens it (the ratio drops ~4x per halving); where
         # it does not, three levels more unless a branch reaches or leaves an axis (an EP on the path, where
         # identity is a convention): a sharp veering needs a step below its width before the ratio drops
@@ -293,6 +308,9 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress):
     # EPs are sought on every matched value, the refinements too (where the match was ambiguous: near them)
     rows = {id(s): r for r, s in enumerate(trail)}
     lam, U = np.array([s.lam for s in trail]), np.array([s.U for s in trail])
+    if rigid:  # the branches from 0 are rigid-body modes, not followed
+        moving = np.abs(lam[0]) > zero
+        lam, U = lam[:, moving], U[:, :, moving]
     sample = lambda q: _spectra(coefs, np.array([q]))[0][0]
     eps = _path_eps(family, param, values, np.array([s.p for s in trail]), lam, U, scale, sample)
     keep = [rows[id(s)] for s in out]

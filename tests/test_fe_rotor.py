@@ -164,8 +164,10 @@ def test_campbell_eig_reproduces_the_span_ends(make):
     assert cd.success and len(cd.branches) == 2 * rotor.ndof
     for k, Omega in ((0, 0.0), (-1, OMEGA_4000)):
         assert all(br.p[k] == Omega for br in cd.branches)
-        got = np.sort_complex(np.array([br.eigenvalue[k] for br in cd.branches]))
-        want = np.sort_complex(companion(rotor, Omega=Omega))
+        # (by frequency: the real parts of the undamped rotor's eigenvalues are rounding, sort_complex's first key)
+        got = np.array([br.eigenvalue[k] for br in cd.branches])
+        want = companion(rotor, Omega=Omega)
+        got, want = got[np.argsort(got.imag)], want[np.argsort(want.imag)]
         assert np.allclose(got, want, rtol=0, atol=1e-9 * np.abs(want).max())
 
 
