@@ -45,6 +45,14 @@ class SpecialPoint:
     data : dict
         Numbers of the point: a Hopf point's ``frequency`` (omega) and ``lyapunov`` (the first
         Lyapunov coefficient ``l1``: negative supercritical, positive subcritical).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> br = pf.continuation(lambda x, p: x**2 - p, [1.0], 1.0, (-1.0, 2.0), direction=-1)
+    >>> fold = br.points("fold")[0]                    # x = +-sqrt(p) turns at p = 0
+    >>> fold.kind, fold.status, bool(abs(fold.p) < 1e-10)
+    ('fold', 'located', True)
     """
 
     kind: str
@@ -111,6 +119,13 @@ class Branch:
         Counts of residual and Jacobian evaluations, factorisations, and rejected steps.
     origin : object or None
         What computed the branch (not saved; lets :func:`switch_branch` continue from it).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> br = pf.continuation(lambda x, p: x**2 + p**2 - 1, [1.0], 0.0, (-2.0, 2.0), ds=0.1)  # the unit circle
+    >>> br.status, [round(q.p, 10) for q in br.points("fold")]
+    ('closed', [1.0, -1.0])
     """
 
     p: np.ndarray
@@ -230,6 +245,17 @@ class Branch:
         InvalidInputError
             When the file is missing, truncated, not a branch file, or lacks a field; the
             message names the file and what is wrong.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> import pathfollow as pf
+        >>> br = pf.continuation(lambda x, p: x**3 - p, [1.0], 1.0, (0.0, 2.0))
+        >>> with tempfile.TemporaryDirectory() as folder:
+        ...     br.save(f"{folder}/branch.npz")
+        ...     same = pf.load_branch(f"{folder}/branch.npz") == br
+        >>> same
+        True
         """
         path = Path(path)
         if path.suffix not in (".json", ".npz"):

@@ -40,6 +40,15 @@ class Event:
         Kind recorded on the special point (default: the function's name).
     terminal : bool
         Stop the continuation at the first occurrence (default False).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> half = pf.Event(lambda x, p: x[0] - 0.5, name="x = 1/2")
+    >>> br = pf.continuation(lambda x, p: x**2 - p, [1.0], 1.0, (0.1, 2.0), events=[half], direction=-1)
+    >>> point = br.points("x = 1/2")[0]              # x = sqrt(p) = 1/2 at p = 1/4
+    >>> point.status, round(point.p, 10)
+    ('located', 0.25)
     """
 
     fun: Callable[[np.ndarray, float], float]
@@ -74,6 +83,19 @@ class Continuation:
     ``(dx, dp)`` instead of computing it, ``system`` reuses an existing :class:`System`, and
     ``step_check(X_old, X_new) -> reason or None`` rejects (and halves) steps it objects to,
     and ``weights`` replaces the ``theta`` arclength norm by ``sum(weights * X^2)``.
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> run = pf.Continuation(lambda x, p: x - p**2, [0.0], 0.0, (0.0, 1.0), ds=0.1)
+    >>> for step in run:                               # one accepted step per iteration
+    ...     if step.p > 0.5:
+    ...         break
+    >>> bool(0.5 < run.p < 1), run.status
+    (True, 'running')
+    >>> br = run.run()                                 # on to the end of the span
+    >>> print(br.status, round(br.p[-1], 12), round(br.x[-1, 0], 12))
+    completed 1.0 1.0
     """
 
     def __init__(
@@ -615,6 +637,20 @@ def continuation(
     Branch
         Every point computed, the special points (folds, branch points, events) located to
         ``locate_tol`` in arclength, and ``status`` / ``message`` saying why it ended.
+
+    Examples
+    --------
+    The fold of the Bratu problem ``u'' + p exp(u) = 0`` on 20 interior nodes
+    (:mod:`problems.bratu`; the continuous problem's fold is at ``p = 3.5138...``):
+
+    >>> import pathfollow as pf
+    >>> from problems.bratu import bratu
+    >>> problem = bratu(20)
+    >>> br = pf.continuation(problem.F, problem.x0, 0.0, (0.0, 4.0), jac=problem.jac, ds=0.1, ds_max=0.5,
+    ...                      stop_at=("fold",))
+    >>> fold = br.points("fold")[0]
+    >>> br.status, fold.status, round(fold.p, 2)
+    ('stopped', 'located', 3.51)
     """
     branch = Continuation(
         F, x0, p0, p_span, jac=jac, jac_sparsity=jac_sparsity, events=events, callback=callback,
@@ -671,6 +707,17 @@ def switch_branch(
     ------
     PathfollowError
         When the first point found lies on ``branch`` itself (advice: a smaller ``ds``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> F = lambda x, p: x * (p - x**2)                 # a pitchfork at (0, 0)
+    >>> trivial = pf.continuation(F, [0.0], -1.0, (-1.0, 1.0), ds=0.05)
+    >>> bp = trivial.points("branch_point")[0]
+    >>> upper = pf.switch_branch(trivial, bp)           # x = +sqrt(p)
+    >>> upper.status, bool(np.allclose(upper.x[:, 0] ** 2, upper.p))
+    ('completed', True)
     """
     if isinstance(point, (int, np.integer)) and not isinstance(point, bool):
         count = len(branch.special_points)

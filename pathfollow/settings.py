@@ -66,6 +66,17 @@ class ContinuationSettings:
     n_eigenvalues : int
         For a sparse Jacobian, the eigenvalues computed near ``0`` and near each critical frequency
         (default 6; a dense Jacobian gives all of them).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> settings = pf.ContinuationSettings(ds=0.05, ds_max=0.5)
+    >>> settings.updated(max_steps=200).max_steps, settings.max_steps
+    (200, 1000)
+    >>> settings.updated(step=0.1)
+    Traceback (most recent call last):
+        ...
+    pathfollow.errors.InvalidInputError: unknown continuation setting(s) ['step']; known settings are [...]
     """
 
     ds: float = 0.01

@@ -71,6 +71,17 @@ class System:
     x_check, p_check : optional
         A point at which a CasADi trace is checked against ``F``; a trace that disagrees is
         discarded in favour of finite differences.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> system = pf.System(lambda x, p: np.array([x[0] ** 2 - p, x[1] - x[0]]), 2)
+    >>> system.jacobian_kind                           # numpy arithmetic: traced by CasADi, exact
+    'casadi'
+    >>> F_x, F_p = system.jacobian(np.array([2.0, 2.0]), 4.0)
+    >>> F_x.tolist(), F_p.tolist()
+    ([[4.0, 0.0], [-1.0, 1.0]], [-1.0, 0.0])
     """
 
     def __init__(self, F: Residual, n: int, jac=None, jac_sparsity=None, x_check=None, p_check=None) -> None:

@@ -1,3 +1,5 @@
+"""Shared by the tests and the doctests of ``pathfollow``: figures drawn headless and closed after each test."""
+
 import matplotlib
 
 matplotlib.use("Agg")
