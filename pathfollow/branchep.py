@@ -44,6 +44,16 @@ class BranchEP:
         The full Newton result (eigenvector, generalised eigenvector, splitting coefficients).
     branches : tuple of int
         The branches of the diagram that meet here (set by :class:`~pathfollow.CampbellDiagram`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> cd = pf.campbell(shaft.family(), "Omega", (0.0, 3.0), fixed={"kappa": 0.2}, p_eval=np.linspace(0.0, 3.0, 31))
+    >>> ep = cd.exceptional_points[1]                  # where the divergence ends, Omega = sqrt(4.2)
+    >>> ep.status, round(ep.p, 8), ep.branches, bool(abs(ep.eigenvalue) < 1e-8)
+    ('converged', 2.04939015, (1, 2), True)
     """
 
     p: float

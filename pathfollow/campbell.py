@@ -40,6 +40,16 @@ class Crossing:
     "exceptional_point" (they coincide at an EP on the path), "frequency" (only ``Im lam``
     coincide) or "decay_rate" (only ``Re lam``).
     ``signature`` is "definite" / "mixed" from the two Krein signs when both exist, else None.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
+    >>> dp = cd.crossings[-1]                          # the DP at Omega = 2/3 (p5)
+    >>> dp.kind, dp.branches, dp.krein, dp.signature
+    ('crossing', (0, 3), (1, 1), 'definite')
     """
 
     kind: str
@@ -59,6 +69,15 @@ class StabilityEvent:
     For a real family, whose eigenvalues come in conjugate pairs, the pair's two branches cross
     together: the event is listed once, with ``Im lam >= 0``, and ``conjugate`` is the other
     branch (None otherwise).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> cd = pf.campbell(shaft.family(), "Omega", (0.0, 3.0), fixed={"kappa": 0.2}, p_eval=np.linspace(0.0, 3.0, 31))
+    >>> [(e.kind, round(e.p, 6), e.direction) for e in cd.stability_events]
+    [('divergence', 2.0, 1), ('divergence', 2.04939, -1)]
     """
 
     kind: str
@@ -84,7 +103,23 @@ _CSV_META = "# pathfollow-campbell "
 
 
 class CampbellDiagram:
-    """Eigenvalue branches of a family over ``param``, with their crossings and stability events."""
+    """Eigenvalue branches of a family over ``param``, with their crossings and stability events.
+
+    Examples
+    --------
+    The shaft (e1) with stiffness anisotropy ``kappa``: divergence between ``Omega = 2`` and
+    ``sqrt(4 + kappa)``, bounded by two real EPs:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> cd = pf.campbell(shaft.family(), "Omega", (0.0, 3.0), fixed={"kappa": 0.2}, p_eval=np.linspace(0.0, 3.0, 31))
+    >>> print(cd.summary())
+    Campbell diagram over Omega in [0, 3]: 4 branches, 4 completed; 2 EPs (2 exact)
+    crossings: 2 (0 DPs, 2 at EPs); stability events: 2
+    >>> [round(ep.p, 8) for ep in cd.exceptional_points], round(4.2 ** 0.5, 8)
+    ([2.0, 2.04939015], 2.04939015)
+    """
 
     def __init__(self, family, param: str, span, fixed: Mapping[str, float], branches: list[EigenBranch]) -> None:
         self.family, self.param, self.span, self.fixed = family, param, tuple(span), dict(fixed)
@@ -981,6 +1016,20 @@ def campbell(
         "arclength" the continuation settings and ``max_angle``, ``max_segments``; for "track"
         ``max_angle``, ``max_halvings``, ``renew_after``, ``progress`` and the settings of the
         intervals handed to the arclength method; for "eig" ``progress``, ``max_depth``, ``margin``.
+
+    Examples
+    --------
+    The rotor (i1) without perturbation: its branches cross at the DPs of the Campbell mesh (p5),
+    one of them at ``Omega = 2/3``, ``lambda = 5i/3``:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
+    >>> cd.status, len(cd.branches)
+    ('completed', 4)
+    >>> [(c.kind, round(c.p, 6), round(c.eigenvalue.imag, 6)) for c in cd.crossings]
+    [('crossing', 0.0, 1.0), ('crossing', 0.0, 3.0), ('crossing', 0.666667, 1.666667)]
     """
     fixed = dict(fixed or {})
     if param not in family.params:

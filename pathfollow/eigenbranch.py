@@ -104,6 +104,18 @@ class EigenBranch:
     status, message : str
         "completed" when the branch spans the interval; else why it stopped.
     label : str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
+    >>> br = cd.branches[0]                             # lam = i (1 + Omega) (i2)
+    >>> br.status, br.p.shape, br.eigenvector.shape, set(br.krein)
+    ('completed', (11,), (11, 6), {1})
+    >>> bool(np.allclose(br.eigenvalue, 1j * (1 + br.p)))
+    True
     """
 
     p: np.ndarray
@@ -209,6 +221,20 @@ def follow_eigenvalue(
         Largest angle (radians) between consecutive eigenvectors and tangents (default 0.2).
     **changes
         Continuation settings (``ds``, ``ds_max``, ...).
+
+    Examples
+    --------
+    The shaft (e1) with ``kappa = 0.2`` from its eigenvalue ``2i`` at rest; along the branch the
+    characteristic polynomial ``(lam^2 + 4 - Omega^2)(lam^2 + 4.2 - Omega^2) + 4 Omega^2 lam^2`` vanishes:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> br = pf.follow_eigenvalue(shaft.family(), "Omega", (0.0, 1.0), 2j, np.array([1.0, 0.0]), {"kappa": 0.2},
+    ...                           p_eval=np.linspace(0.0, 1.0, 11))
+    >>> lam, Omega = br.eigenvalue, br.p
+    >>> br.status, bool(np.allclose((lam**2 + 4 - Omega**2) * (lam**2 + 4.2 - Omega**2) + 4 * Omega**2 * lam**2, 0))
+    ('completed', True)
     """
     a, b = (float(v) for v in span)
     if a == b:

@@ -248,6 +248,20 @@ class PolynomialFamily:
         argument defaults their defaults).
     defaults : mapping, optional
         Default parameter values, overriding those of the signatures.
+
+    Examples
+    --------
+    The family of :class:`QuadraticFamily`'s example by its coefficients ``A_0, A_1, A_2``:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> J = np.array([[0.0, -1.0], [1.0, 0.0]])
+    >>> fam = pf.PolynomialFamily([lambda Omega: (1 - Omega**2) * np.eye(2), lambda Omega: 2 * Omega * J, np.eye(2)])
+    >>> fam.params
+    ('Omega',)
+    >>> cd = pf.campbell(fam, "Omega", (0.0, 2.0), p_eval=np.linspace(0.0, 2.0, 21))
+    >>> [round(c.p, 6) for c in cd.crossings if c.eigenvalue.imag >= 0]   # DPs at i and at 0
+    [0.0, 1.0]
     """
 
     def __init__(self, coefficients: Sequence[Any], defaults: Mapping[str, float] | None = None, labels=None) -> None:
@@ -365,7 +379,23 @@ class PolynomialFamily:
 
 
 class QuadraticFamily(PolynomialFamily):
-    """``L(lam; p) = lam^2 M(p) + lam C(p) + K(p)``; ``M, C, K`` arrays or callables of named parameters."""
+    """``L(lam; p) = lam^2 M(p) + lam C(p) + K(p)``; ``M, C, K`` arrays or callables of named parameters.
+
+    Examples
+    --------
+    A rotating isotropic shaft in its rotating frame, ``q'' + 2 Omega J q' + (1 - Omega^2) q = 0``
+    with a stiffness anisotropy ``kappa``; its eigenvalues at ``kappa = 0`` are ``i (1 +- Omega)``:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> J = np.array([[0.0, -1.0], [1.0, 0.0]])
+    >>> fam = pf.QuadraticFamily(np.eye(2), lambda Omega: 2 * Omega * J,
+    ...                          lambda Omega, kappa=0.0: (1 - Omega**2) * np.eye(2) + np.diag([0.0, kappa]))
+    >>> fam.params, fam.resolve({"Omega": 0.5})
+    (('Omega', 'kappa'), {'Omega': 0.5, 'kappa': 0.0})
+    >>> bool(abs(np.linalg.det(fam.matrix(1.5j, fam.resolve({"Omega": 0.5})))) < 1e-12)
+    True
+    """
 
     def __init__(self, M, C, K, defaults: Mapping[str, float] | None = None) -> None:
         super().__init__([K, C, M], defaults, labels=["K", "C", "M"])
@@ -403,6 +433,20 @@ class NonlinearFamily:
         ``krein(lam, u, values) -> +1, -1 or None``: the model's Krein signature.
     dT_dparam : callable, optional
         ``dT_dparam(name, lam, **params) -> dT/d(name)``; fourth-order central differences otherwise.
+
+    Examples
+    --------
+    The rotating string (s4)-(s5) of :mod:`problems.string` is one: the exact 2 x 2 characteristic
+    matrix, singular at the eigenvalues ``i n (1 +- Omega)`` of the string without eyelet forces:
+
+    >>> import numpy as np
+    >>> from problems import string
+    >>> fam = string.family()
+    >>> type(fam).__name__, fam.params
+    ('NonlinearFamily', ('Omega', 'k', 'd', 'mu'))
+    >>> lam = string.unperturbed_eigenvalue(1, 1, 0.2)
+    >>> lam, bool(abs(np.linalg.det(fam.matrix(lam, fam.resolve({"Omega": 0.2})))) < 1e-12)
+    (1.2j, True)
     """
 
     sparse = False

@@ -1,4 +1,12 @@
-"""Units of speeds and frequencies: models compute in rad/s; engineers read rev/min and Hz."""
+"""Units of speeds and frequencies: models compute in rad/s; engineers read rev/min and Hz.
+
+Examples
+--------
+>>> import numpy as np
+>>> import pathfollow as pf
+>>> print(round(pf.units.from_rad_per_s(2 * np.pi, "Hz"), 12), round(pf.units.to_rad_per_s(60.0, "rpm"), 6))
+1.0 6.283185
+"""
 
 from __future__ import annotations
 

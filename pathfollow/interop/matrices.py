@@ -38,7 +38,16 @@ _FILE_KINDS = _MTX + (".npy", ".npz")
 class RotorFamily(QuadraticFamily):
     """A :class:`~pathfollow.QuadraticFamily` ``lam^2 M + lam (C + Omega G) + (K + Omega K_c)`` that keeps
     its parts: ``parts`` maps ``"M", "K", "C", "G", "Kc"`` to the matrices given (absent ones omitted), and
-    ``dofs`` names the degrees of freedom in the order of ``q`` (None when the source gave no names)."""
+    ``dofs`` names the degrees of freedom in the order of ``q`` (None when the source gave no names).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> fam = pf.rotor_family(M=np.eye(2), K=np.diag([1.0, 1.2]), dofs=("x", "y"))
+    >>> isinstance(fam, pf.QuadraticFamily), fam.dofs
+    (True, ('x', 'y'))
+    """
 
     parts: dict
     dofs: tuple | None = None
@@ -122,6 +131,20 @@ def rotor_family(M, K, C=None, G=None, Kc=None, *, symmetric: Sequence[str] = ("
     -------
     RotorFamily
         A :class:`~pathfollow.QuadraticFamily` with the parameters ``Omega`` (and ``damping``).
+
+    Examples
+    --------
+    A Jeffcott rotor on anisotropic bearings with a gyroscopic disk (2 x 2 matrices):
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> fam = pf.rotor_family(M=np.eye(2), K=np.diag([1.0, 1.2]), G=np.array([[0.0, 0.5], [-0.5, 0.0]]))
+    >>> fam.params, sorted(fam.parts)
+    (('Omega',), ['G', 'K', 'M'])
+    >>> pf.rotor_family(M=np.eye(2), K=np.array([[1.0, 0.3], [0.0, 1.0]]))
+    Traceback (most recent call last):
+        ...
+    pathfollow.errors.InvalidInputError: K (the stiffness matrix) is not symmetric: ...
     """
     given = {"M": M, "K": K, "C": C, "G": G, "Kc": Kc}
     parts = {name: _matrix(A, name) for name, A in given.items() if A is not None}
@@ -377,7 +400,20 @@ def read_rotor_matrices(source, *, keys: Mapping[str, str] | None = None, extra:
 def load_rotor(source, *, keys: Mapping[str, str] | None = None, extra: str = "error", **options) -> RotorFamily:
     """:func:`rotor_family` of the matrices :func:`read_rotor_matrices` reads from ``source``; ``options``
     (``symmetric``, ``skew_symmetric``, ``tol``, ``scale_damping``, ``sparse``, ``defaults``, ``dofs``) go
-    to :func:`rotor_family`."""
+    to :func:`rotor_family`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from pathfollow.interop import save_rotor
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = save_rotor(f"{folder}/jeffcott.npz", M=np.eye(2), K=np.diag([1.0, 1.2]))
+    ...     fam = pf.load_rotor(path)
+    >>> fam.params, fam.parts["K"].tolist()
+    (('Omega',), [[1.0, 0.0], [0.0, 1.2]])
+    """
     unknown = sorted(set(options) - {"symmetric", "skew_symmetric", "tol", "scale_damping", "sparse", "defaults",
                                      "dofs"})
     if unknown:
