@@ -42,6 +42,18 @@ class BranchCut:
     status, message : str
         "completed" when the cut left the window or reached another coalescence of the pair
         (``message`` says which), else the continuation's failure.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> fam = rotor6.family()
+    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> cut = pf.branch_cuts(fam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)[1]
+    >>> lam = cut.eigenvalues                          # (points, 2): equal imaginary parts along the cut
+    >>> cut.plane, lam.shape[1], bool(np.allclose(lam[:, 0].imag, lam[:, 1].imag))
+    (('Omega', 'kappa'), 2, True)
     """
 
     coincide: str
@@ -162,6 +174,21 @@ def branch_cuts(
     -------
     list of BranchCut
         The cut along which the imaginary parts coincide and the one along which the real parts do.
+
+    Examples
+    --------
+    The cuts of one of the rotor's EPs (see :func:`find_eps`): the one where the imaginary parts
+    coincide joins it to its partner (a segment), the other leaves the window (a ray):
+
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> fam = rotor6.family()
+    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> cuts = pf.branch_cuts(fam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)
+    >>> [(cut.coincide, cut.kind, cut.status) for cut in cuts]
+    [('Re', 'ray', 'completed'), ('Im', 'segment', 'completed')]
+    >>> cuts[1].end is eps[1]
+    True
     """
     if not isinstance(ep, ExceptionalPoint) or not ep.success or len(ep.free) != 2:
         raise InvalidInputError("branch_cuts needs a located complex EP (two free parameters)")

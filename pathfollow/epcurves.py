@@ -41,6 +41,19 @@ class EPCurve:
     message : str
     endpoint : dict, optional
         Where the curve was extrapolated to meet a DP (``status == "dp"``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> fam = shaft.family()
+    >>> ep = pf.locate_ep(fam, {"Omega": 0.0, "kappa": 0.4, "lambda": 2.05j}, ("Omega", "kappa"), {"beta": 0.2})
+    >>> curve = pf.track_ep(fam, ep, "beta", (0.2, 0.1))
+    >>> curve.status, sorted(curve.params), bool(curve.residual.max() < 1e-10)
+    ('completed', ['Omega', 'beta', 'kappa', 'mu1', 'mu2'], True)
+    >>> print(round(curve.params["beta"][-1], 12), round(curve.params["kappa"][-1], 12))
+    0.1 0.2
     """
 
     param: str
@@ -210,6 +223,20 @@ def track_ep(
     -------
     EPCurve
         Every point computed; ``status`` and ``message`` say how the curve ended.
+
+    Examples
+    --------
+    The shaft's EP at ``(Omega, kappa) = (0, 2 beta)`` (cf3) followed as its circulatory force ``beta``
+    goes to 0, where it merges into the DP at rest:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> fam = shaft.family()
+    >>> ep = pf.locate_ep(fam, {"Omega": 0.0, "kappa": 0.4, "lambda": 2.05j}, ("Omega", "kappa"), {"beta": 0.2})
+    >>> curve = pf.track_ep(fam, ep, "beta", (0.2, 0.0))
+    >>> curve.status, bool(np.allclose(curve.params["kappa"], 2 * curve.params["beta"]))
+    ('dp', True)
     """
     if not isinstance(ep, ExceptionalPoint) or not ep.success:
         raise InvalidInputError("track_ep needs a located ExceptionalPoint (ep.success); locate it first")

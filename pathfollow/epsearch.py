@@ -70,6 +70,18 @@ class DiabolicalPoint:
         (first order predicts none: no EP exists near it), "not_found" (some predicted EP was not
         found: a failure, see ``note``) or "not_unfolded" (no 2 x 2 model: not a semisimple double
         eigenvalue, see ``note``).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> eps = pf.find_eps(rotor6.family(), ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> dp = eps.diabolical_points[0]                  # the crossing (p5) at Omega = 2/3, lambda = 5i/3
+    >>> round(dp.params["Omega"], 6), round(dp.eigenvalue.imag, 6), dp.kind, dp.signature, dp.status
+    (0.666667, 1.666667, 'complex', 'definite', 'ok')
+    >>> [(round(g["Omega"], 4), round(g["kappa"], 4)) for g in dp.predictions], len(dp.eps)
+    ([(0.6607, 0.0162), (0.6726, -0.0162)], 2)
     """
 
     params: dict
@@ -127,6 +139,17 @@ class EPSearch(list):
     plane, fixed, base : the search's arguments, resolved
     campbell : CampbellDiagram
         The base family's diagram over the window.
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> eps = pf.find_eps(rotor6.family(), ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> len(eps), len(eps.diabolical_points), eps.real_eps, eps.flagged, eps.success
+    (2, 1, [], [], True)
+    >>> all(ep.parent is eps.diabolical_points[0] for ep in eps)
+    True
     """
 
     def __init__(self, eps, dps, flagged, plane, fixed, base, diagram, real_eps=()) -> None:
@@ -251,6 +274,21 @@ def find_eps(
     EPSearch
         A list of :class:`ExceptionalPoint` (each with ``parent``), plus ``diabolical_points``,
         ``real_eps``, ``status`` and ``message``.
+
+    Examples
+    --------
+    The rotor (i1) with damping ``delta`` and circulatory forces ``nu``: two EPs unfold in
+    ``(Omega, kappa)`` from the DP at ``Omega = 2/3``, near their first-order places (cf1),
+    ``(0.6607, 0.0162)`` and ``(0.6726, -0.0162)`` (``rotor6.exceptional_points``):
+
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> eps = pf.find_eps(rotor6.family(), ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> eps.status, eps.message
+    ('ok', '1 DPs (1 ok): 2 EPs, 0 real EPs')
+    >>> [(ep.status, round(ep.params["Omega"], 4), round(ep.params["kappa"], 4)) for ep in eps]
+    [('converged', 0.6601, 0.0162), ('converged', 0.6719, -0.0162)]
     """
     plane = tuple(plane)
     check_executor(executor)

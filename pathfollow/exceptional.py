@@ -53,6 +53,20 @@ class ExceptionalPoint:
         The :class:`~pathfollow.epsearch.DiabolicalPoint` it unfolds from (set by ``find_eps``).
     found_by : str
         "newton" (from a guess) or "homotopy" (continued from its DP in the perturbation amplitude).
+
+    Examples
+    --------
+    Near the EP the eigenvalues split as the square root of the distance (``splitting``):
+
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> ep = pf.locate_ep(rotor6.family(), {"Omega": 0.67, "kappa": 0.016, "lambda": 1.67j}, ("Omega", "kappa"),
+    ...                   {"delta": 0.01, "nu": 0.02})
+    >>> ep.free, ep.success, ep.residual_history[-1] < 1e-13
+    (('Omega', 'kappa'), True, True)
+    >>> a, b = ep.eigenvalues_near({**ep.params, "Omega": ep.params["Omega"] + 1e-6})
+    >>> print(round(abs(a - b) / (2 * abs(ep.splitting["Omega"] * 1e-6) ** 0.5), 6))
+    1.0
     """
 
     params: dict
@@ -202,6 +216,19 @@ def locate_ep(
     ExceptionalPoint
         ``success`` only for a converged, defective double eigenvalue; otherwise ``status``
         and ``message`` say what went wrong (nothing is raised for a guess that leads nowhere).
+
+    Examples
+    --------
+    One of the rotor's EPs (see :func:`find_eps`) from a rough guess:
+
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> ep = pf.locate_ep(rotor6.family(), {"Omega": 0.67, "kappa": 0.016, "lambda": 1.67j}, ("Omega", "kappa"),
+    ...                   {"delta": 0.01, "nu": 0.02})
+    >>> ep.status, ep.defective, bool(ep.residual < 1e-12)
+    ('converged', True, True)
+    >>> round(ep.params["Omega"], 6), round(ep.params["kappa"], 6), round(ep.eigenvalue.imag, 6)
+    (0.6601, 0.016232, 1.670415)
     """
     free = tuple(free)
     fixed = dict(fixed or {})

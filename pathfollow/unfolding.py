@@ -39,6 +39,16 @@ class Unfolding:
         ``V^H L_lam U``.
     R : dict
         ``V^H L_{p_i} U`` for each parameter ``p_i``.
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> model = pf.unfold(rotor6.family(), {"Omega": 2 / 3}, 5j / 3)
+    >>> model.right.shape, model.Q.shape, sorted(model.R)
+    ((6, 2), (2, 2), ['Omega', 'delta', 'kappa', 'nu'])
+    >>> bool(abs(model.discriminant({"kappa": 0.0})) < 1e-12)  # the DP itself
+    True
     """
 
     params: dict
@@ -234,6 +244,22 @@ def unfold(family, params: Mapping[str, float], eigenvalue: complex, names: Sequ
     PathfollowError
         When the eigenvalue is not a semisimple double one there (``L`` has no two-dimensional
         null space, or ``Q`` is singular), so no 2 x 2 model exists.
+
+    Examples
+    --------
+    The rotor's DP at ``Omega = 2/3``, ``lambda = 5i/3``: the EPs its 2 x 2 model predicts under damping
+    and circulatory forces are the paper's (cf1):
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> model = pf.unfold(rotor6.family(), {"Omega": 2 / 3}, 5j / 3)
+    >>> [(round(e["Omega"], 6), round(e["kappa"], 6)) for e in model.exceptional_points(("Omega", "kappa"),
+    ...                                                                                  {"delta": 0.01, "nu": 0.02})]
+    [(0.66074, 0.016219), (0.672593, -0.016219)]
+    >>> b1, b2 = rotor6.UnperturbedBranch(1, 1, 1, 1.0), rotor6.UnperturbedBranch(2, 1, -1, 3.0)
+    >>> np.round(rotor6.exceptional_points(b1, b2, delta=0.01, nu=0.02), 6).tolist()    # (cf1)
+    [[0.66074, 0.016219], [0.672593, -0.016219]]
     """
     values = family.resolve(params)
     lam0 = complex(eigenvalue)
