@@ -47,7 +47,18 @@ class BoundaryPoint:
     double zero eigenvalue), "diabolical_point" (a Krein-collision curve reaches the DP it unfolds from;
     located to where the double eigenvalue is 1e-4 from semisimple, ``exact=False``), "intersection"
     (two boundary curves, or one with itself, cross) or "window_end"; ``params`` in the plane, ``eigenvalue`` there, ``index`` its row in the curve; ``exact``
-    False for a crossing of two curves located only as the crossing of their chords (at a DP)."""
+    False for a crossing of two curves located only as the crossing of their chords (at a DP).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    ...                           grid=(9, 5))
+    >>> q = sb.curves[0].points("intersection")[0]     # the two curves cross at the DP (1, 0)
+    >>> print(q.kind, round(q.params["Omega"], 4), round(abs(q.params["kappa"]), 4), q.eigenvalue)
+    intersection 1.0 0.0 0j
+    """
 
     kind: str
     params: dict
@@ -61,7 +72,21 @@ class BoundaryCurve:
     """A curve of the stability boundary: ``params`` (dict of arrays of the two plane parameters),
     ``kind`` "flutter" or "divergence", ``eigenvalue`` (``i omega`` or 0) per point, ``mode``
     ("crossing": a simple eigenvalue crosses the axis; "exceptional": a Krein collision), its special
-    points, ``status`` and ``message``."""
+    points, ``status`` and ``message``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    ...                           grid=(9, 5))
+    >>> curve = sb.curves[0]
+    >>> curve.kind, curve.mode, curve.status, bool(np.all(curve.eigenvalue == 0))
+    ('divergence', 'crossing', 'completed', True)
+    >>> [q.kind for q in curve.special_points]
+    ['window_end', 'window_end', 'intersection']
+    """
 
     kind: str
     mode: str
@@ -82,7 +107,18 @@ class BoundaryCurve:
 class StabilityBoundary:
     """The result of :func:`stability_boundary`: its ``curves``, the sampling ``grid`` (``(x, y, counts)``:
     the two parameters' grid values and the unstable count at each node, ``counts[j, i]`` at
-    ``(x[i], y[j])``), ``status`` and ``message``."""
+    ``(x[i], y[j])``), ``status`` and ``message``.
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    ...                           grid=(9, 5))
+    >>> x, y, counts = sb.grid
+    >>> sb.success, x.round(6).tolist(), y.round(6).tolist(), counts.shape
+    (True, [0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2], [-0.1, -0.05, 0.0, 0.05, 0.1], (5, 9))
+    """
 
     plane: tuple[str, str]
     fixed: dict
@@ -207,6 +243,21 @@ def stability_boundary(
     -------
     StabilityBoundary
         ``curves`` (:class:`BoundaryCurve`), the sampling grid with its unstable counts, ``status`` and ``message``.
+
+    Examples
+    --------
+    The rotor (i1) without damping near its critical speed Omega = 1: two divergence curves cross at
+    the DP lambda = 0 there, leaving the lines (c5), and bound the instability bubbles between them:
+
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    ...                           grid=(9, 5))
+    >>> sb
+    StabilityBoundary(plane=('Omega', 'kappa'), 2 curves (flutter: 0, divergence: 2), status='completed')
+    >>> x, y, counts = sb.grid
+    >>> counts[0].tolist()                             # unstable eigenvalues on kappa = -0.1, Omega = 0.8 ... 1.2
+    [0, 1, 1, 1, 1, 0, 0, 0, 0]
     """
     if not isinstance(family, PolynomialFamily):
         raise InvalidInputError("stability_boundary needs a PolynomialFamily or QuadraticFamily (dense coefficients)")

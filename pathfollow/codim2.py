@@ -61,7 +61,17 @@ class CurvePoint:
     """A codimension-two point of a fold or Hopf curve: ``kind``, ``p``, ``q``, the state ``x``,
     ``index`` (its row in the curve), ``status`` ("located" or "bracketed") and ``data`` (frequencies and
     normal-form coefficients: ``c`` at a cusp, ``a, b`` at a Bogdanov-Takens point, ``l2`` at a Bautin point,
-    ``b, c, d_real, theta`` at a zero-Hopf point, ``p11, p12, p21, p22`` at a double-Hopf point)."""
+    ``b, c, d_real, theta`` at a zero-Hopf point, ``p11, p12, p21, p22`` at a double-Hopf point).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> F = lambda x, p, q: p + q * x - x**3
+    >>> fold = pf.continuation(lambda x, p: F(x, p, 1.0), [1.5], 2.0, (-2.0, 2.0), direction=-1).points("fold")[0]
+    >>> cusp = pf.track_fold(F, fold, (-0.5, 1.5), q0=1.0, direction=-1).points("cusp")[0]
+    >>> cusp.kind, cusp.status, sorted(cusp.data), bool(abs(cusp.x[0]) < 1e-8)
+    ('cusp', 'located', ['c'], True)
+    """
 
     kind: str
     p: float
@@ -75,7 +85,19 @@ class CurvePoint:
 @dataclass(eq=False)
 class BifurcationCurve:
     """A fold or Hopf curve in ``(p, q)``: arrays ``p``, ``q``, ``x`` (and ``omega`` on a Hopf curve) per
-    point, its codimension-two points, ``status`` and ``message`` (those of the continuation)."""
+    point, its codimension-two points, ``status`` and ``message`` (those of the continuation).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> F = lambda x, p, q: p + q * x - x**3
+    >>> fold = pf.continuation(lambda x, p: F(x, p, 1.0), [1.5], 2.0, (-2.0, 2.0), direction=-1).points("fold")[0]
+    >>> curve = pf.track_fold(F, fold, (-0.5, 1.5), q0=1.0, direction=-1)
+    >>> curve.kind, curve.x.shape[1], [c.kind for c in curve.special_points]
+    ('fold', 1, ['cusp'])
+    >>> print(round(curve.q[0], 12), round(curve.q[-1], 12))     # from q = 1 through the cusp to q = 1.5
+    1.0 1.5
+    """
 
     kind: str
     branch: Branch
@@ -500,6 +522,23 @@ def track_fold(F: Callable, point: SpecialPoint, q_span: tuple[float, float], *,
     -------
     BifurcationCurve
         With "cusp", "bogdanov_takens" and "zero_hopf" points.
+
+    Examples
+    --------
+    The cusp ``x' = p + q x - x^3``: its folds lie on ``27 p^2 = 4 q^3`` and meet at the cusp ``(0, 0)``
+    (normal-form coefficient ``c = -1``):
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> F = lambda x, p, q: p + q * x - x**3
+    >>> br = pf.continuation(lambda x, p: F(x, p, 1.0), [1.5], 2.0, (-2.0, 2.0), direction=-1)
+    >>> fold = br.points("fold")[0]                    # p = -2 / (3 sqrt(3)) at q = 1
+    >>> curve = pf.track_fold(F, fold, (-0.5, 1.5), q0=1.0, direction=-1)
+    >>> curve.status, bool(np.allclose(27 * curve.p**2, 4 * curve.q**3))
+    ('completed', True)
+    >>> cusp = curve.points("cusp")[0]
+    >>> cusp.status, bool(abs(cusp.p) + abs(cusp.q) < 1e-10), round(cusp.data["c"], 6)
+    ('located', True, -1.0)
     """
     if getattr(point, "kind", "fold") != "fold":
         raise InvalidInputError(f"track_fold needs a point of kind 'fold', got {point.kind!r}")
@@ -535,6 +574,22 @@ def track_hopf(F: Callable, point, q_span: tuple[float, float], *, q0: float | N
     -------
     BifurcationCurve
         With "bautin", "bogdanov_takens", "zero_hopf" and "double_hopf" points; ``omega`` per point.
+
+    Examples
+    --------
+    The Brusselator (:mod:`problems.brusselator`): its Hopf point ``B = 1 + A^2`` (frequency ``A``,
+    supercritical) followed in ``(B, A)``:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import brusselator
+    >>> br = pf.continuation(lambda x, B: brusselator.ode(x, B, 1.0), [1.0, 1.0], 1.0, (1.0, 3.0), stability=True, ds=0.05)
+    >>> hopf = br.points("hopf")[0]
+    >>> print(round(hopf.p, 10), round(hopf.frequency, 10), round(hopf.lyapunov, 10))
+    2.0 1.0 -0.5
+    >>> curve = pf.track_hopf(brusselator.ode, hopf, (0.5, 2.0), q0=1.0, ds=0.05)
+    >>> curve.status, bool(np.allclose(curve.p, 1 + curve.q**2)), bool(np.allclose(curve.omega, curve.q))
+    ('completed', True, True)
     """
     k_eig = settings.pop("n_eigenvalues", 6)
     if isinstance(point, CurvePoint):

@@ -153,7 +153,18 @@ def plot_rotor_campbell(diagram, speed: str = "rpm", frequency: str = "Hz", whir
 def plot_stability(boundary, ax=None):
     """A :class:`~pathfollow.StabilityBoundary`: the plane shaded by the number of eigenvalues with
     ``Re lam > 0`` (white: stable), flutter curves solid, divergence curves dashed, EPs as open circles,
-    crossings of curves as crosses."""
+    crossings of curves as crosses.
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    ...                           grid=(9, 5))
+    >>> ax = pf.plot_stability(sb)
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('Omega', 'kappa')
+    """
     import matplotlib.pyplot as plt
 
     ax = _axes(ax)
