@@ -77,6 +77,23 @@ def singularity_graph(
         ``boundary``, "stability_boundary".
         Curves carry their points (``params`` dict of arrays, ``eigenvalues``) and ``status``.
         Graph attributes: ``plane``, ``fixed``, ``base``, ``window``.
+
+    Examples
+    --------
+    The rotor's DP at Omega = 2/3 (indices s, t, ... of eq. p5), the two EPs unfolding from
+    it, the branch cut joining them and the two rays leaving them:
+
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> g = pf.singularity_graph(rotor6.family(), ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                          {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)}, labels=rotor6.indices)
+    >>> sorted(g.nodes(data="kind"))
+    [('DP0', 'DP'), ('EP0', 'EP'), ('EP1', 'EP')]
+    >>> sorted((u, v, kind) for u, v, kind in g.edges(data="kind"))
+    [('DP0', 'EP0', 'unfolds_to'), ('DP0', 'EP1', 'unfolds_to'), ('EP0', 'EP0', 'ray'), ('EP0', 'EP1', 'branch_cut'),
+     ('EP1', 'EP1', 'ray')]
+    >>> {k: g.nodes["DP0"][k] for k in ("s", "t", "signature")}
+    {'s': 1, 't': 2, 'signature': 'definite'}
     """
     if track is not None and (track[0] in plane or track[0] not in family.params):
         raise InvalidInputError(f"track must name a parameter of the family outside the plane {tuple(plane)}, got {track[0]!r}")
@@ -138,6 +155,21 @@ def add_stability_boundary(g: nx.MultiDiGraph, boundary, tol: float = 1e-6) -> n
     passes through count too. Each curve becomes edges of ``kind`` "stability_boundary" between the
     consecutive nodes along it (a self-loop where it connects one node to the window), carrying
     ``boundary`` ("flutter" or "divergence"), ``mode``, its points (``params``, ``eigenvalues``) and ``status``.
+
+    Examples
+    --------
+    A flutter and a divergence curve of the damped rotor meeting at an EP, added to an empty graph:
+
+    >>> import networkx as nx
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), {"delta": 0.1, "nu": 0.2},
+    ...                            {"Omega": (1.35, 1.5), "kappa": (0.15, 0.3)}, grid=(5, 5))
+    >>> g = pf.add_stability_boundary(nx.MultiDiGraph(), sb)
+    >>> sorted(d["boundary"] for *_, d in g.edges(data=True))
+    ['divergence', 'flutter']
+    >>> {a["kind"] for _, a in g.nodes(data=True)}, {a["source"] for _, a in g.nodes(data=True)}
+    ({'EP'}, {'stability_boundary'})
     """
     plane = tuple(boundary.plane)
     if tuple(g.graph.setdefault("plane", list(plane))) != plane:

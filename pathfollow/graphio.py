@@ -116,7 +116,21 @@ def _suffix(path) -> str:
 
 
 def write_graph(g: nx.Graph, path) -> None:
-    """Write ``g`` (any networkx graph) to ``path``: GraphML (``.graphml``) or JSON (``.json``)."""
+    """Write ``g`` (any networkx graph) to ``path``: GraphML (``.graphml``) or JSON (``.json``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> g = pf.singularity_graph(rotor6.family(), ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                          {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)}, labels=rotor6.indices)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     pf.write_graph(g, f"{folder}/rotor.graphml")
+    ...     back = pf.read_graph(f"{folder}/rotor.graphml")
+    >>> sorted(back.nodes) == sorted(g.nodes), back.nodes["DP0"]["eigenvalue"] == g.nodes["DP0"]["eigenvalue"]
+    (True, True)
+    """
     if _suffix(path) == ".json":
         data = {
             "format": _FORMAT, "version": 1, "directed": g.is_directed(), "multigraph": g.is_multigraph(),
@@ -147,6 +161,23 @@ def read_graph(path) -> nx.Graph:
     InvalidInputError
         When the file is missing, truncated, not written by :func:`write_graph`, or malformed;
         the message names the file and what is wrong.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import networkx as nx
+    >>> import pathfollow as pf
+    >>> g = nx.MultiDiGraph()
+    >>> g.add_node("EP0", kind="EP", params={"Omega": 0.66, "kappa": 0.016}, eigenvalue=0.0095 + 1.67j)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     pf.write_graph(g, f"{folder}/g.json")
+    ...     back = pf.read_graph(f"{folder}/g.json")
+    >>> back.nodes["EP0"]
+    {'kind': 'EP', 'params': {'Omega': 0.66, 'kappa': 0.016}, 'eigenvalue': (0.0095+1.67j)}
+    >>> pf.read_graph(f"{folder}/g.json")            # the folder is gone
+    Traceback (most recent call last):
+        ...
+    pathfollow.errors.InvalidInputError: no graph file '.../g.json'
     """
     suffix = _suffix(path)
     if not Path(path).is_file():

@@ -79,7 +79,18 @@ def plot_plane(graph, ax=None, kinds: Sequence[str] = ("branch_cut", "ray", "sta
     of the branch cuts (black: imaginary parts coincide, red: real parts) and the stability boundary's
     edges (purple; dashed for divergence). ``where(node_attrs)`` selects the nodes drawn (default all);
     with a ``boundary`` (:func:`~pathfollow.stability_boundary`) the plane is shaded by the number of
-    eigenvalues with ``Re lam > 0`` first (:func:`plot_stability`)."""
+    eigenvalues with ``Re lam > 0`` first (:func:`plot_stability`).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> g = pf.singularity_graph(rotor6.family(), ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                          {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)}, labels=rotor6.indices)
+    >>> ax = pf.plot_plane(g)
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('Omega', 'kappa')
+    """
     ax = _axes(ax)
     if boundary is not None:
         plot_stability(boundary, ax)
