@@ -33,6 +33,19 @@ class SurveyError(PathfollowError):
         What the task was given that the others were not (``fixed``, ``window``, ``over`` values, ...).
     remote_traceback : str
         The traceback where the task ran (a worker's, or this process's when serial).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> try:
+    ...     pf.campbell_grid(shaft.family(), "Omega", (0.0, 3.0), over={"kappa": [0.2, np.nan]})
+    ... except pf.SurveyError as error:
+    ...     print(error.index, error.input)
+    ...     print(error)
+    1 {'kappa': nan}
+    task 1 of 2 (kappa=nan) failed: InvalidInputError: the value of parameter 'kappa' is nan; it must be finite
     """
 
     def __init__(self, message: str, index: int, input: Mapping[str, Any], remote_traceback: str = "") -> None:

@@ -36,7 +36,20 @@ def _axes(ax, projection=None):
 def plot_campbell(diagram, part: str = "imag", ax=None, frequencies: str = "positive", marks: bool = True,
                   colours: Sequence | None = None, **line):
     """One panel of a Campbell diagram: ``Im lam`` (``part="imag"``) or the decay rates ``Re lam``
-    (see :meth:`pathfollow.CampbellDiagram.panel`)."""
+    (see :meth:`pathfollow.CampbellDiagram.panel`).
+
+    Examples
+    --------
+    The decay rates of the rotor of Fig. 1 (e):
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 3.0), fixed=rotor6.FIG1, p_eval=np.linspace(0.0, 3.0, 31))
+    >>> ax = pf.plot_campbell(cd, "real")
+    >>> ax.get_xlabel()
+    'Omega'
+    """
     _part(part)
     return diagram.panel(part, _axes(ax), frequencies, marks, colours, **line)
 
@@ -49,6 +62,20 @@ def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cut
 
     ``sort`` draws the plotted part sorted pointwise: the same surfaces as a set, without the
     walls a continued sheet shows where its identity changes across a branch cut.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> fam = rotor6.family()
+    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> s = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), np.linspace(0.6, 0.74, 8), np.linspace(-0.03, 0.03, 7),
+    ...                            eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
+    >>> ax = pf.plot_surfaces(s, "imag", eps=eps)      # the double coffee filter of Fig. 3
+    >>> ax.name
+    '3d'
     """
     f, label = _part(part)
     ax = _axes(ax, "3d")
@@ -121,7 +148,25 @@ def plot_rotor_campbell(diagram, speed: str = "rpm", frequency: str = "Hz", whir
     against the speed in the chosen units (``speed``, ``frequency``: "rad/s", "rpm" or "Hz"), forward whirls
     solid blue, backward dashed red, mixed grey (``whirl``: the ``(x, y)`` DOF pairs of the nodes, see
     :meth:`EigenBranch.whirl`; without it every branch is black), the excitation lines ``h x`` speed for each
-    of ``harmonics`` with the critical speeds on them marked, and the logarithmic decrements below."""
+    of ``harmonics`` with the critical speeds on them marked, and the logarithmic decrements below.
+
+    Examples
+    --------
+    The first example rotor of Friswell et al. (:mod:`problems.fe_rotor`) up to 4000 rev/min, its four
+    lowest modes with their whirl:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import fe_rotor
+    >>> rotor = fe_rotor.friswell_5_9_1()
+    >>> speeds = pf.units.to_rad_per_s(np.linspace(0.0, 4000.0, 9), "rpm")
+    >>> cd = pf.campbell(rotor.family(sparse=False), "Omega", (0.0, speeds[-1]), p_eval=speeds, n_modes=4)
+    >>> [str(branch.whirl(rotor.lateral_pairs)[-1]) for branch in cd.branches]
+    ['forward', 'backward', 'forward', 'backward']
+    >>> fig = pf.plot_rotor_campbell(cd, whirl=rotor.lateral_pairs)
+    >>> len(fig.axes)                                  # frequencies, and the log decrements below
+    2
+    """
     import matplotlib.pyplot as plt
 
     from .units import from_rad_per_s
@@ -200,7 +245,18 @@ def plot_stability(boundary, ax=None):
 def plot_trajectories(branches, ax=None, points: Iterable = (), colours: Sequence | None = None, **line):
     """Eigenvalue trajectories ``lam(p)`` in the complex plane (``Re lam`` across, ``Im lam`` up) for
     branches (``EigenBranch`` or a ``CampbellDiagram``), with ``points`` (DPs as dots, EPs as open
-    circles: objects or graph node dicts with ``kind``/``eigenvalue``)."""
+    circles: objects or graph node dicts with ``kind``/``eigenvalue``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 3.0), fixed=rotor6.FIG1, p_eval=np.linspace(0.0, 3.0, 31))
+    >>> ax = pf.plot_trajectories(cd, points=cd.exceptional_points)
+    >>> len(ax.lines) >= len(cd.branches)
+    True
+    """
     import matplotlib.pyplot as plt
 
     ax = _axes(ax)

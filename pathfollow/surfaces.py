@@ -25,6 +25,19 @@ class EigenvalueSurfaces:
     row, both ways, so neighbouring values belong to the same analytic branch (through crossings,
     veerings and EPs on the path, which the continuation passes). ``status`` is "completed" or
     says which rows failed (their values are NaN from the failure on).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> fam = rotor6.family()
+    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> s = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), np.linspace(0.6, 0.74, 8), np.linspace(-0.03, 0.03, 7),
+    ...                            eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
+    >>> s.plane, s.x.shape, s.y.shape, s.imag.shape == s.eigenvalues.shape
+    (('Omega', 'kappa'), (8,), (7,), True)
     """
 
     plane: tuple
@@ -87,6 +100,23 @@ def eigenvalue_surfaces(
         unperturbed problem.
     **changes
         Continuation settings for :func:`follow_eigenvalue`.
+
+    Examples
+    --------
+    The two sheets of the rotor that meet at its EPs (see :func:`~pathfollow.find_eps`) over a grid around them:
+
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> fam = rotor6.family()
+    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> s = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), np.linspace(0.6, 0.74, 8), np.linspace(-0.03, 0.03, 7),
+    ...                            eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
+    >>> s.status, s.eigenvalues.shape                  # (kappa, Omega, sheet)
+    ('completed', (7, 8, 2))
+    >>> bool(np.all(np.abs(s.eigenvalues - eps[0].eigenvalue) < 0.2))
+    True
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     for name, g in (("x", x), ("y", y)):

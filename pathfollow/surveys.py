@@ -59,7 +59,18 @@ __all__ = ["Survey", "SurveyError", "survey_eps", "survey_graphs", "campbell_gri
 
 class Survey(list):
     """The results of a survey (a list, in input order), with ``inputs``: per result, what its task was
-    given that the others were not (a dict)."""
+    given that the others were not (a dict).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> grid = pf.campbell_grid(shaft.family(), "Omega", (0.0, 3.0), over={"kappa": [0.2, 0.5]},
+    ...                         p_eval=np.linspace(0.0, 3.0, 31))
+    >>> isinstance(grid, list), len(grid), grid.inputs
+    (True, 2, [{'kappa': 0.2}, {'kappa': 0.5}])
+    """
 
     def __init__(self, results, inputs) -> None:
         super().__init__(results)
@@ -151,6 +162,19 @@ def survey_eps(family, plane: tuple[str, str], fixed=None, window=None, *, per_t
     -------
     Survey
         The :class:`~pathfollow.EPSearch` of each task, in input order; ``inputs`` says which.
+
+    Examples
+    --------
+    The rotor's two EPs near ``Omega = 2/3`` (see :func:`~pathfollow.find_eps`) for two damping levels:
+
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> fixed = [{"delta": 0.01, "nu": 0.02}, {"delta": 0.005, "nu": 0.01}]
+    >>> survey = pf.survey_eps(rotor6.family(), ("Omega", "kappa"), fixed, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> [search.status for search in survey], [len(search) for search in survey]
+    (['ok', 'ok'], [2, 2])
+    >>> survey.inputs[1]
+    {'fixed': {'delta': 0.005, 'nu': 0.01}}
     """
     tasks, inputs = _tasks({"fixed": fixed, "window": window}, per_task, ("family", "plane", "progress"))
     find_options.pop("progress", None)
@@ -168,6 +192,16 @@ def survey_graphs(family, plane: tuple[str, str], fixed=None, window=None, *, pe
     every call (``cuts``, ``cut_window``, ``track``, ``labels`` -- a module-level function such as
     ``problems.string.indices`` -- and :func:`~pathfollow.find_eps` options). Returns the graphs in
     input order (a :class:`Survey`).
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6
+    >>> fixed = [{"delta": 0.01, "nu": 0.02}, {"delta": 0.005, "nu": 0.01}]
+    >>> graphs = pf.survey_graphs(rotor6.family(), ("Omega", "kappa"), fixed, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)},
+    ...                           cuts=False)
+    >>> [sorted(g.nodes) for g in graphs]
+    [['DP0', 'EP0', 'EP1'], ['DP0', 'EP0', 'EP1']]
     """
     tasks, inputs = _tasks({"fixed": fixed, "window": window}, per_task, ("family", "plane", "progress"))
     graph_options.pop("progress", None)
@@ -200,6 +234,20 @@ def campbell_grid(family, param: str, span: tuple[float, float], over: Mapping[s
     -------
     Survey
         The :class:`~pathfollow.CampbellDiagram` per value, in order; ``inputs`` holds ``{name: value}``.
+
+    Examples
+    --------
+    The shaft's divergence interval ``2 < Omega < sqrt(4 + kappa)`` for two anisotropies, on two threads:
+
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> from problems import shaft
+    >>> with ThreadPoolExecutor(2) as pool:
+    ...     grid = pf.campbell_grid(shaft.family(), "Omega", (0.0, 3.0), over={"kappa": [0.2, 0.5]}, executor=pool,
+    ...                             p_eval=np.linspace(0.0, 3.0, 31))
+    >>> grid.inputs, [[round(ep.p, 6) for ep in cd.exceptional_points] for cd in grid]
+    ([{'kappa': 0.2}, {'kappa': 0.5}], [[2.0, 2.04939], [2.0, 2.12132]])
     """
     if not isinstance(over, Mapping) or not over:
         raise InvalidInputError(f"over must be a mapping {{name: values}}, e.g. {{'kappa': [0.0, 0.1]}}, got {over!r:.80}")

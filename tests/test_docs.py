@@ -17,5 +17,6 @@ def test_every_public_name_is_in_the_reference():
 
 
 def test_every_public_name_has_examples():
-    missing = [name for name in pf.__all__ if "Examples\n--------\n>>> " not in inspect.getdoc(getattr(pf, name))]
+    examples = {name: inspect.getdoc(getattr(pf, name)).partition("Examples\n--------\n")[2] for name in pf.__all__}
+    missing = [name for name, text in examples.items() if ">>> " not in text]
     assert missing == []
