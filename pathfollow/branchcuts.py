@@ -50,7 +50,8 @@ class BranchCut:
     >>> from problems import rotor6
     >>> fam = rotor6.family()
     >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
-    >>> cut = pf.branch_cuts(fam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)[1]
+    >>> cuts = pf.branch_cuts(fam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)
+    >>> cut = next(cut for cut in cuts if cut.coincide == "Im")
     >>> lam = cut.eigenvalues                          # (points, 2): equal imaginary parts along the cut
     >>> cut.plane, lam.shape[1], bool(np.allclose(lam[:, 0].imag, lam[:, 1].imag))
     (('Omega', 'kappa'), 2, True)
@@ -173,7 +174,8 @@ def branch_cuts(
     Returns
     -------
     list of BranchCut
-        The cut along which the imaginary parts coincide and the one along which the real parts do.
+        The cut along which the imaginary parts coincide and the one along which the real parts do, in
+        either order (``coincide`` says which).
 
     Examples
     --------
@@ -185,9 +187,9 @@ def branch_cuts(
     >>> fam = rotor6.family()
     >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> cuts = pf.branch_cuts(fam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)
-    >>> [(cut.coincide, cut.kind, cut.status) for cut in cuts]
-    [('Re', 'ray', 'completed'), ('Im', 'segment', 'completed')]
-    >>> cuts[1].end is eps[1]
+    >>> sorted((cut.coincide, cut.kind, cut.status) for cut in cuts)
+    [('Im', 'segment', 'completed'), ('Re', 'ray', 'completed')]
+    >>> next(cut for cut in cuts if cut.coincide == "Im").end is eps[1]
     True
     """
     if not isinstance(ep, ExceptionalPoint) or not ep.success or len(ep.free) != 2:

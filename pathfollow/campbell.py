@@ -47,9 +47,9 @@ class Crossing:
     >>> import pathfollow as pf
     >>> from problems import rotor6
     >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
-    >>> dp = cd.crossings[-1]                          # the DP at Omega = 2/3 (p5)
-    >>> dp.kind, dp.branches, dp.krein, dp.signature
-    ('crossing', (0, 3), (1, 1), 'definite')
+    >>> dp = max(cd.crossings, key=lambda c: c.p)      # the DP at Omega = 2/3 (p5)
+    >>> dp.kind, round(dp.p, 6), dp.krein, dp.signature, dp.ep
+    ('crossing', 0.666667, (1, 1), 'definite', None)
     """
 
     kind: str
@@ -1028,7 +1028,7 @@ def campbell(
     >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
     >>> cd.status, len(cd.branches)
     ('completed', 4)
-    >>> [(c.kind, round(c.p, 6), round(c.eigenvalue.imag, 6)) for c in cd.crossings]
+    >>> sorted((c.kind, round(c.p, 6), round(c.eigenvalue.imag, 6)) for c in cd.crossings)
     [('crossing', 0.0, 1.0), ('crossing', 0.0, 3.0), ('crossing', 0.666667, 1.666667)]
     """
     fixed = dict(fixed or {})

@@ -111,7 +111,7 @@ class EigenBranch:
     >>> import pathfollow as pf
     >>> from problems import rotor6
     >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
-    >>> br = cd.branches[0]                             # lam = i (1 + Omega) (i2)
+    >>> br = next(b for b in cd.branches if abs(b.eigenvalue[-1] - 2j) < 1e-8)   # lam = i (1 + Omega) (i5)
     >>> br.status, br.p.shape, br.eigenvector.shape, set(br.krein)
     ('completed', (11,), (11, 6), {1})
     >>> bool(np.allclose(br.eigenvalue, 1j * (1 + br.p)))

@@ -152,17 +152,17 @@ def plot_rotor_campbell(diagram, speed: str = "rpm", frequency: str = "Hz", whir
 
     Examples
     --------
-    The first example rotor of Friswell et al. (:mod:`problems.fe_rotor`) up to 4000 rev/min, its four
-    lowest modes with their whirl:
+    The first example rotor of Friswell et al. (:mod:`problems.fe_rotor`, on three shaft elements) up to
+    4000 rev/min, its four lowest modes with their whirl:
 
     >>> import numpy as np
     >>> import pathfollow as pf
     >>> from problems import fe_rotor
-    >>> rotor = fe_rotor.friswell_5_9_1()
+    >>> rotor = fe_rotor.friswell_5_9_1(n_elements=3)
     >>> speeds = pf.units.to_rad_per_s(np.linspace(0.0, 4000.0, 9), "rpm")
     >>> cd = pf.campbell(rotor.family(sparse=False), "Omega", (0.0, speeds[-1]), p_eval=speeds, n_modes=4)
-    >>> [str(branch.whirl(rotor.lateral_pairs)[-1]) for branch in cd.branches]
-    ['forward', 'backward', 'forward', 'backward']
+    >>> sorted(str(branch.whirl(rotor.lateral_pairs)[-1]) for branch in cd.branches)
+    ['backward', 'backward', 'forward', 'forward']
     >>> fig = pf.plot_rotor_campbell(cd, whirl=rotor.lateral_pairs)
     >>> len(fig.axes)                                  # frequencies, and the log decrements below
     2
