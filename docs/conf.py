@@ -11,18 +11,18 @@ import pathfollow  # noqa: E402
 project = "pathfollow"
 release = version = pathfollow.__version__
 
-extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax", "myst_nb"]
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "myst_nb"]
 exclude_patterns = ["_build", "notebooks/.ipynb_checkpoints"]
 
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
+autodoc_typehints_description_target = "documented"  # types for the parameters the docstrings describe
 napoleon_google_docstring = False
 napoleon_numpy_docstring = True
 
 # The notebooks are committed without outputs (tests/test_notebooks.py runs them): the pages show their
 # code and text; executing them here would repeat the test suite's work.
 nb_execution_mode = "off"
-myst_heading_anchors = 3
 
 html_theme = "alabaster"
 html_title = f"pathfollow {release}"
