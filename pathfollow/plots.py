@@ -40,7 +40,7 @@ def plot_campbell(diagram, part: str = "imag", ax=None, frequencies: str = "posi
 
     Examples
     --------
-    The decay rates of the rotor of Fig. 1 (e):
+    The decay rates ``Re lam`` of the rotor under the perturbation of Fig. 1 (d)-(f):
 
     >>> import numpy as np
     >>> import pathfollow as pf
@@ -73,7 +73,7 @@ def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cut
     ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> s = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), np.linspace(0.6, 0.74, 8), np.linspace(-0.03, 0.03, 7),
     ...                            eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
-    >>> ax = pf.plot_surfaces(s, "imag", eps=eps)      # the double coffee filter of Fig. 3
+    >>> ax = pf.plot_surfaces(s, "imag", eps=eps)      # the coffee filter of Fig. 3, in Im lam
     >>> ax.name
     '3d'
     """
