@@ -240,6 +240,64 @@ def campbell_command(args: argparse.Namespace) -> int:
                                 for br in cd.branches if br.status != "completed"])
 
 
+_TEXTBOOK = {f"friswell-5.9.{k}": f"friswell_5_9_{k}" for k in range(1, 6)}
+
+
+def _rotor_model(name: str, elements: int | None):
+    """``(family, lateral DOF pairs or None)``: a textbook rotor of :mod:`problems.fe_rotor`, or the matrices in a
+    file (:func:`pathfollow.load_rotor`: .npz, .mat, .mtx)."""
+    if name in _TEXTBOOK:
+        from problems import fe_rotor
+
+        rotor = getattr(fe_rotor, _TEXTBOOK[name])(elements or 6)
+        return rotor.family(), rotor.lateral_pairs
+    if elements is not None:
+        raise _UsageError("--elements sets the mesh of a textbook rotor; a model from a file has its own")
+    if not Path(name).exists():
+        raise _UsageError(f"{name!r} is neither a textbook rotor ({', '.join(_TEXTBOOK)}) nor an existing file")
+    from .interop import load_rotor
+
+    return load_rotor(name), None
+
+
+def rotor_command(args: argparse.Namespace) -> int:
+    """An engineer's Campbell diagram of an FE rotor: the lowest modes over a speed range in the chosen units,
+    whirl-coded (textbook rotors), with the excitation lines and critical speeds; PNG, CSV or NPZ."""
+    from .campbell import campbell
+    from .plots import plot_rotor_campbell
+    from .units import from_rad_per_s, to_rad_per_s
+
+    if args.modes < 1 or args.points < 2:
+        raise _UsageError(f"--modes must be at least 1 and --points at least 2, got {args.modes} and {args.points}")
+    try:
+        harmonics = tuple(float(h) for h in args.harmonics.split(","))
+    except ValueError:
+        raise _UsageError(f"--harmonics takes numbers separated by commas, e.g. 1,2; got {args.harmonics!r}") from None
+    suffix = Path(args.out).suffix.lower()
+    if suffix not in (".png", ".csv", ".npz"):
+        raise _UsageError(f"--out must end in .png, .csv or .npz, got {args.out!r}")
+    _output_file(args.out, "--out")
+    family, pairs = _rotor_model(args.model, args.elements)
+    a, b = _range(args.span, "--span", strict=True)
+    speeds = to_rad_per_s(np.linspace(a, b, args.points), args.speed_unit)
+    cd = campbell(family, "Omega", (speeds[0], speeds[-1]), p_eval=speeds, n_modes=args.modes, progress=_progress(args))
+    if suffix == ".png":
+        plot_rotor_campbell(cd, speed=args.speed_unit, frequency=args.frequency_unit, whirl=pairs,
+                            harmonics=harmonics).savefig(args.out, dpi=150)
+    else:
+        cd.save(args.out)
+    f, s = args.frequency_unit, args.speed_unit
+    print(f"{len(cd.branches)} modes of {args.model} over {a:g}-{b:g} {s}: {args.out}")
+    for i, br in enumerate(cd.branches):
+        whirl = f"  {br.whirl(pairs)[-1]:<8}" if pairs is not None else ""
+        print(f"  mode {i}: {from_rad_per_s(br.frequency[0], f):.6g} -> {from_rad_per_s(br.frequency[-1], f):.6g} {f}"
+              f"{whirl}  log dec {br.log_decrement[-1]:.4g}")
+    for c in cd.critical_speeds(harmonics):
+        print(f"  critical speed {c.harmonic:g}x: {from_rad_per_s(c.p, s):.6g} {s} (mode {c.branch})")
+    return _failed("rotor", [f"{br.label} ended with status {br.status!r}: {br.message}"
+                             for br in cd.branches if br.status != "completed"])
+
+
 def _ep_failures(found, plane) -> list[str]:
     """The results of a search that did not come out: EPs not converged, DPs whose predicted EPs were not found
     (flagged EPs, converged but with no parent DP in the window, are listed as a warning, not a failure)."""
@@ -459,6 +517,19 @@ def main(argv: list[str] | None = None) -> int:
     p_cd.add_argument("--span", metavar="A:B", help="its range (default the model's window)")
     p_cd.add_argument("--points", type=int, default=201, help="output values (default 201)")
     p_cd.add_argument("--out", required=True, metavar="FILE", help="campbell.png, campbell.csv or campbell.npz")
+    p_rot = sub.add_parser("rotor", help="an FE rotor's Campbell diagram in engineering units (PNG, CSV or NPZ)",
+                           description=rotor_command.__doc__)
+    p_rot.add_argument("model", help=f"a textbook rotor ({', '.join(_TEXTBOOK)}) or a matrix file (.npz, .mat, .mtx)")
+    p_rot.add_argument("--span", default="0:4000", metavar="A:B", help="the speed range (default 0:4000)")
+    p_rot.add_argument("--speed-unit", choices=["rpm", "rad/s", "Hz"], default="rpm", help="of --span and the plot (default rpm)")
+    p_rot.add_argument("--frequency-unit", choices=["Hz", "rad/s", "rpm"], default="Hz", help="of the output (default Hz)")
+    p_rot.add_argument("--modes", type=int, default=8, help="the lowest modes by frequency at the start (default 8)")
+    p_rot.add_argument("--points", type=int, default=101, help="output speeds (default 101)")
+    p_rot.add_argument("--harmonics", default="1", metavar="H,...", help="excitation orders for critical speeds (default 1)")
+    p_rot.add_argument("--elements", type=int, help="shaft elements of a textbook rotor (default 6)")
+    p_rot.add_argument("--out", required=True, metavar="FILE", help="campbell.png, campbell.csv or campbell.npz")
+    p_rot.add_argument("--quiet", action="store_true", help="no progress bars")
+    p_rot.set_defaults(run=rotor_command)
     p_sb = model_parser("boundary", "the stability boundary of a model in a parameter plane (PNG or JSON)",
                         boundary_command)
     p_sb.add_argument("--plane", required=True, metavar="P,Q", help="the two parameters, e.g. Omega,kappa")

@@ -6,6 +6,7 @@ import sys
 import pytest
 
 from pathfollow.cli import main
+from references import companion_eigenvalues
 from problems.bratu import FOLD_1D
 
 
@@ -29,7 +30,7 @@ def test_bad_arguments_exit_2():
     assert info.value.code == 2
 
 
-@pytest.mark.parametrize("command", ["reproduce", "campbell", "eps", "graph", "demo"])
+@pytest.mark.parametrize("command", ["reproduce", "campbell", "rotor", "boundary", "eps", "graph", "demo"])
 def test_every_command_has_help(command):
     out = subprocess.run([sys.executable, "-m", "pathfollow.cli", command, "--help"], capture_output=True, text=True)
     assert out.returncode == 0 and "usage" in out.stdout
@@ -288,3 +289,44 @@ def test_demo_unknown_model_exits_2():
     with pytest.raises(SystemExit) as info:
         main(["demo", "--model", "rossler"])
     assert info.value.code == 2
+
+
+def test_rotor_command_in_engineering_units(tmp_path, capsys):
+    """The textbook rotor 5.9.1 from a matrix file: the diagram in rev/min and Hz, its frequencies at 4000 rev/min
+    those of numpy eig of the companion matrix over 2 pi, the first 1x critical speed where the lowest frequency
+    (eig, root by brentq) equals the speed; the built-in name gives the whirl too."""
+    import numpy as np
+    from scipy.optimize import brentq
+
+    import pathfollow as pf
+    from pathfollow.interop import save_rotor
+    from problems import fe_rotor
+
+    rotor = fe_rotor.friswell_5_9_1()
+    M, C, K = rotor.matrices()
+    path = save_rotor(tmp_path / "rotor.npz", M=M, K=K, C=C, G=rotor.G)
+    out = tmp_path / "campbell.npz"
+    assert main(["rotor", str(path), "--modes", "4", "--points", "41", "--out", str(out), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    cd = pf.CampbellDiagram.load(out)
+    fam = pf.QuadraticFamily(M, lambda Omega: C + Omega * rotor.G, K)
+    lam = companion_eigenvalues(fam, {"Omega": fe_rotor.rpm(4000)})
+    assert np.allclose(np.sort([b.frequency[-1] for b in cd.branches]), np.sort(lam.imag[lam.imag > 0])[:4], rtol=1e-8)
+    lowest = lambda w: np.sort((z := companion_eigenvalues(fam, {"Omega": w})).imag[z.imag > 0])[0] - w
+    critical = brentq(lowest, 1.0, fe_rotor.rpm(4000), xtol=1e-12) * 60 / (2 * np.pi)
+    line = next(x for x in printed.splitlines() if "critical speed 1x" in x)
+    assert abs(float(line.split(":")[1].split()[0]) - critical) <= 1e-4 * critical
+    assert f"{np.sort(lam.imag[lam.imag > 0])[0] / (2 * np.pi):.6g}" in printed
+    assert main(["rotor", "friswell-5.9.1", "--modes", "2", "--points", "11", "--out", str(tmp_path / "c.png"),
+                 "--quiet"]) == 0
+    assert "backward" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["rotor", "nowhere.npz", "--out", "c.png"], "neither a textbook rotor"),
+    (["rotor", "friswell-5.9.1", "--modes", "0", "--out", "c.png"], "--modes"),
+    (["rotor", "friswell-5.9.1", "--harmonics", "1,x", "--out", "c.png"], "--harmonics"),
+])
+def test_rotor_command_refuses_bad_input(capsys, argv, message):
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
