@@ -11,6 +11,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import InvalidInputError
+from .results import Result, record
 
 __all__ = ["SpecialPoint", "Branch"]
 
@@ -21,6 +22,7 @@ _KINDS = ("fold", "branch_point", "hopf")
 """Kinds of special point the engine itself detects (events add their own names)."""
 
 
+@record
 @dataclass(frozen=True)
 class SpecialPoint:
     """A located special point of a branch.
@@ -86,7 +88,7 @@ class SpecialPoint:
 
 
 @dataclass(eq=False)
-class Branch:
+class Branch(Result):
     """A computed solution branch of ``F(x, p) = 0``.
 
     Attributes
@@ -141,6 +143,7 @@ class Branch:
     message: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
     origin: Any = field(default=None, repr=False)
+    _unsaved = ("origin",)  # (the continuation it came from: code, not data)
 
     @property
     def arclength(self) -> np.ndarray:

@@ -18,13 +18,14 @@ import scipy.sparse as sp
 from .continuation import Continuation
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint
+from .results import Result
 from .settings import ContinuationSettings
 
 __all__ = ["BranchCut", "branch_cuts"]
 
 
 @dataclass
-class BranchCut:
+class BranchCut(Result):
     """One branch cut from an EP.
 
     Attributes

@@ -19,12 +19,13 @@ from typing import Any, Mapping
 import numpy as np
 
 from .exceptional import ExceptionalPoint, locate_ep
+from .results import Result
 
 __all__ = ["BranchEP", "refine"]
 
 
 @dataclass(eq=False)
-class BranchEP:
+class BranchEP(Result):
     """An exceptional point on the branches of a one-parameter diagram.
 
     Attributes
@@ -64,9 +65,7 @@ class BranchEP:
     point: ExceptionalPoint | None = field(default=None, repr=False)
     branches: tuple[int, ...] = ()
 
-    @property
-    def success(self) -> bool:
-        return self.status == "converged"
+    SUCCESS = ("converged",)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready record (without ``point``); :meth:`from_dict` reads it back."""

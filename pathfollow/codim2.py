@@ -48,6 +48,7 @@ from .errors import InvalidInputError, PathfollowError
 from .linalg import Factorization
 from .normalforms import (bogdanov_takens_coefficients, cusp_coefficient, double_hopf_coefficients, first_lyapunov,
                           second_lyapunov, zero_hopf_coefficients)
+from .results import Result, record
 from .stability import critical_eigenvalues, eigenvectors, newton, pair_crossing_test, real_crossing_test
 
 __all__ = ["BifurcationCurve", "CurvePoint", "track_fold", "track_hopf"]
@@ -56,6 +57,7 @@ _FOLD_KINDS = ("cusp", "bogdanov_takens", "zero_hopf")
 _HOPF_KINDS = ("bautin", "bogdanov_takens", "zero_hopf", "double_hopf")
 
 
+@record
 @dataclass(frozen=True)
 class CurvePoint:
     """A codimension-two point of a fold or Hopf curve: ``kind``, ``p``, ``q``, the state ``x``,
@@ -83,7 +85,7 @@ class CurvePoint:
 
 
 @dataclass(eq=False)
-class BifurcationCurve:
+class BifurcationCurve(Result):
     """A fold or Hopf curve in ``(p, q)``: arrays ``p``, ``q``, ``x`` (and ``omega`` on a Hopf curve) per
     point, its codimension-two points, ``status`` and ``message`` (those of the continuation).
 

@@ -28,6 +28,7 @@ from .continuation import Continuation, other_branch_start
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .linalg import null_space
+from .results import Result
 from .settings import ContinuationSettings
 from .system import System
 
@@ -87,7 +88,7 @@ class EigenSystem:
 
 
 @dataclass(eq=False)
-class EigenBranch:
+class EigenBranch(Result):
     """One eigenvalue branch over a parameter.
 
     Attributes

@@ -13,13 +13,14 @@ from .continuation import Continuation
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, _finish, _left_and_gap, _newton
 from .jordan import JordanSystem, _norm
+from .results import Result
 from .settings import ContinuationSettings
 
 __all__ = ["EPCurve", "track_ep"]
 
 
 @dataclass
-class EPCurve:
+class EPCurve(Result):
     """A curve of exceptional points traced in one parameter.
 
     Attributes
@@ -66,9 +67,7 @@ class EPCurve:
     message: str = ""
     endpoint: dict | None = None
 
-    @property
-    def success(self) -> bool:
-        return self.status in ("completed", "dp")
+    SUCCESS = ("completed", "dp")
 
     def __len__(self) -> int:
         return len(self.eigenvalue)

@@ -11,12 +11,13 @@ import scipy.sparse as sp
 from .errors import InvalidInputError
 from .jordan import JordanSystem, _norm
 from .linalg import Factorization, least_squares, null_space
+from .results import Result
 
 __all__ = ["ExceptionalPoint", "locate_ep"]
 
 
 @dataclass
-class ExceptionalPoint:
+class ExceptionalPoint(Result):
     """A located exceptional point (or the record of a failed attempt: see ``status``).
 
     Attributes
@@ -85,10 +86,8 @@ class ExceptionalPoint:
     residual_history: list = field(default_factory=list)
     parent: Any = None
     found_by: str = "newton"
-
-    @property
-    def success(self) -> bool:
-        return self.status == "converged"
+    SUCCESS = ("converged",)
+    _unsaved = ("parent",)  # (a link to the DP record, which links back)
 
     def eigenvalues_near(self, values: Mapping[str, float]) -> np.ndarray:
         """The two eigenvalues ``lam_EP +- sqrt(sum_k gamma_k dp_k)`` predicted at ``values``."""
