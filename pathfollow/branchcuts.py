@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .continuation import Continuation
+from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint
 from .results import Result
@@ -217,61 +217,55 @@ def branch_cuts(
         point, pairs, coincide = _start(ep, plane, sign, 1e-5 * scale)
         ahead, _, _ = _start(ep, plane, sign, 2e-5 * scale)
         (l1, u1), (l2, u2) = pairs
-        x, X, tangent = point[plane[0]], None, None
+        x = point[plane[0]]
         away = np.array([ahead[plane[1]] - point[plane[1]], ahead[plane[0]] - point[plane[0]]])  # (dy, dx) from the EP
-        xs, ys, lams = [], [], []
         closing = {"start": 1e-5 * scale, "max": 1e-5 * scale, "last": np.inf}
-        status, message = "failed", "too many restarts"
-        for _ in range(20):  # segments between re-choices of the normalisation vectors
-            system = _CutSystem(family, plane, ep.params, u1 / np.vdot(u1, u1), u2 / np.vdot(u2, u2))
-            w = np.r_[u1 / np.vdot(system.c[0], u1), l1, u2 / np.vdot(system.c[1], u2), l2]
-            X = np.r_[w.real, w.imag, point[plane[1]] if X is None else X[-1]]
-            why = {}
+        system = _CutSystem(family, plane, ep.params, u1 / np.vdot(u1, u1), u2 / np.vdot(u2, u2))
+        w = np.r_[u1 / np.vdot(system.c[0], u1), l1, u2 / np.vdot(system.c[1], u2), l2]
+        X = np.r_[w.real, w.imag, point[plane[1]]]
+        why: dict[str, str] = {}
 
-            def monitor(run, system=system, why=why):
-                u1_, l1_, u2_, l2_, y = system.unpack(run.x)
-                gap, last, far = abs(l1_ - l2_), closing["last"], closing["max"]
-                closing["max"], closing["last"] = max(far, gap), gap
-                if not y0 <= y <= y1:
-                    why["stop"] = "left the window"
-                elif far > 3 * closing["start"] and (
-                    gap < 1.5 * closing["start"]
-                    or last < min(gap, 0.05 * far)
-                    or last < min(gap, 0.25 * far) and any(near(o, run.p, y, (l1_, l2_)) for o in others if o is not ep)
-                ):  # the gap passed a minimum at a coalescence (the path folds back at it, the labels swapped)
-                    why["stop"] = "reached another coalescence of the pair"
-                elif any(abs(np.vdot(c, u)) < 0.5 * np.linalg.norm(c) * np.linalg.norm(u) for c, u in zip(system.c, (u1_, u2_))):
-                    why["renormalise"] = True
-                return bool(why)
+        def monitor(run, system=system, why=why):
+            u1_, l1_, u2_, l2_, y = system.unpack(run.x)
+            gap, last, far = abs(l1_ - l2_), closing["last"], closing["max"]
+            closing["max"], closing["last"] = max(far, gap), gap
+            if not y0 <= y <= y1:
+                why["stop"] = "left the window"
+            elif far > 3 * closing["start"] and (
+                gap < 1.5 * closing["start"]
+                or last < min(gap, 0.05 * far)
+                or last < min(gap, 0.25 * far) and any(near(o, run.p, y, (l1_, l2_)) for o in others if o is not ep)
+            ):  # the gap passed a minimum at a coalescence (the path folds back at it, the labels swapped)
+                why["stop"] = "reached another coalescence of the pair"
+            return bool(why)
 
-            direction = 1 if len(xs) < 2 or xs[-1] >= xs[-2] else -1
-            try:
+        def renormalise(run, system=system):
+            u1_, _, u2_, _, _ = system.unpack(run.x)
+            new = [renormalised(c, u) for c, u in zip(system.c, (u1_, u2_))]
+            if all(c is None for c in new):
+                return None
+            system.c = tuple(c if n is None else n for c, n in zip(system.c, new))  # (each u keeps c^H u = 1)
+            return run.x
+
+        try:
+            run = Continuation(system.F, X, x, (x0, x1), jac=system.jac, settings=settings, callback=monitor,
+                               update=renormalise, weights=weights)
+            if run.branch.tangent[0][-2:] @ away < 0:  # the cut must leave the EP
                 run = Continuation(system.F, X, x, (x0, x1), jac=system.jac, settings=settings, callback=monitor,
-                                   weights=weights, direction=direction, tangent=tangent)
-                t0 = run.branch.tangent[0]
-                if not xs and t0[-2:] @ away < 0:  # the first segment must leave the EP
-                    run = Continuation(system.F, X, x, (x0, x1), jac=system.jac, settings=settings, callback=monitor,
-                                       weights=weights, tangent=-t0)
-                branch = run.run()
-            except PathfollowError as exc:
-                status, message = "failed", str(exc)
-                break
-            first = 1 if xs else 0
-            for xx, XX in zip(branch.p[first:], branch.x[first:]):
-                q = system.unpack(XX)
-                xs.append(float(xx))
-                ys.append(q[4])
-                lams.append((q[1], q[3]))
-            u1, l1, u2, l2, _ = system.unpack(branch.x[-1])
-            x, X = float(branch.p[-1]), branch.x[-1]
-            if why.get("renormalise"):
-                tangent = None
-                continue
+                                   update=renormalise, weights=weights, tangent=-run.branch.tangent[0])
+            branch = run.run()
+        except PathfollowError as exc:
+            branch = None
+            status, message = "failed", str(exc)
+        if branch is not None:
             if "stop" in why or branch.status == "completed":  # stopped by the monitor, or at an end of the window
                 status, message = "completed", why.get("stop", "left the window")
             else:
                 status, message = branch.status, branch.message
-            break
+        unpacked = [system.unpack(XX) for XX in (branch.x if branch is not None else [])]
+        xs = list(branch.p) if branch is not None else []
+        ys = [q[4] for q in unpacked]
+        lams = [(q[1], q[3]) for q in unpacked]
         xs, ys, lams = np.array(xs), np.array(ys), np.array(lams).reshape(-1, 2)
         if message == "reached another coalescence of the pair":  # drop the points past it
             gaps = np.abs(lams[:, 0] - lams[:, 1])

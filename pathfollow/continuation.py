@@ -82,7 +82,11 @@ class Continuation:
     arguments are those of :func:`continuation`; ``tangent`` fixes the first tangent
     ``(dx, dp)`` instead of computing it, ``system`` reuses an existing :class:`System`, and
     ``step_check(X_old, X_new) -> reason or None`` rejects (and halves) steps it objects to,
-    and ``weights`` replaces the ``theta`` arclength norm by ``sum(weights * X^2)``.
+    ``weights`` replaces the ``theta`` arclength norm by ``sum(weights * X^2)``, and
+    ``update(run) -> x or None``, called after every accepted step, may re-state the equations
+    there (a new normalisation vector, say: BifurcationKit's ``update!``) and return the point ``x``
+    in them: its tangent and factorisation are then recomputed, and the secant predictor restarts
+    (``F`` and ``jac`` must read what ``update`` changes when called: pass ``jac``, a traced one is fixed).
 
     Examples
     --------
@@ -114,9 +118,10 @@ class Continuation:
         system: System | None = None,
         step_check: Callable[[np.ndarray, np.ndarray], str | None] | None = None,
         weights: np.ndarray | None = None,
+        update: Callable[[Continuation], np.ndarray | None] | None = None,
         **changes: Any,
     ) -> None:
-        self.step_check = step_check
+        self.step_check, self.update = step_check, update
         self.settings = (settings or ContinuationSettings()).updated(**changes)
         if not callable(F):
             raise InvalidInputError(f"F must be a callable F(x, p) -> residuals, got {type(F).__name__}")
@@ -215,6 +220,8 @@ class Continuation:
         except Exception as exc:  # keep everything computed; say why it ended
             log.debug("continuation failed", exc_info=True)
             self._finish("failed", f"{type(exc).__name__}: {exc} (last point at p = {self.p:.12g})")
+        if self.status == "running" and self.update is not None:
+            self._refresh()
         if self.status == "running" and self.callback is not None and self.callback(self):
             self._finish("callback", "stopped by the callback")
         if self.status == "running" and self.n_steps >= self.settings.max_steps:
@@ -266,6 +273,21 @@ class Continuation:
         else:
             factor = max(0.5, cfg.newton_target / iterations)
         self.ds = min(cfg.ds_max, max(cfg.ds_min, ds * factor))
+
+    def _refresh(self) -> None:
+        """The newest point in the equations as ``update`` re-states them (if it does): the stale
+        factorisation is dropped with the old point, the tangent recomputed oriented as before."""
+        x = self.update(self)
+        if x is None:
+            return
+        A = self._points[-1]
+        try:
+            B = self.corrector.point(np.r_[np.asarray(x, dtype=float), A.p], A.t, A.iterations)
+        except StepFailure as exc:
+            self._finish("failed", f"the updated equations are singular at p = {A.p:.12g}: {exc}")
+            return
+        B.s, B.ds = A.s, A.ds
+        self._points[-1], self._previous = B, None
 
     def _rejection(self, A: Point, B: Point) -> str | None:
         """Why the step from A to B must be retried smaller, or None to accept it."""
@@ -508,6 +530,15 @@ class Continuation:
             },
             origin=_Origin(self.system, self.p_span, self.settings, self.events, self.corrector.weights),
         )
+
+
+def renormalised(c: np.ndarray, u: np.ndarray) -> np.ndarray | None:
+    """The one refresh rule of the bordered eigenvector systems (eigenvalue branches, EP curves, branch
+    cuts): a new normalisation vector ``u / (u^H u)`` once ``u`` has turned more than 60 degrees from
+    ``c`` (``|c^H u| < |c| |u| / 2``), for the ``update`` hook of :class:`Continuation`; else None."""
+    if abs(np.vdot(c, u)) < 0.5 * np.linalg.norm(c) * np.linalg.norm(u):
+        return u / np.vdot(u, u)
+    return None
 
 
 def _padded(rows: list[np.ndarray]) -> np.ndarray:

@@ -24,7 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .branchep import BranchEP, refine
-from .continuation import Continuation, other_branch_start
+from .continuation import Continuation, other_branch_start, renormalised
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .linalg import null_space
@@ -272,9 +272,12 @@ def follow_eigenvalue(
         system = EigenSystem(family, param, values, u / np.vdot(u, u))
         x = system.pack(u / np.vdot(system.c, u), lam)
 
-        def renormalise(run, system=system) -> bool:
-            v, _ = system.unpack(run.x)
-            return np.linalg.norm(v) * np.linalg.norm(system.c) > 2.0
+        def renormalise(run, system=system) -> np.ndarray | None:
+            c = renormalised(system.c, system.unpack(run.x)[0])
+            if c is None:
+                return None
+            system.c = c  # (u keeps c^H u = 1: the point stands as it is)
+            return run.x
 
         def eigenvector_turn(XA, XB, system=system) -> str | None:
             ua, _ = system.unpack(XA[:-1])
@@ -284,7 +287,7 @@ def follow_eigenvalue(
 
         try:
             run = Continuation(
-                system.F, x, p, (min(a, b), max(a, b)), jac=system.jac, settings=settings, callback=renormalise,
+                system.F, x, p, (min(a, b), max(a, b)), jac=system.jac, settings=settings, update=renormalise,
                 step_check=eigenvector_turn, tangent=tangent, direction=direction, weights=weights,
             )
         except SingularStartError:
@@ -314,9 +317,6 @@ def follow_eigenvalue(
         p, tangent = float(branch.p[-1]), None
         if branch.status == "completed":
             break
-        if branch.status == "callback":  # re-choose the normalisation vector
-            tangent = None
-            continue
         if branch.status == "stopped":  # a real EP: continue on the other branch through it
             lam_before = system.unpack(branch.x[-2])[1] if len(branch) > 1 else lam
             before = float(branch.p[-2]) if len(branch) > 1 else p

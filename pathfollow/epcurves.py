@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from .continuation import Continuation
+from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, _finish, _left_and_gap, _newton
 from .jordan import JordanSystem, _norm
@@ -81,7 +81,6 @@ def _follow(
     t_span: tuple[float, float],
     settings: ContinuationSettings,
     gap_stop: float = 1e-4,
-    max_segments: int = 40,
     folds: list | None = None,
 ):
     """Continue ``ep`` along ``t``: the non-free parameters are ``path(t)`` with ``d/dt = rate``.
@@ -108,85 +107,67 @@ def _follow(
     t0, t1 = t_span
     direction = 1 if t1 > t0 else -1
     lo, hi = min(t_span), max(t_span)
-    points: list[ExceptionalPoint] = []
-    ts: list[float] = []
-    t = t0
-    status, message = "failed", f"more than {max_segments} segments"
-    for _ in range(max_segments):
-        u, v, lam = system.unpack(X[: system.size])
-        c = u / np.vdot(u, u)
+    c = [u / np.vdot(u, u)]  # (the update hook renews it)
 
-        def values_at(x, tt, path=path):
-            out = dict(path(tt))
-            out.update({k: float(p) for k, p in zip(free, x[system.size :])})
-            return out
+    def values_at(x, tt):
+        out = dict(path(tt))
+        out.update({k: float(p) for k, p in zip(free, x[system.size :])})
+        return out
 
-        # the equations relative to the size of L along the path (the continuation's tolerances are absolute):
-        # s depends on t alone, so on solutions (R = 0) the tangent of R / s is exact
-        frozen = {k: float(p) for k, p in zip(free, X[system.size :])}
-        lam_ref = lam
+    # the equations relative to the size of L along the path (the continuation's tolerances are absolute):
+    # s depends on t alone, so on solutions (R = 0) the tangent of R / s is exact
+    frozen = {k: float(ep.params[k]) for k in free}
 
-        def scale(tt, frozen=frozen, lam_ref=lam_ref):
-            values = {**path(tt), **frozen}
-            return max(_norm(family.matrix(lam_ref, values)), _norm(family.dlam(lam_ref, values)), 1e-300)
+    def scale(tt):
+        values = {**path(tt), **frozen}
+        return max(_norm(family.matrix(lam, values)), _norm(family.dlam(lam, values)), 1e-300)
 
-        def F(x, tt, c=c):
-            return system.evaluate(x, values_at(x, tt), c, ())[0] / scale(tt)
+    def F(x, tt):
+        return system.evaluate(x, values_at(x, tt), c[0], ())[0] / scale(tt)
 
-        def jac(x, tt, c=c):
-            values = values_at(x, tt)
-            dvalues = rate(tt) if callable(rate) else rate
-            extra = [k for k in dvalues if dvalues[k] != 0]
-            R, Jw, Jp = system.evaluate(x, values, c, names + extra)
-            Fx = sp.hstack([Jw, sp.csc_matrix(Jp[:, : len(free)])], format="csc") if sp.issparse(Jw) else np.hstack(
-                [Jw, Jp[:, : len(free)]]
-            )
-            Ft = Jp[:, len(free) :] @ np.array([dvalues[k] for k in extra]) if extra else np.zeros(R.size)
-            s = scale(tt)
-            return Fx / s, Ft / s
+    def jac(x, tt):
+        values = values_at(x, tt)
+        dvalues = rate(tt) if callable(rate) else rate
+        extra = [k for k in dvalues if dvalues[k] != 0]
+        R, Jw, Jp = system.evaluate(x, values, c[0], names + extra)
+        Fx = sp.hstack([Jw, sp.csc_matrix(Jp[:, : len(free)])], format="csc") if sp.issparse(Jw) else np.hstack(
+            [Jw, Jp[:, : len(free)]]
+        )
+        Ft = Jp[:, len(free) :] @ np.array([dvalues[k] for k in extra]) if extra else np.zeros(R.size)
+        s = scale(tt)
+        return Fx / s, Ft / s
 
-        stop: dict[str, Any] = {}
+    def renormalise(run):
+        uu, vv, ll = system.unpack(run.x[: system.size])
+        new = renormalised(c[0], uu)
+        if new is None:
+            return None
+        c[0] = new  # (u keeps c^H u = 1; v is moved to c^H v = 0 along u, which keeps it a Jordan vector)
+        return np.r_[system.pack(uu, vv - np.vdot(new, vv) * uu, ll), run.x[system.size :]]
 
-        def monitor(run, c=c, stop=stop):
-            x = run.x
-            uu, vv, ll = system.unpack(x[: system.size])
-            if abs(np.vdot(c, uu)) < 0.5 * np.linalg.norm(c) * np.linalg.norm(uu):
-                stop["why"] = "renormalise"
-                return True
-            values = values_at(x, run.p)
-            _, gap, _ = _left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)
-            if gap < gap_stop:
-                stop["why"] = "dp"
-                return True
-            return False
+    def reaches_dp(run) -> bool:
+        uu, _, ll = system.unpack(run.x[: system.size])
+        values = values_at(run.x, run.p)
+        return _left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)[1] < gap_stop
 
-        try:
-            run = Continuation(F, X, t, (lo, hi), jac=jac, settings=settings, callback=monitor,
-                               direction=direction, weights=weights)
-        except PathfollowError as exc:
-            status, message = "failed", f"could not continue the EP at t = {t:.12g}: {exc}"
-            break
-        branch = run.run()
-        start = 1 if points else 0
-        for x, tt in zip(branch.x[start:], branch.p[start:]):
-            values = values_at(x, tt)
-            points.append(_finish(system, x, values, free, c, 0, [], "converged", ""))
-            ts.append(float(tt))
-        if folds is not None:
-            for sp_ in branch.special_points:
-                if sp_.kind == "fold" and sp_.status == "located":
-                    folds.append((float(sp_.p), _finish(system, sp_.x, values_at(sp_.x, sp_.p), free, c, 0, [], "converged", "")))
-        X, t = branch.x[-1], float(branch.p[-1])
-        if branch.status == "callback" and stop.get("why") == "renormalise":
-            continue
-        if branch.status == "callback":
-            status, message = "dp", "the double eigenvalue becomes semisimple: the EP curve reaches a DP"
-        elif branch.status == "completed":
-            status, message = "completed", "reached the end of the span"
-        else:
-            status, message = branch.status, branch.message
-        break
-    return points, np.array(ts), status, message
+    try:
+        run = Continuation(F, X, t0, (lo, hi), jac=jac, settings=settings, callback=reaches_dp, update=renormalise,
+                           direction=direction, weights=weights)
+    except PathfollowError as exc:
+        return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
+    branch = run.run()
+    points = [_finish(system, x, values_at(x, tt), free, c[0], 0, [], "converged", "") for x, tt in zip(branch.x, branch.p)]
+    if folds is not None:
+        for sp_ in branch.special_points:
+            if sp_.kind == "fold" and sp_.status == "located":
+                folds.append((float(sp_.p), _finish(system, sp_.x, values_at(sp_.x, sp_.p), free, c[0], 0, [], "converged", "")))
+    if branch.status == "callback":
+        status, message = "dp", "the double eigenvalue becomes semisimple: the EP curve reaches a DP"
+    elif branch.status == "completed":
+        status, message = "completed", "reached the end of the span"
+    else:
+        status, message = branch.status, branch.message
+    return points, np.asarray(branch.p, dtype=float), status, message
 
 
 def track_ep(

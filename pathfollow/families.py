@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import inspect
 import warnings
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, Protocol, Sequence, runtime_checkable
 
 import casadi as ca
 import numpy as np
@@ -13,7 +13,7 @@ import scipy.sparse as sp
 from .checks import real_number
 from .errors import InvalidInputError, PathfollowError
 
-__all__ = ["Coefficient", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
+__all__ = ["Family", "Coefficient", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
 
 _EPS3 = np.finfo(float).eps ** (1 / 3)
 _EPS5 = np.finfo(float).eps ** (1 / 5)
@@ -23,6 +23,43 @@ def _diff(f: Callable[[float], Any], x: complex, scale: float):
     """Fourth-order central difference ``f'(x)`` (step ``eps^(1/5) scale``)."""
     h = _EPS5 * scale
     return (8 * (f(x + h) - f(x - h)) - (f(x + 2 * h) - f(x - 2 * h))) / (12 * h)
+
+
+@runtime_checkable
+class Family(Protocol):
+    """What pathfollow asks of a family ``L(lam; params) u = 0``: named real parameters with defaults,
+    the matrix and its derivatives at any ``(lam, values)``, and the Krein signature where defined.
+    :class:`PolynomialFamily` (and :class:`QuadraticFamily`) and :class:`NonlinearFamily` are the two
+    implementations; any object with these members works where a ``Family`` is annotated.
+
+    Examples
+    --------
+    >>> import pathfollow as pf
+    >>> from problems import rotor6, string
+    >>> isinstance(rotor6.family(), pf.Family), isinstance(string.family(), pf.Family)
+    (True, True)
+    """
+
+    params: tuple[str, ...]
+    defaults: dict[str, float]
+    n: int
+    sparse: bool
+
+    def resolve(self, values: Mapping[str, float] | None = None, free: Sequence[str] = ()) -> dict[str, float]: ...
+
+    def matrix(self, lam: complex, values: Mapping[str, float]) -> Any: ...
+
+    def dlam(self, lam: complex, values: Mapping[str, float]) -> Any: ...
+
+    def dlam2(self, lam: complex, values: Mapping[str, float]) -> Any: ...
+
+    def dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> Any: ...
+
+    def dlam_dparam(self, name: str, lam: complex, values: Mapping[str, float]) -> Any: ...
+
+    def evaluate(self, lam: complex, values: Mapping[str, float], param: str) -> tuple[Any, Any, Any]: ...
+
+    def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None: ...
 
 
 class Coefficient:
