@@ -471,13 +471,21 @@ def reproduce(args: argparse.Namespace) -> int:
     return _failed("reproduce", failures)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``pathfollow`` command."""
+def _parser() -> argparse.ArgumentParser:
+    """The ``pathfollow`` command line: one sub-command per job."""
     parser = argparse.ArgumentParser(
         prog="pathfollow",
         description="Continuation of solution and eigenvalue branches, and the singularities where they meet.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
+    _add_demo(sub)
+    _add_model_commands(sub)
+    _add_rotor(sub)
+    return parser
+
+
+def _add_demo(sub) -> None:
+    """``demo``: the Bratu fold, or a model's Hopf points and codimension-two curves."""
     p_demo = sub.add_parser(
         "demo", help="continue the 1-D Bratu problem through its fold (or, with --model, a Hopf/fold example)",
         description="Without --model: the 1-D Bratu problem through its fold. --model brusselator, lorenz or "
@@ -498,6 +506,27 @@ def main(argv: list[str] | None = None) -> int:
     p_demo.add_argument("--quiet", action="store_true", help="no progress bar")
     p_demo.set_defaults(run=demo)
 
+
+
+def _add_rotor(sub) -> None:
+    """``rotor``: an FE rotor's Campbell diagram in engineering units."""
+    p_rot = sub.add_parser("rotor", help="an FE rotor's Campbell diagram in engineering units (PNG, CSV or NPZ)",
+                           description=rotor_command.__doc__)
+    p_rot.add_argument("model", help=f"a textbook rotor ({', '.join(_TEXTBOOK)}) or a matrix file (.npz, .mat, .mtx)")
+    p_rot.add_argument("--span", default="0:4000", metavar="A:B", help="the speed range (default 0:4000)")
+    p_rot.add_argument("--speed-unit", choices=["rpm", "rad/s", "Hz"], default="rpm", help="of --span and the plot (default rpm)")
+    p_rot.add_argument("--frequency-unit", choices=["Hz", "rad/s", "rpm"], default="Hz", help="of the output (default Hz)")
+    p_rot.add_argument("--modes", type=int, default=8, help="the lowest modes by frequency at the start (default 8)")
+    p_rot.add_argument("--points", type=int, default=101, help="output speeds (default 101)")
+    p_rot.add_argument("--harmonics", default="1", metavar="H,...", help="excitation orders for critical speeds (default 1)")
+    p_rot.add_argument("--elements", type=int, help="shaft elements of a textbook rotor (default 6)")
+    p_rot.add_argument("--out", required=True, metavar="FILE", help="campbell.png, campbell.csv or campbell.npz")
+    p_rot.add_argument("--quiet", action="store_true", help="no progress bars")
+    p_rot.set_defaults(run=rotor_command)
+
+
+def _add_model_commands(sub) -> None:
+    """``reproduce`` and the commands on a model of the paper (``campbell``, ``boundary``, ``eps``, ``graph``)."""
     p_rep = sub.add_parser("reproduce", help="every figure of the paper (PNG), a singularity graph per model, a table of DPs and EPs")
     p_rep.add_argument("--out", default="pathfollow-figures", metavar="DIR", help="output directory (default pathfollow-figures)")
     p_rep.add_argument("--dpi", type=int, default=120, help="figure resolution (default 120)")
@@ -517,19 +546,6 @@ def main(argv: list[str] | None = None) -> int:
     p_cd.add_argument("--span", metavar="A:B", help="its range (default the model's window)")
     p_cd.add_argument("--points", type=int, default=201, help="output values (default 201)")
     p_cd.add_argument("--out", required=True, metavar="FILE", help="campbell.png, campbell.csv or campbell.npz")
-    p_rot = sub.add_parser("rotor", help="an FE rotor's Campbell diagram in engineering units (PNG, CSV or NPZ)",
-                           description=rotor_command.__doc__)
-    p_rot.add_argument("model", help=f"a textbook rotor ({', '.join(_TEXTBOOK)}) or a matrix file (.npz, .mat, .mtx)")
-    p_rot.add_argument("--span", default="0:4000", metavar="A:B", help="the speed range (default 0:4000)")
-    p_rot.add_argument("--speed-unit", choices=["rpm", "rad/s", "Hz"], default="rpm", help="of --span and the plot (default rpm)")
-    p_rot.add_argument("--frequency-unit", choices=["Hz", "rad/s", "rpm"], default="Hz", help="of the output (default Hz)")
-    p_rot.add_argument("--modes", type=int, default=8, help="the lowest modes by frequency at the start (default 8)")
-    p_rot.add_argument("--points", type=int, default=101, help="output speeds (default 101)")
-    p_rot.add_argument("--harmonics", default="1", metavar="H,...", help="excitation orders for critical speeds (default 1)")
-    p_rot.add_argument("--elements", type=int, help="shaft elements of a textbook rotor (default 6)")
-    p_rot.add_argument("--out", required=True, metavar="FILE", help="campbell.png, campbell.csv or campbell.npz")
-    p_rot.add_argument("--quiet", action="store_true", help="no progress bars")
-    p_rot.set_defaults(run=rotor_command)
     p_sb = model_parser("boundary", "the stability boundary of a model in a parameter plane (PNG or JSON)",
                         boundary_command)
     p_sb.add_argument("--plane", required=True, metavar="P,Q", help="the two parameters, e.g. Omega,kappa")
@@ -547,6 +563,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             p.add_argument("-o", "--output", required=True, metavar="FILE", help="graph.graphml or graph.json")
             p.add_argument("--no-cuts", action="store_true", help="skip the branch cuts (faster)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``pathfollow`` command."""
+    parser = _parser()
     args = parser.parse_args(argv)
     if getattr(args, "n", None) is not None and args.n < 1:
         parser.error("--n must be at least 1")
