@@ -23,6 +23,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .branch import Branch
 from .branchep import BranchEP, refine
 from .continuation import Continuation, other_branch_start, renormalised
 from .corrector import Corrector, StepFailure
@@ -259,99 +260,125 @@ def follow_eigenvalue(
     )
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
 
-    # arclength weighs the eigenvalue and the parameter fully and the eigenvector (|u| ~ 1) lightly: where it turns
-    # fast (near an EP) the eigenvector-angle check limits the step, not the arclength
-    n = family.n
-    weights = np.r_[np.full(2 * n, 0.01 / (2 * n)), 1.0, 1.0, 1.0]
-    segments: list[tuple[EigenSystem, np.ndarray, np.ndarray]] = []
-    exceptional_points: list[BranchEP] = []
-    lam, u, p = complex(lam0), u0 / np.linalg.norm(u0), a
-    tangent, reach = None, 1e-5
-    status, message = "completed", ""
-    for _ in range(max_segments):
-        system = EigenSystem(family, param, values, u / np.vdot(u, u))
-        x = system.pack(u / np.vdot(system.c, u), lam)
+    follow = _Follow(family, param, values, (a, b), settings, max_angle)
+    follow.run(complex(lam0), u0 / np.linalg.norm(u0), max_segments)
+    return _assemble(family, param, values, follow.segments, p_eval, follow.eps, follow.status, follow.message, label)
 
-        def renormalise(run, system=system) -> np.ndarray | None:
+
+class _Follow:
+    """The segments of one eigenvalue branch (:func:`follow_eigenvalue`): arclength continuation of the
+    eigenpair system, a new segment off a multiple eigenvalue and through each real EP."""
+
+    def __init__(self, family, param: str, values: Mapping[str, float], span: tuple[float, float],
+                 settings: ContinuationSettings, max_angle: float) -> None:
+        self.family, self.param, self.values, self.span = family, param, values, span
+        self.settings, self.max_angle = settings, max_angle
+        self.direction = 1 if span[1] > span[0] else -1
+        # arclength weighs the eigenvalue and the parameter fully and the eigenvector (|u| ~ 1) lightly: where it
+        # turns fast (near an EP) the eigenvector-angle check limits the step, not the arclength
+        n = family.n
+        self.weights = np.r_[np.full(2 * n, 0.01 / (2 * n)), 1.0, 1.0, 1.0]
+        self.segments: list = []
+        self.eps: list[BranchEP] = []
+        self.reach = 1e-5  # the step off a multiple eigenvalue
+        self.status, self.message = "completed", ""
+
+    def run(self, lam: complex, u: np.ndarray, max_segments: int) -> None:
+        p, tangent = self.span[0], None
+        for _ in range(max_segments):
+            system = EigenSystem(self.family, self.param, self.values, u / np.vdot(u, u))
+            try:
+                run = self._continuation(system, system.pack(u / np.vdot(system.c, u), lam), p, tangent)
+            except SingularStartError:
+                state = self._off_multiple(system, p, lam, u)
+            except Exception as exc:
+                state = self._fail(f"could not start a segment at {self.param} = {p:.12g}: {exc}")
+            else:
+                branch = run.run()
+                self.segments.append((system, branch.p, branch.x, branch.tangent))
+                if branch.status == "completed":
+                    return
+                if branch.status != "stopped":
+                    self.status, self.message = branch.status, branch.message
+                    return
+                state = self._through(system, run, branch)  # a real EP: on along the other branch through it
+            if state is None:
+                return
+            lam, u, p, tangent = state
+        self._fail(f"more than max_segments={max_segments} segments")
+
+    def _fail(self, message: str) -> None:
+        self.status, self.message = "failed", message
+
+    def _continuation(self, system: EigenSystem, x: np.ndarray, p: float, tangent) -> Continuation:
+        cos_max = np.cos(self.max_angle)
+
+        def renormalise(run) -> np.ndarray | None:
             c = renormalised(system.c, system.unpack(run.x)[0])
             if c is None:
                 return None
             system.c = c  # (u keeps c^H u = 1: the point stands as it is)
             return run.x
 
-        def eigenvector_turn(XA, XB, system=system) -> str | None:
-            ua, _ = system.unpack(XA[:-1])
-            ub, _ = system.unpack(XB[:-1])
+        def eigenvector_turn(XA, XB) -> str | None:
+            ua, ub = system.unpack(XA[:-1])[0], system.unpack(XB[:-1])[0]
             cos = abs(np.vdot(ua, ub)) / (np.linalg.norm(ua) * np.linalg.norm(ub))
-            return "the eigenvector turned too much" if cos < np.cos(max_angle) else None
+            return "the eigenvector turned too much" if cos < cos_max else None
 
+        return Continuation(system.F, x, p, (min(self.span), max(self.span)), jac=system.jac, settings=self.settings,
+                            update=renormalise, step_check=eigenvector_turn, tangent=tangent,
+                            direction=self.direction, weights=self.weights)
+
+    def _off_multiple(self, system: EigenSystem, p: float, lam: complex, u: np.ndarray):
+        """A start on a multiple eigenvalue: a stub segment off it (by the degenerate perturbation problem).
+        A hair beyond may still be too close for the branch to start (an FE model's doublet, split by less
+        than its rounding): the step off it then grows tenfold, up to 1 %."""
+        segments = self.segments
+        if segments and not (len(segments) == 1 and segments[0][3] is None and self.reach < 1e-2):
+            return self._fail(f"singular point at {self.param} = {p:.12g}")
+        if segments:
+            (_, ps, xs, _), self.reach = segments.pop(), 10 * self.reach
+            p, (u, lam) = float(ps[0]), system.unpack(xs[0])
         try:
-            run = Continuation(
-                system.F, x, p, (min(a, b), max(a, b)), jac=system.jac, settings=settings, update=renormalise,
-                step_check=eigenvector_turn, tangent=tangent, direction=direction, weights=weights,
-            )
-        except SingularStartError:
-            # off a multiple eigenvalue, a hair beyond may still be too close for the branch to start (an FE
-            # model's doublet, split by less than its rounding): the step off it grows tenfold, up to 1 %
-            if segments and not (len(segments) == 1 and segments[0][3] is None and reach < 1e-2):
-                status, message = "failed", f"singular point at {param} = {p:.12g}"
-                break
-            if segments:
-                (_, ps, xs, _), reach = segments.pop(), 10 * reach
-                p, (u, lam) = float(ps[0]), system.unpack(xs[0])
-            try:
-                stub = _off_degenerate_start(family, system, param, values, p, lam, u, settings, direction, span, reach)
-            except (StepFailure, PathfollowError) as exc:
-                status, message = "failed", f"could not leave the multiple eigenvalue at {param} = {p:.12g}: {exc}"
-                break
-            segments.append(stub)
-            u, lam = system.unpack(stub[2][-1])
-            p = float(stub[1][-1])
-            continue
-        except Exception as exc:
-            status, message = "failed", f"could not start a segment at {param} = {p:.12g}: {exc}"
-            break
-        branch = run.run()
-        segments.append((system, branch.p, branch.x, branch.tangent))
-        u, lam = system.unpack(branch.x[-1])
-        p, tangent = float(branch.p[-1]), None
-        if branch.status == "completed":
-            break
-        if branch.status == "stopped":  # a real EP: continue on the other branch through it
-            lam_before = system.unpack(branch.x[-2])[1] if len(branch) > 1 else lam
-            before = float(branch.p[-2]) if len(branch) > 1 else p
-            # the fold is located to ~1e-9 in p, the eigenvalue to its square root: refine it first, and leave
-            # from the exact EP (a location that strayed onto the departing branch is corrected there too)
-            ep = refine(family, param, values, p, lam, u, bracket=(before, p + (p - before)))
-            _place_ep(system, branch, ep)
-            u, lam = system.unpack(branch.x[-1])
-            p = float(branch.p[-1])
-            if direction * (b - p) <= 1e-12 * max(1.0, abs(b)):  # the EP ends the span, or lies just beyond it
-                if direction * (p - b) <= 1e-12 * max(1.0, abs(b)):
-                    exceptional_points.append(ep)
-                    branch.p[-1] = b
-                else:  # the arriving branch at the end, between its last regular point and the EP
-                    branch.x[-1] = _near_ep(system, branch.x[-1], p, branch.x[-2], before, b)
-                    branch.p[-1] = b
-                break
-            start = _through_ep(system, run, branch, lam, lam_before, settings, direction)
-            if start is None:
-                status, message = "failed", f"could not continue through the EP at {param} = {p:.12g}"
-                break
-            exceptional_points.append(ep)
-            if direction * (start.p - b) > 0:  # the EP lies within the first step of the end
-                x_end = _near_ep(system, branch.x[-1], p, start.X[:-1], start.p, b)
-                segments.append((system, np.array([p, b]), np.array([branch.x[-1], x_end]), None))
-                break
-            u, lam = system.unpack(start.X[:-1])
-            p, tangent = start.p, start.t
-            continue
-        status, message = branch.status, branch.message
-        break
-    else:
-        status, message = "failed", f"more than max_segments={max_segments} segments"
+            stub = _off_degenerate_start(self.family, system, self.param, self.values, p, lam, u, self.settings,
+                                         self.direction, self.span, self.reach)
+        except (StepFailure, PathfollowError) as exc:
+            return self._fail(f"could not leave the multiple eigenvalue at {self.param} = {p:.12g}: {exc}")
+        segments.append(stub)
+        u, lam = system.unpack(stub[2][-1])
+        return lam, u, float(stub[1][-1]), None
 
-    return _assemble(family, param, values, segments, p_eval, exceptional_points, status, message, label)
+    def _through(self, system: EigenSystem, run: Continuation, branch: Branch):
+        """The EP that stopped ``branch`` (a fold of the real-ified system), refined; the state to go on from
+        past it, or None where the span ends there (or the branch cannot pass it)."""
+        b, direction, param = self.span[1], self.direction, self.param
+        u, lam = system.unpack(branch.x[-1])
+        p = float(branch.p[-1])
+        lam_before = system.unpack(branch.x[-2])[1] if len(branch) > 1 else lam
+        before = float(branch.p[-2]) if len(branch) > 1 else p
+        # the fold is located to ~1e-9 in p, the eigenvalue to its square root: refine it first, and leave
+        # from the exact EP (a location that strayed onto the departing branch is corrected there too)
+        ep = refine(self.family, param, self.values, p, lam, u, bracket=(before, p + (p - before)))
+        _place_ep(system, branch, ep)
+        u, lam = system.unpack(branch.x[-1])
+        p = float(branch.p[-1])
+        if direction * (b - p) <= 1e-12 * max(1.0, abs(b)):  # the EP ends the span, or lies just beyond it
+            if direction * (p - b) <= 1e-12 * max(1.0, abs(b)):
+                self.eps.append(ep)
+            else:  # the arriving branch at the end, between its last regular point and the EP
+                branch.x[-1] = _near_ep(system, branch.x[-1], p, branch.x[-2], before, b)
+            branch.p[-1] = b
+            return None
+        start = _through_ep(system, run, branch, lam, lam_before, self.settings, direction)
+        if start is None:
+            return self._fail(f"could not continue through the EP at {param} = {p:.12g}")
+        self.eps.append(ep)
+        if direction * (start.p - b) > 0:  # the EP lies within the first step of the end
+            x_end = _near_ep(system, branch.x[-1], p, start.X[:-1], start.p, b)
+            self.segments.append((system, np.array([p, b]), np.array([branch.x[-1], x_end]), None))
+            return None
+        u, lam = system.unpack(start.X[:-1])
+        return lam, u, start.p, start.t
 
 
 def rounding_scale(family, lam: complex, values: Mapping[str, float]) -> float:
