@@ -205,68 +205,20 @@ def branch_cuts(
     weights = np.full(2 * m + 2, 1e-6 / m)  # arclength in the eigenvalues and the plane, hardly in the eigenvectors
     weights[[n, 2 * n + 1, m + n, m + 2 * n + 1, 2 * m, 2 * m + 1]] = 1.0
     settings = ContinuationSettings(
-        ds=min(1e-3, 0.02 * max(x1 - x0, y1 - y0)), ds_min=1e-10, ds_max=0.02 * max(x1 - x0, y1 - y0), max_steps=max_steps, detect_branch_points=False,
-        detect_folds=False, progress=False,
+        ds=min(1e-3, 0.02 * max(x1 - x0, y1 - y0)), ds_min=1e-10, ds_max=0.02 * max(x1 - x0, y1 - y0),
+        max_steps=max_steps, detect_branch_points=False, detect_folds=False, progress=False,
     ).updated(**changes)
+    size = max(x1 - x0, y1 - y0)
+
     def near(other: ExceptionalPoint, x: float, y: float, pair) -> bool:
-        close = abs(other.params[plane[0]] - x) + abs(other.params[plane[1]] - y) <= 0.05 * max(x1 - x0, y1 - y0)
+        close = abs(other.params[plane[0]] - x) + abs(other.params[plane[1]] - y) <= 0.05 * size
         return close and np.min(np.abs(np.asarray(pair) - other.eigenvalue)) <= 1e-2 * scale
 
     cuts = []
     for sign in (1, -1):
-        point, pairs, coincide = _start(ep, plane, sign, 1e-5 * scale)
-        ahead, _, _ = _start(ep, plane, sign, 2e-5 * scale)
-        (l1, u1), (l2, u2) = pairs
-        x = point[plane[0]]
-        away = np.array([ahead[plane[1]] - point[plane[1]], ahead[plane[0]] - point[plane[0]]])  # (dy, dx) from the EP
-        closing = {"start": 1e-5 * scale, "max": 1e-5 * scale, "last": np.inf}
-        system = _CutSystem(family, plane, ep.params, u1 / np.vdot(u1, u1), u2 / np.vdot(u2, u2))
-        w = np.r_[u1 / np.vdot(system.c[0], u1), l1, u2 / np.vdot(system.c[1], u2), l2]
-        X = np.r_[w.real, w.imag, point[plane[1]]]
-        why: dict[str, str] = {}
-
-        def monitor(run, system=system, why=why):
-            u1_, l1_, u2_, l2_, y = system.unpack(run.x)
-            gap, last, far = abs(l1_ - l2_), closing["last"], closing["max"]
-            closing["max"], closing["last"] = max(far, gap), gap
-            if not y0 <= y <= y1:
-                why["stop"] = "left the window"
-            elif far > 3 * closing["start"] and (
-                gap < 1.5 * closing["start"]
-                or last < min(gap, 0.05 * far)
-                or last < min(gap, 0.25 * far) and any(near(o, run.p, y, (l1_, l2_)) for o in others if o is not ep)
-            ):  # the gap passed a minimum at a coalescence (the path folds back at it, the labels swapped)
-                why["stop"] = "reached another coalescence of the pair"
-            return bool(why)
-
-        def renormalise(run, system=system):
-            u1_, _, u2_, _, _ = system.unpack(run.x)
-            new = [renormalised(c, u) for c, u in zip(system.c, (u1_, u2_))]
-            if all(c is None for c in new):
-                return None
-            system.c = tuple(c if n is None else n for c, n in zip(system.c, new))  # (each u keeps c^H u = 1)
-            return run.x
-
-        try:
-            run = Continuation(system.F, X, x, (x0, x1), jac=system.jac, settings=settings, callback=monitor,
-                               update=renormalise, weights=weights)
-            if run.branch.tangent[0][-2:] @ away < 0:  # the cut must leave the EP
-                run = Continuation(system.F, X, x, (x0, x1), jac=system.jac, settings=settings, callback=monitor,
-                                   update=renormalise, weights=weights, tangent=-run.branch.tangent[0])
-            branch = run.run()
-        except PathfollowError as exc:
-            branch = None
-            status, message = "failed", str(exc)
-        if branch is not None:
-            if "stop" in why or branch.status == "completed":  # stopped by the monitor, or at an end of the window
-                status, message = "completed", why.get("stop", "left the window")
-            else:
-                status, message = branch.status, branch.message
-        unpacked = [system.unpack(XX) for XX in (branch.x if branch is not None else [])]
-        xs = list(branch.p) if branch is not None else []
-        ys = [q[4] for q in unpacked]
-        lams = [(q[1], q[3]) for q in unpacked]
-        xs, ys, lams = np.array(xs), np.array(ys), np.array(lams).reshape(-1, 2)
+        path, coincide, status, message = _trace(family, ep, plane, (x0, x1), (y0, y1), sign, settings,
+                                                         weights, lambda *a: any(near(o, *a) for o in others if o is not ep))
+        xs, ys, lams = path
         if message == "reached another coalescence of the pair":  # drop the points past it
             gaps = np.abs(lams[:, 0] - lams[:, 1])
             top = int(np.argmax(gaps))
@@ -286,3 +238,58 @@ def branch_cuts(
             lams[keep], ep, end, status, message,
         ))
     return cuts
+
+
+def _trace(family, ep: ExceptionalPoint, plane, xs: tuple[float, float], ys: tuple[float, float], sign: int,
+           settings: ContinuationSettings, weights: np.ndarray, near_other):
+    """The cut leaving ``ep`` on the side ``sign``, by continuation in ``plane[0]`` within the window ``xs`` x
+    ``ys``: ``((x, y, eigenvalue pairs), coincide, status, message)``. It stops on leaving the window
+    or where the pair's gap passes a minimum at another coalescence (``near_other(x, y, pair)``: at another
+    known EP), and renews the normalisations by the engine's update hook."""
+    scale = max(1.0, abs(ep.eigenvalue))
+    point, pairs, coincide = _start(ep, plane, sign, 1e-5 * scale)
+    ahead, _, _ = _start(ep, plane, sign, 2e-5 * scale)
+    (l1, u1), (l2, u2) = pairs
+    away = np.array([ahead[plane[1]] - point[plane[1]], ahead[plane[0]] - point[plane[0]]])  # (dy, dx) from the EP
+    closing = {"start": 1e-5 * scale, "max": 1e-5 * scale, "last": np.inf}
+    system = _CutSystem(family, plane, ep.params, u1 / np.vdot(u1, u1), u2 / np.vdot(u2, u2))
+    w = np.r_[u1 / np.vdot(system.c[0], u1), l1, u2 / np.vdot(system.c[1], u2), l2]
+    X = np.r_[w.real, w.imag, point[plane[1]]]
+    why: dict[str, str] = {}
+
+    def monitor(run) -> bool:
+        _, l1_, _, l2_, y = system.unpack(run.x)
+        gap, last, far = abs(l1_ - l2_), closing["last"], closing["max"]
+        closing["max"], closing["last"] = max(far, gap), gap
+        if not ys[0] <= y <= ys[1]:
+            why["stop"] = "left the window"
+        elif far > 3 * closing["start"] and (
+            gap < 1.5 * closing["start"] or last < min(gap, 0.05 * far)
+            or last < min(gap, 0.25 * far) and near_other(run.p, y, (l1_, l2_))
+        ):  # the gap passed a minimum at a coalescence (the path folds back at it, the labels swapped)
+            why["stop"] = "reached another coalescence of the pair"
+        return bool(why)
+
+    def renormalise(run) -> np.ndarray | None:
+        u1_, _, u2_, _, _ = system.unpack(run.x)
+        new = [renormalised(c, u) for c, u in zip(system.c, (u1_, u2_))]
+        if all(c is None for c in new):
+            return None
+        system.c = tuple(c if n is None else n for c, n in zip(system.c, new))  # (each u keeps c^H u = 1)
+        return run.x
+
+    options = dict(jac=system.jac, settings=settings, callback=monitor, update=renormalise, weights=weights)
+    try:
+        run = Continuation(system.F, X, point[plane[0]], xs, **options)
+        if run.branch.tangent[0][-2:] @ away < 0:  # the cut must leave the EP
+            run = Continuation(system.F, X, point[plane[0]], xs, tangent=-run.branch.tangent[0], **options)
+        branch = run.run()
+    except PathfollowError as exc:
+        return (np.array([]), np.array([]), np.zeros((0, 2), complex)), coincide, "failed", str(exc)
+    if "stop" in why or branch.status == "completed":  # stopped by the monitor, or at an end of the window
+        status, message = "completed", why.get("stop", "left the window")
+    else:
+        status, message = branch.status, branch.message
+    unpacked = [system.unpack(x) for x in branch.x]
+    path = np.asarray(branch.p, float), np.array([q[4] for q in unpacked]), np.array([(q[1], q[3]) for q in unpacked])
+    return path, coincide, status, message
