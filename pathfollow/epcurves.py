@@ -94,14 +94,6 @@ def _follow(
     real = len(free) == 1
     system = JordanSystem(family, real)
     names = list(free)
-    n = family.n
-    # arclength in the eigenvalue, the parameters and u; not in v, which grows like 1/distance near a DP
-    m = 2 * n + 1
-    weights = np.full(system.size + len(free) + 1, 1e-10 / system.size)
-    weights[system.size :] = 1.0
-    for offset in (0,) if real else (0, m):
-        weights[offset : offset + n] = 1.0 / (n * (1 if real else 2))
-        weights[offset + 2 * n] = 1.0
     u, v, lam = ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue
     X = np.r_[system.pack(u, v, lam), [ep.params[k] for k in free]]
     t0, t1 = t_span
@@ -152,7 +144,7 @@ def _follow(
 
     try:
         run = Continuation(F, X, t0, (lo, hi), jac=jac, settings=settings, callback=reaches_dp, update=renormalise,
-                           direction=direction, weights=weights)
+                           direction=direction, weights=_weights(system, len(free)))
     except PathfollowError as exc:
         return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
     branch = run.run()
@@ -168,6 +160,18 @@ def _follow(
     else:
         status, message = branch.status, branch.message
     return points, np.asarray(branch.p, dtype=float), status, message
+
+
+def _weights(system: JordanSystem, n_free: int) -> np.ndarray:
+    """The arclength norm of an EP curve: in the eigenvalue, the parameters and ``u``; not in ``v``, which
+    grows like 1/distance near a DP."""
+    n, m = system.n, 2 * system.n + 1
+    weights = np.full(system.size + n_free + 1, 1e-10 / system.size)
+    weights[system.size :] = 1.0
+    for offset in (0,) if system.real else (0, m):
+        weights[offset : offset + n] = 1.0 / (n * (1 if system.real else 2))
+        weights[offset + 2 * n] = 1.0
+    return weights
 
 
 def track_ep(
