@@ -9,7 +9,8 @@ from .branchep import BranchEP
 from .branchcuts import BranchCut, branch_cuts
 from .boundary import BoundaryCurve, BoundaryPoint, StabilityBoundary, stability_boundary
 from .codim2 import BifurcationCurve, CurvePoint, track_fold, track_hopf
-from .campbell import CampbellDiagram, Crossing, StabilityEvent, campbell
+from .campbell import CampbellDiagram, campbell
+from .crossings import Crossing, StabilityEvent
 from .continuation import Continuation, Event, continuation, switch_branch
 from .eigenbranch import EigenBranch, follow_eigenvalue
 from .epcurves import EPCurve, track_ep

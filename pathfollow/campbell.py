@@ -5,104 +5,35 @@ from __future__ import annotations
 import json
 import logging
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import fields
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.optimize as so
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from .corrector import StepFailure
-from .eigenbranch import (
-    EigenBranch, EigenSystem, _clusters, _continuous_phase, _fixed_p, degenerate_slopes, follow_eigenvalue,
-)
 from .branchep import BranchEP
+from .corrector import StepFailure
+from .crossings import CriticalSpeed, Crossing, DiagramAnalysis, StabilityEvent
+from .eigenbranch import EigenBranch, EigenSystem, _continuous_phase, _fixed_p, follow_eigenvalue
 from .eigsweep import krein_signs, sweep_dense
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning
+from .families import PolynomialFamily
 from .progress import progress_bar
 from .settings import ContinuationSettings
-from .families import PolynomialFamily
+from .starts import has_rigid_body_modes, initial_eigenpairs, lowest_modes, smooth_start, without_rigid_body_modes
 from .tracking import EigenpairCorrector, track_branches
 
-__all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "CampbellDiagram", "campbell", "initial_eigenpairs"]
+__all__ = ["CampbellDiagram", "campbell"]
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True)
-class Crossing:
-    """Where two branches meet.
-
-    ``kind`` is "crossing" (the eigenvalues coincide: a DP of the unperturbed mesh),
-    "exceptional_point" (they coincide at an EP on the path), "frequency" (only ``Im lam``
-    coincide) or "decay_rate" (only ``Re lam``).
-    ``signature`` is "definite" / "mixed" from the two Krein signs when both exist, else None.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import pathfollow as pf
-    >>> from problems import rotor6
-    >>> cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
-    >>> dp = max(cd.crossings, key=lambda c: c.p)      # the DP at Omega = 2/3 (p5)
-    >>> dp.kind, round(dp.p, 6), dp.krein, dp.signature, dp.ep
-    ('crossing', 0.666667, (1, 1), 'definite', None)
-    """
-
-    kind: str
-    p: float
-    eigenvalue: complex
-    branches: tuple[int, int]
-    krein: tuple[Any, Any]
-    signature: str | None
-    ep: BranchEP | None = None
-
-
-@dataclass(frozen=True)
-class StabilityEvent:
-    """A branch entering (``direction`` +1, as the parameter grows) or leaving (-1) the unstable
-    half-plane ``Re lam > 0``: "flutter" (``Im lam != 0`` there) or "divergence" (``lam`` real).
-
-    For a real family, whose eigenvalues come in conjugate pairs, the pair's two branches cross
-    together: the event is listed once, with ``Im lam >= 0``, and ``conjugate`` is the other
-    branch (None otherwise).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import pathfollow as pf
-    >>> from problems import shaft
-    >>> cd = pf.campbell(shaft.family(), "Omega", (0.0, 3.0), fixed={"kappa": 0.2}, p_eval=np.linspace(0.0, 3.0, 31))
-    >>> [(e.kind, round(e.p, 6), e.direction) for e in cd.stability_events]
-    [('divergence', 2.0, 1), ('divergence', 2.04939, -1)]
-    """
-
-    kind: str
-    p: float
-    eigenvalue: complex
-    branch: int
-    direction: int
-    conjugate: int | None = None
-
-
-@dataclass(frozen=True)
-class CriticalSpeed:
-    """A branch frequency meeting the excitation line ``Im lam = harmonic * p``."""
-
-    p: float
-    eigenvalue: complex
-    branch: int
-    harmonic: float
 
 
 _CSV_META = "# pathfollow-campbell "
 """Prefix of the CSV comment line holding the diagram's metadata as JSON."""
 
 
-class CampbellDiagram:
+class CampbellDiagram(DiagramAnalysis):
     """Eigenvalue branches of a family over ``param``, with their crossings and stability events.
 
     Examples
@@ -274,211 +205,8 @@ class CampbellDiagram:
     def _locate(self, f, a: float, b: float) -> float:
         return so.brentq(f, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps, maxiter=100)
 
-    # ----------------------------------------------------------------- crossings
-    @property
-    def crossings(self) -> list[Crossing]:
-        """Coincidences of two branches, located to about 1e-12 in the parameter (to the eigenvalues' rounding
-        noise, 1e-12 of their scale, over the difference's slope, where that is larger)."""
-        if self._crossings is None:
-            self._crossings = self._find_crossings()
-        return self._crossings
 
-    def _common_grid(self, i: int, j: int):
-        lo = max(self.branches[i].p[0], self.branches[j].p[0])
-        hi = min(self.branches[i].p[-1], self.branches[j].p[-1])
-        grid = np.union1d(self.branches[i].p, self.branches[j].p)
-        return grid[(grid >= lo) & (grid <= hi)]
 
-    def _interp(self, i: int, grid: np.ndarray) -> np.ndarray:
-        br = self.branches[i]
-        return np.interp(grid, br.p, br.eigenvalue.real) + 1j * np.interp(grid, br.p, br.eigenvalue.imag)
-
-    def _find_crossings(self) -> list[Crossing]:
-        """Sign changes of ``Im`` and ``Re`` of each pair's interpolated difference on their common grid,
-        each located by :meth:`_crossing_at`; pairs meeting at their shared EP are listed from its record."""
-        out: list[Crossing] = [self._ep_crossing(ep) for ep in self.exceptional_points if len(ep.branches) == 2]
-        scale = self._scale()
-        tiny = 1e-9 * scale
-        width = abs(self.span[1] - self.span[0])
-        for i in range(len(self.branches)):
-            for j in range(i + 1, len(self.branches)):
-                grid = self._common_grid(i, j)
-                if grid.size < 2:
-                    continue
-                shared = [ep.p for ep in self.branches[i].exceptional_points if j in ep.branches]
-                d = self._interp(i, grid) - self._interp(j, grid)
-                # (deadbands: a frequency a millionth of the scale from another's is a crossing still near, e.g.
-                # a torsional mode beside a lateral doublet at rest; real parts of an undamped model are noise)
-                for part, kind_if_alone, deadband in ((np.imag, "frequency", 1e-8), (np.real, "decay_rate", 1e-6)):
-                    for a, b in _sign_changes(part(d), grid, deadband * scale):
-                        if any(min(a, b) - 1e-9 * width <= q <= max(a, b) + 1e-9 * width for q in shared):
-                            continue  # the pair meets at its EP there (listed from the EP record)
-                        guess = _cubic_root(grid, part(d), a, b)
-                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny, guess)
-                        if found is not None:
-                            out.append(found)
-                for k in np.flatnonzero(np.abs(d) <= tiny):  # exactly at a computed point (a DP start)
-                    if not any(abs(grid[k] - q) <= 1e-9 * width for q in shared):
-                        out.append(self._record(i, j, float(grid[k]), "crossing"))
-        unique: list[Crossing] = []
-        for c in sorted(out, key=lambda c: (c.p, c.branches)):
-            if not any(u.branches == c.branches and abs(u.p - c.p) < 1e-9 * max(1.0, width) for u in unique):
-                unique.append(c)
-        return unique
-
-    def _ep_crossing(self, ep: BranchEP) -> Crossing:
-        """The crossing of the two branches that meet at ``ep``, with their Krein signs on arrival."""
-        i, j = ep.branches
-        krein = tuple(_on_arrival(self.branches[k], ep.p) for k in (i, j))
-        signature = None if None in krein else ("definite" if krein[0] == krein[1] else "mixed")
-        return Crossing("exceptional_point", ep.p, ep.eigenvalue, (i, j), krein, signature, ep)
-
-    def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny, guess=None) -> Crossing | None:
-        """The crossing of branches ``i`` and ``j`` in the bracket ``[a, b]`` of the difference's ``part``
-        (None when the exact difference does not change sign there: interpolation noise).
-
-        Located by :func:`_bracketed_root` from ``guess`` (the interpolating cubic's root). Each
-        evaluation of the pair is kept: it predicts the branches at the next iterate (far better than
-        their points do, from the second iterate on), and the crossing is recorded from the eigenpairs
-        at the last one.
-        """
-        seen: dict[float, tuple[tuple[complex, np.ndarray], tuple[complex, np.ndarray]]] = {}
-        known: tuple[list, list] = ([], [])
-
-        def f(q: float) -> float:
-            if q not in seen:
-                seen[q] = tuple(self._evaluate(k, q, known[m]) for m, k in enumerate((i, j)))
-                for m in (0, 1):
-                    known[m].append((q, *seen[q][m]))
-            return float(part(seen[q][0][0] - seen[q][1][0]))
-
-        try:
-            fa, fb = f(a), f(b)
-            if min(abs(fa), abs(fb)) <= tiny or fa * fb > 0:  # interpolation noise, not a crossing
-                return None
-            p = _bracketed_root(f, a, fa, b, fb, guess, ftol=1e-3 * tiny)
-        except Exception as exc:
-            log.info("could not locate a crossing of branches %d and %d: %s", i, j, exc)
-            return None
-        (li, ui), (lj, uj) = seen[p]
-        kind = "crossing" if abs(li - lj) <= 1e3 * tiny else kind_if_alone
-        # (a crossing seen in both parts is found twice and listed once; two real eigenvalues, or two with equal
-        # imaginary parts, cross in the real parts only)
-        if kind == "frequency" and max(abs(li.imag), abs(lj.imag)) <= 1e3 * tiny:
-            return None  # two real eigenvalues: their (zero) frequencies do not cross
-        return self._record(i, j, p, kind, seen[p])
-
-    def _record(self, i: int, j: int, p: float, kind: str, pairs=None) -> Crossing:
-        """The crossing at ``p``, from the branches' eigenpairs there (``pairs``, evaluated when not given)."""
-        (li, ui), (lj, uj) = pairs if pairs is not None else (self.eigenpair(i, p), self.eigenpair(j, p))
-        values = {**self.family.resolve(self.fixed, free=(self.param,)), self.param: p}
-        ki, kj = self.family.krein(li, ui, values), self.family.krein(lj, uj, values)
-        signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
-        return Crossing(kind, float(p), complex((li + lj) / 2), (i, j), (ki, kj), signature)
-
-    # ----------------------------------------------------------------- stability
-    @property
-    def stability_events(self) -> list[StabilityEvent]:
-        """Where a branch enters or leaves ``Re lam > 0``, each located to about 1e-12 in the parameter
-        (at the EP itself where it leaves or reaches the imaginary axis there), once per conjugate pair."""
-        if self._events is None:
-            band = 1e-9 * self._scale()
-            events = [e for i in range(len(self.branches)) for e in self._branch_events(i, band)]
-            self._events = _merge_conjugates(events, self._real_family(), band, abs(self.span[1] - self.span[0]))
-        return self._events
-
-    def _real_family(self) -> bool:
-        if self.family is None:
-            return False
-        values = {**self.family.resolve(self.fixed, free=(self.param,)), self.param: self.span[0]}
-        L = self.family.matrix(0.5772156649, values)  # (at a real lam of no particular significance)
-        return not np.any((L.data if sp.issparse(L) else np.asarray(L)).imag)
-
-    def _branch_events(self, i: int, band: float) -> list[StabilityEvent]:
-        """The events of branch ``i``, from the signs of ``Re lam`` at its points and EPs (a sign within
-        ``band`` of zero is 0): runs of one sign, where a run of zeros is a neutral stretch if it holds an
-        EP or ends the branch (more than one point), a sign change exactly at the branch's end if it is
-        that end alone, and is crossed otherwise."""
-        br = self.branches[i]
-        ps, lams, is_ep = list(br.p), list(br.eigenvalue), [False] * len(br.p)
-        step = 1.0 if len(ps) < 2 or ps[-1] >= ps[0] else -1.0
-        for ep in br.exceptional_points:
-            k = int(np.searchsorted(step * np.asarray(ps), step * ep.p))
-            same = [m for m in (k - 1, k) if 0 <= m < len(ps) and abs(ps[m] - ep.p) <= 1e-12 * max(1.0, abs(ep.p))]
-            if same:
-                lams[same[0]], is_ep[same[0]] = ep.eigenvalue, True
-            else:
-                ps.insert(k, ep.p)
-                lams.insert(k, ep.eigenvalue)
-                is_ep.insert(k, True)
-        for k in range(len(ps) - 2, 0, -1):  # two EPs with no point between: the side the branch leaves to
-            if is_ep[k] and is_ep[k + 1] and lams[k - 1] != lams[k]:
-                away = 1j * (lams[k - 1] - lams[k])  # the convention of pathfollow.eigenbranch
-                ps.insert(k + 1, (ps[k] + ps[k + 1]) / 2)
-                lams.insert(k + 1, lams[k] + 2 * band * away / abs(away))
-                is_ep.insert(k + 1, False)
-        re = np.array([z.real for z in lams])
-        sign = np.where(np.abs(re) <= band, 0, np.sign(re)).astype(int)
-        runs = []  # [sign, first, last]
-        for k, s_k in enumerate(sign):
-            if runs and runs[-1][0] == s_k:
-                runs[-1][2] = k
-            else:
-                runs.append([int(s_k), k, k])
-        states = []
-        for r, (s_r, a, b) in enumerate(runs):
-            at_end = r in (0, len(runs) - 1)
-            neutral = any(is_ep[a : b + 1]) or (at_end and b > a) or len(runs) == 1
-            if s_r == 0 and at_end and not neutral:  # a sign change exactly at an end: the sign beyond it
-                s_r = -runs[1 if r == 0 else r - 1][0]
-            if s_r != 0 or neutral:
-                states.append((s_r, a, b))
-        out = []
-        for (s0, a0, b0), (s1, a1, b1) in zip(states, states[1:]):
-            if (s0 == 1) == (s1 == 1):
-                continue
-            direction = 1 if s1 == 1 else -1
-            if s0 == 0:  # out of a neutral stretch: where it ends (at its EP)
-                p = ps[b0] if is_ep[b0] or b0 == a0 else self._crossing_or(i, ps[b0], ps[a1], ps[b0])
-            elif s1 == 0:  # into a neutral stretch
-                p = ps[a1] if is_ep[a1] or b1 == a1 else self._crossing_or(i, ps[b0], ps[a1], ps[a1])
-            elif sign[b0] == 0 or sign[a1] == 0:  # the sign changes exactly at the first or last point
-                p = ps[b0] if sign[b0] == 0 else ps[a1]
-            else:  # a sign change between two points (through crossed zeros)
-                p = self._crossing_or(i, ps[b0], ps[a1], None)
-            k = next((m for m in range(len(ps)) if ps[m] == p and is_ep[m]), None)
-            lam = lams[k] if k is not None else self._eigenvalue_at(i, p, ps, lams)
-            kind = "divergence" if abs(lam.imag) <= band else "flutter"
-            out.append(StabilityEvent(kind, float(p), complex(lam), i, direction))
-        return out
-
-    def _crossing_or(self, i: int, a: float, b: float, fallback: float | None) -> float:
-        """Where ``Re lam`` of branch ``i`` vanishes between ``a`` and ``b``; ``fallback`` when it keeps its
-        sign there (a neutral stretch's noise)."""
-        f = lambda q: self.eigenpair(i, q)[0].real
-        fa, fb = f(a), f(b)
-        if fa == 0 or fb == 0:
-            return a if fa == 0 else b
-        if fa * fb > 0 and fallback is not None:
-            return fallback
-        return self._locate(f, min(a, b), max(a, b))
-
-    def _eigenvalue_at(self, i: int, p: float, ps, lams) -> complex:
-        exact = [z for q, z in zip(ps, lams) if q == p]
-        return complex(exact[0]) if exact else self.eigenpair(i, p)[0]
-
-    def critical_speeds(self, harmonics: Sequence[float] = (1,)) -> list[CriticalSpeed]:
-        """Where branch frequencies meet the excitation lines ``Im lam = h * p``."""
-        out = []
-        for h in harmonics:
-            for i, br in enumerate(self.branches):
-                g = br.eigenvalue.imag - h * br.p
-                for k in np.flatnonzero(g[:-1] * g[1:] < 0):
-                    p = self._locate(lambda q, i=i: self.eigenpair(i, q)[0].imag - h * q, br.p[k], br.p[k + 1])
-                    out.append(CriticalSpeed(float(p), self.eigenpair(i, p)[0], i, float(h)))
-                for k in np.flatnonzero(g == 0):
-                    out.append(CriticalSpeed(float(br.p[k]), complex(br.eigenvalue[k]), i, float(h)))
-        return sorted(out, key=lambda c: (c.harmonic, c.p, c.branch))
 
 
     # ----------------------------------------------------------------- output
@@ -598,46 +326,8 @@ class CampbellDiagram:
         return ax
 
 
-def _on_arrival(br: EigenBranch, p: float):
-    """The Krein sign of ``br`` at its last point before ``p`` (in its direction), None if undefined."""
-    step = 1.0 if len(br.p) < 2 or br.p[-1] >= br.p[0] else -1.0
-    before = np.flatnonzero(step * br.p < step * p - 1e-9 * max(1.0, abs(p)))  # not at the EP, where u^H L_lam u = 0
-    return br.krein[before[-1]] if before.size else None
-
-
-def _merge_conjugates(events: list[StabilityEvent], real: bool, band: float, width: float) -> list[StabilityEvent]:
-    """Events sorted by ``p``; for a real family, an event and its conjugate branch's twin listed once."""
-    events = sorted(events, key=lambda e: (e.p, e.branch))
-    if not real:
-        return events
-    out: list[StabilityEvent] = []
-    used = [False] * len(events)
-    for a, e in enumerate(events):
-        if used[a]:
-            continue
-        for b in range(a + 1, len(events)):
-            f = events[b]
-            if f.p - e.p > 1e-9 * max(1.0, width):
-                break
-            if not used[b] and f.direction == e.direction and abs(f.eigenvalue - np.conj(e.eigenvalue)) <= 1e3 * band \
-                    and abs(e.eigenvalue.imag) > band:
-                used[b] = True
-                keep, other = (e, f) if e.eigenvalue.imag >= 0 else (f, e)
-                e = StabilityEvent(keep.kind, keep.p, keep.eigenvalue, keep.branch, keep.direction, other.branch)
-                break
-        out.append(e)
-    return out
-
-
-def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list[tuple[float, float]]:
-    """Brackets where ``values`` changes sign, ignoring values within ``deadband`` of zero.
-
-    The deadband absorbs interpolation noise (two branches sampled on different grids, or a
-    conjugate pair whose real parts are equal); a sign change across it is still bracketed.
-    """
-    big = np.flatnonzero(np.abs(values) > deadband)
-    flips = np.flatnonzero(np.sign(values[big[:-1]]) != np.sign(values[big[1:]]))
-    return [(float(grid[big[k]]), float(grid[big[k + 1]])) for k in flips]
+_EIG_LIMIT = 200
+"""Companion sizes up to which method="eig" (every eigenvalue at every value) is the default, and allowed."""
 
 
 def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, np.ndarray] | None:
@@ -662,229 +352,6 @@ def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, n
     weights = np.array([np.prod([(p - x[m]) / (x[k] - x[m]) for m in range(len(x)) if m != k]) for k in range(len(x))])
     # sums of scaled vectors, not a matrix product: a BLAS call this small costs more in waking its threads
     return complex(sum(w * c[1] for w, c in zip(weights, chosen))), sum(w * c[2] for w, c in zip(weights, chosen))
-
-
-def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> float:
-    """A first guess of the root of the sampled ``values`` in the bracket ``[a, b]`` (points of the ascending
-    ``grid``): the root of the cubic through the four samples nearest the secant's root (its real root in
-    the bracket nearest that), else the secant's. Where the difference is smooth on the grid's scale the
-    cubic's error is the fourth power of the spacing; at a veering it is not, and the guess is merely a
-    point inside the bracket (about a tenth of the spacing off on the README's FD string)."""
-    ka, kb = int(np.searchsorted(grid, a)), int(np.searchsorted(grid, b))
-    fa, fb = float(values[ka]), float(values[kb])
-    x_lin = a - fa * (b - a) / (fb - fa)
-    if grid.size < 4:
-        return x_lin
-    k = int(np.clip(np.searchsorted(grid, x_lin) - 2, 0, grid.size - 4))
-    t = (grid[k : k + 4] - x_lin) / (b - a)
-    roots = np.roots(np.polyfit(t, values[k : k + 4], 3))
-    roots = roots[(np.abs(roots.imag) <= 1e-12) & (roots.real >= (a - x_lin) / (b - a)) & (roots.real <= (b - x_lin) / (b - a))]
-    if roots.size == 0:
-        return x_lin
-    return x_lin + float(roots.real[np.argmin(np.abs(roots.real))]) * (b - a)
-
-
-def _bracketed_root(f, a: float, fa: float, b: float, fb: float, guess: float | None = None,
-                 xtol: float = 1e-13, ftol: float = 0.0, max_iter: int = 100) -> float:
-    """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``, from ``guess``;
-    a point where ``|f| <= ftol`` (the noise of ``f``, below which its sign means nothing) is one.
-
-    Brent's method started inside the bracket: inverse quadratic interpolation through the
-    last three points (the bracket's ends and the guess to begin with), a secant step where
-    two values coincide; the bracket shrinks to the last points of either sign, and a step
-    that leaves it, or is not below half the step before the last, is replaced by bisection
-    (never much slower than bisection). From a guess a tenth of the bracket off, the
-    README's FD string needs six evaluations on average, where ``brentq`` from the ends
-    spends about twelve. Returns the last point evaluated, once the next step is below the
-    tolerance (the error of superlinear iterates is about their next step) or the bracket
-    is: the caller keeps its evaluations.
-    """
-    lo, flo, hi, fhi = a, fa, b, fb
-    inside = lambda x: min(lo, hi) < x < max(lo, hi)
-    x = guess if guess is not None and np.isfinite(guess) and inside(guess) else lo - flo * (hi - lo) / (fhi - flo)
-    steps, points = [abs(hi - lo), abs(hi - lo)], [(a, fa), (b, fb)]
-    for _ in range(max_iter):
-        fx = f(x)
-        if abs(fx) <= ftol:
-            return x
-        if np.sign(fx) == np.sign(flo):
-            lo, flo = x, fx
-        else:
-            hi, fhi = x, fx
-        tol = xtol + 4 * np.finfo(float).eps * abs(x)
-        if abs(hi - lo) <= 2 * tol:
-            return x
-        points.append((x, fx))
-        (x0, f0), (x1, f1), (x2, f2) = points[-3:]
-        if f0 != f1 and f0 != f2 and f1 != f2:
-            step = x0 * f1 * f2 / ((f0 - f1) * (f0 - f2)) + x1 * f0 * f2 / ((f1 - f0) * (f1 - f2)) \
-                + x2 * f0 * f1 / ((f2 - f0) * (f2 - f1)) - x
-        elif f1 != f2:
-            step = -f2 * (x2 - x1) / (f2 - f1)
-        else:
-            step = (lo + hi) / 2 - x
-        if not inside(x + step) or abs(step) >= steps[-2] / 2:
-            step = (lo + hi) / 2 - x
-        elif abs(step) <= tol:
-            return x
-        steps.append(abs(step))
-        x = x + step
-    raise PathfollowError(f"no root to {xtol:g} in [{a:.15g}, {b:.15g}] after {max_iter} evaluations")
-
-
-_DENSE_LIMIT = 200
-"""Companion sizes up to which a sparse model's starting eigenpairs are computed dense (ARPACK cannot return them all)."""
-_EIG_LIMIT = 200
-"""Companion sizes up to which method="eig" (every eigenvalue at every value) is the default, and allowed."""
-
-
-def _lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bool):
-    """``(window, k, shift)`` selecting the ``n_modes`` lowest positive frequencies at ``values``: every
-    eigenvalue of a dense family, else the ones nearest a small negative shift (``K`` may be singular:
-    rigid-body modes), more of them until the ``n_modes``-th frequency and a gap above it are in."""
-    if not isinstance(family, PolynomialFamily):
-        raise InvalidInputError("n_modes needs a polynomial family (its eigenvalues are computed); pass start= instead")
-    mats = family.matrices(values)
-    scale = np.sqrt(_norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300)) or 1.0  # (a frequency of the model's order)
-    shift = -1e-3 * scale
-    size = family.degree * family.n
-    arpack = family.sparse and size > _DENSE_LIMIT
-    k = min(2 * n_modes + 6, size - 2) if arpack else None
-    while True:
-        lam = initial_eigenpairs(family, values, None, k, shift)[0]
-        # (a rigid-body mode's double zero splits by rounding into +-sqrt(eps) times the model's frequencies)
-        tol = 1e-6 * max(scale, float(np.max(np.abs(lam), initial=0.0)))
-        f = np.sort(lam.imag[lam.imag > tol])
-        complete = not arpack or k >= size - 2
-        if f.size > n_modes or (complete and f.size >= n_modes):
-            break
-        if complete:
-            raise InvalidInputError(f"the model has only {f.size} oscillating modes at the start; n_modes={n_modes} asks for more")
-        k = min(2 * k, family.degree * family.n - 2)
-    top = f[min(n_modes, f.size) - 1]
-    above = f[f > top * (1 + 1e-7)]
-    upper = (top + above[0]) / 2 if above.size else 2 * top
-    return (tol, upper), (k if (arpack and k_needed) else None), (shift if arpack else 0.0)
-
-
-def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
-    """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest ``shift``."""
-    if not isinstance(family, PolynomialFamily):
-        if getattr(family, "guesses", None) is None:
-            raise InvalidInputError("this family has no eigenvalue guesses: pass start=[(lam, u), ...] to campbell")
-        return _refined_guesses(family, values, family.guesses(values, window))
-    mats = family.matrices(values)
-    n, d = family.n, family.degree
-    if (family.sparse and d * n > _DENSE_LIMIT) or k is not None:  # (ARPACK; a small sparse model is solved dense)
-        A, B = _companion(mats, sparse=True)
-        k = k or min(20, d * n - 2)
-        # complex operators: for a real family ARPACK would otherwise take the real part of the
-        # shift-inverted operator and return eigenvalues near conj(shift) as well
-        # a fixed start vector: ARPACK's default is random, and its result (which of nearly equal eigenvalues,
-        # which basis of a multiple one) would differ from run to run
-        v0 = np.cos(0.7 * np.arange(1, A.shape[0] + 1)) + 1j * np.sin(0.3 * np.arange(1, A.shape[0] + 1))
-        try:
-            lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=shift, v0=v0)
-        except RuntimeError as exc:  # "Factor is exactly singular": the shift is an eigenvalue (rigid-body modes at 0)
-            if "singular" not in str(exc):
-                raise
-            moved = shift + 1e-8 * max(1.0, abs(shift)) * (1 + 1j) * np.sqrt(_norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300))
-            log.info("the shift %s is an eigenvalue; shifting to %s", shift, moved)
-            lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=moved, v0=v0)
-    else:
-        A, B = _companion(mats, sparse=False)
-        lam, Z = sla.eig(A, B)
-    keep = np.isfinite(lam)
-    if window is not None:
-        keep &= (lam.imag >= window[0]) & (lam.imag <= window[1])
-    lam, U = lam[keep], Z[:n, keep]
-    order = np.lexsort((lam.real, lam.imag))
-    return lam[order], U[:, order]
-
-
-def _has_rigid_body_modes(family, values) -> bool:
-    """Whether a small polynomial family has eigenvalues at 0 at ``values`` (a singular ``K``)."""
-    mats = family.matrices(values)
-    K = np.asarray(mats[0].toarray() if sp.issparse(mats[0]) else mats[0])
-    s = np.linalg.svd(K, compute_uv=False)
-    return bool(s[-1] <= 1e-10 * max(s[0], 1e-300))
-
-
-def _without_rigid_body_modes(family, values, lam: np.ndarray, U: np.ndarray):
-    """The start without the eigenvalues at 0 of a singular ``K`` (rigid-body modes: a double zero eigenvalue,
-    defective, that no branch can follow; by rounding it splits into ``+-sqrt(eps)`` times the model's
-    frequencies), with a log message saying how many were left out."""
-    if not isinstance(family, PolynomialFamily):
-        return lam, U
-    mats = family.matrices(values)
-    scale = np.sqrt(_norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300)) or 1.0
-    rigid = np.abs(lam) <= 1e-6 * max(scale, float(np.max(np.abs(lam), initial=0.0)))
-    if np.any(rigid):
-        log.info("%d rigid-body eigenvalue(s) at 0 are not followed", int(rigid.sum()))
-    return lam[~rigid], U[:, ~rigid]
-
-
-def _norm1(A) -> float:
-    return float(abs(A).sum(axis=0).max()) if sp.issparse(A) else float(np.abs(A).sum(axis=0).max())
-
-
-def _refined_guesses(family, values, guesses, tol: float = 1e-10):
-    """Eigenpairs of a nonlinear family from approximate eigenvalues (multiple ones repeated).
-
-    Guesses that converge onto an eigenvalue found already are dropped. Each guess is refined by Newton on ``det T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
-    basins are wide for analytic characteristic functions; eigenvectors span the null space.
-    """
-    lams, vectors = [], []
-    for z in np.unique(np.round(np.asarray(guesses, dtype=complex), 12)):
-        lam = complex(z)
-        for _ in range(60):
-            T = family.matrix(lam, values)
-            _, sigma, vh = np.linalg.svd(T)
-            if sigma[-1] <= tol * max(1.0, sigma[0]):
-                break
-            step = 1.0 / np.trace(np.linalg.solve(T, family.dlam(lam, values)))
-            lam -= step
-            if abs(step) <= 1e-14 * (1 + abs(lam)):
-                break
-        else:
-            raise PathfollowError(f"no eigenvalue found near the guess {z}")
-        if any(abs(lam - z0) <= 1e-8 * max(1.0, abs(lam)) for z0 in lams):
-            log.info("the guess %s converged onto the eigenvalue %s, found already", z, lam)
-            continue  # (its multiplicity is counted from the null space below, once)
-        _, sigma, vh = np.linalg.svd(family.matrix(lam, values))
-        k = max(1, int(np.sum(sigma <= 1e-8 * max(1.0, sigma[0]))))
-        for row in vh[-k:]:
-            lams.append(lam)
-            vectors.append(row.conj())
-    lam = np.array(lams)
-    U = np.array(vectors).T.reshape(family.n, -1)
-    order = np.lexsort((lam.real, lam.imag))
-    return lam[order], U[:, order]
-
-
-def _companion(mats, sparse: bool):
-    """First companion linearisation ``A z = lam B z``, ``z = (u, lam u, ..., lam^(d-1) u)``."""
-    d, n = len(mats) - 1, mats[0].shape[0]
-    lib = sp if sparse else None
-    to = (lambda M: sp.csr_matrix(M)) if sparse else (lambda M: M.toarray() if sp.issparse(M) else np.asarray(M))
-    I = sp.identity(n, format="csr") if sparse else np.eye(n)
-    Z = None if sparse else np.zeros((n, n))
-    A_blocks = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
-    A_blocks.append([-to(mats[j]) for j in range(d)])
-    B_blocks = [[(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)] for i in range(d)]
-    if lib is not None:
-        return sp.bmat(A_blocks, format="csr"), sp.bmat(B_blocks, format="csr")
-    return np.block(A_blocks), np.block(B_blocks)
-
-
-def _smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):
-    """Replace the eigenvector bases of multiple eigenvalues by those that continue smoothly."""
-    U = U.copy()
-    for cluster in _clusters(lam, tol):
-        pairs = degenerate_slopes(family, param, values, complex(np.mean(lam[cluster])))
-        for idx, (u, _) in zip(cluster, pairs):
-            U[:, idx] = u
-    return U
 
 
 def _checked_p_eval(p_eval, a: float, b: float) -> np.ndarray:
@@ -939,7 +406,7 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
     grid = np.linspace(span[0], span[1], 401) if p_eval is None else p_eval
     # every branch is swept (an EP's partner may lie outside the window), those in it kept; rigid-body modes not
     lam, U, eps, failure = sweep_dense(family, param, values, grid, progress=progress,
-                                       rigid=_has_rigid_body_modes(family, values), **options)
+                                       rigid=has_rigid_body_modes(family, values), **options)
     grid = grid[: len(lam)]
     krein = krein_signs(family, param, values, grid, lam, U)
     inside = np.ones(lam.shape[1], dtype=bool) if window is None else (
@@ -1070,7 +537,7 @@ def campbell(
     if n_modes is not None:
         if window is not None or k is not None or start is not None:
             raise InvalidInputError("n_modes chooses the branches: do not also give window, k or start")
-        window, k, shift = _lowest_modes(family, values, n_modes, k_needed=method != "eig")
+        window, k, shift = lowest_modes(family, values, n_modes, k_needed=method != "eig")
     if method == "eig":
         if start is not None or k is not None:
             raise InvalidInputError('method="eig" computes every eigenvalue: select branches with window=, not k= or start=')
@@ -1078,8 +545,8 @@ def campbell(
     else:
         if start is None:
             lam, U = initial_eigenpairs(family, values, window, k, shift)
-            lam, U = _without_rigid_body_modes(family, values, lam, U)
-            U = _smooth_start(family, param, values, lam, U, 1e-7)
+            lam, U = without_rigid_body_modes(family, values, lam, U)
+            U = smooth_start(family, param, values, lam, U, 1e-7)
             start = [(complex(lam[i]), U[:, i]) for i in range(len(lam))]
         branches = run(family, param, values, (a, b), p_eval, start, **options)
     cd = CampbellDiagram(family, param, (a, b), fixed, branches)

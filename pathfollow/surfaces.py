@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .campbell import initial_eigenpairs
+from .starts import initial_eigenpairs
 from .eigenbranch import follow_eigenvalue
 from .eigsweep import sweep_dense
 from .errors import InvalidInputError

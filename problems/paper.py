@@ -119,7 +119,7 @@ def fig2(half: float = 0.1, n: int = 21, kappa_cut: float = 0.06):
 
 def _pair_at(fam, Omega, kappa, center, s, fixed=None):
     """The ``s``-th eigenpair nearest ``center`` at ``(Omega, kappa)`` (a start for ``follow_eigenvalue``)."""
-    from pathfollow.campbell import initial_eigenpairs
+    from pathfollow.starts import initial_eigenpairs
 
     lam, U = initial_eigenpairs(fam, fam.resolve({**(fixed or {}), "Omega": Omega, "kappa": kappa}))
     k = np.argsort(np.abs(lam - center))[s]
@@ -291,7 +291,7 @@ def fig6(d: float = 0.3, n: int = 21):
 def _string_pair(fam, n, eps, m, delta, Omega, k, d):
     """The eigenpairs of the branches ``(n, eps)`` and ``(m, delta)`` at ``(Omega, k, d)``, continued in
     ``k`` and then ``d`` from the exact unperturbed eigenvalues ``i n (1 + eps Omega)`` (s11)."""
-    from pathfollow.campbell import initial_eigenpairs
+    from pathfollow.starts import initial_eigenpairs
 
     pairs = []
     for lam0 in (string.unperturbed_eigenvalue(n, eps, Omega), string.unperturbed_eigenvalue(m, delta, Omega)):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pathfollow as pf
-from pathfollow.campbell import initial_eigenpairs
+from pathfollow.starts import initial_eigenpairs
 from problems import string
 
 N_MAX = 4

@@ -1,0 +1,176 @@
+"""The eigenpairs a Campbell diagram starts from: every one of a small model, the ``k`` nearest a shift
+(ARPACK) or in a frequency window of a large one, the ``n_modes`` lowest by frequency; rigid-body modes
+(eigenvalues at 0 of a singular ``K``) left out, multiple eigenvalues given the eigenvectors that continue
+smoothly; a nonlinear family's from its guesses, refined.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Mapping
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .eigenbranch import _clusters, degenerate_slopes
+from .errors import InvalidInputError, PathfollowError
+from .families import PolynomialFamily
+
+__all__ = ["initial_eigenpairs", "lowest_modes", "has_rigid_body_modes", "without_rigid_body_modes", "smooth_start"]
+
+log = logging.getLogger(__name__)
+
+
+_DENSE_LIMIT = 200
+"""Companion sizes up to which a sparse model's starting eigenpairs are computed dense (ARPACK cannot return them all)."""
+
+
+def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bool):
+    """``(window, k, shift)`` selecting the ``n_modes`` lowest positive frequencies at ``values``: every
+    eigenvalue of a dense family, else the ones nearest a small negative shift (``K`` may be singular:
+    rigid-body modes), more of them until the ``n_modes``-th frequency and a gap above it are in."""
+    if not isinstance(family, PolynomialFamily):
+        raise InvalidInputError("n_modes needs a polynomial family (its eigenvalues are computed); pass start= instead")
+    mats = family.matrices(values)
+    scale = np.sqrt(_norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300)) or 1.0  # (a frequency of the model's order)
+    shift = -1e-3 * scale
+    size = family.degree * family.n
+    arpack = family.sparse and size > _DENSE_LIMIT
+    k = min(2 * n_modes + 6, size - 2) if arpack else None
+    while True:
+        lam = initial_eigenpairs(family, values, None, k, shift)[0]
+        # (a rigid-body mode's double zero splits by rounding into +-sqrt(eps) times the model's frequencies)
+        tol = 1e-6 * max(scale, float(np.max(np.abs(lam), initial=0.0)))
+        f = np.sort(lam.imag[lam.imag > tol])
+        complete = not arpack or k >= size - 2
+        if f.size > n_modes or (complete and f.size >= n_modes):
+            break
+        if complete:
+            raise InvalidInputError(f"the model has only {f.size} oscillating modes at the start; n_modes={n_modes} asks for more")
+        k = min(2 * k, family.degree * family.n - 2)
+    top = f[min(n_modes, f.size) - 1]
+    above = f[f > top * (1 + 1e-7)]
+    upper = (top + above[0]) / 2 if above.size else 2 * top
+    return (tol, upper), (k if (arpack and k_needed) else None), (shift if arpack else 0.0)
+
+
+def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
+    """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest ``shift``."""
+    if not isinstance(family, PolynomialFamily):
+        if getattr(family, "guesses", None) is None:
+            raise InvalidInputError("this family has no eigenvalue guesses: pass start=[(lam, u), ...] to campbell")
+        return _refined_guesses(family, values, family.guesses(values, window))
+    mats = family.matrices(values)
+    n, d = family.n, family.degree
+    if (family.sparse and d * n > _DENSE_LIMIT) or k is not None:  # (ARPACK; a small sparse model is solved dense)
+        A, B = _companion(mats, sparse=True)
+        k = k or min(20, d * n - 2)
+        # complex operators: for a real family ARPACK would otherwise take the real part of the
+        # shift-inverted operator and return eigenvalues near conj(shift) as well
+        # a fixed start vector: ARPACK's default is random, and its result (which of nearly equal eigenvalues,
+        # which basis of a multiple one) would differ from run to run
+        v0 = np.cos(0.7 * np.arange(1, A.shape[0] + 1)) + 1j * np.sin(0.3 * np.arange(1, A.shape[0] + 1))
+        try:
+            lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=shift, v0=v0)
+        except RuntimeError as exc:  # "Factor is exactly singular": the shift is an eigenvalue (rigid-body modes at 0)
+            if "singular" not in str(exc):
+                raise
+            moved = shift + 1e-8 * max(1.0, abs(shift)) * (1 + 1j) * np.sqrt(_norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300))
+            log.info("the shift %s is an eigenvalue; shifting to %s", shift, moved)
+            lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=moved, v0=v0)
+    else:
+        A, B = _companion(mats, sparse=False)
+        lam, Z = sla.eig(A, B)
+    keep = np.isfinite(lam)
+    if window is not None:
+        keep &= (lam.imag >= window[0]) & (lam.imag <= window[1])
+    lam, U = lam[keep], Z[:n, keep]
+    order = np.lexsort((lam.real, lam.imag))
+    return lam[order], U[:, order]
+
+
+def has_rigid_body_modes(family, values) -> bool:
+    """Whether a small polynomial family has eigenvalues at 0 at ``values`` (a singular ``K``)."""
+    mats = family.matrices(values)
+    K = np.asarray(mats[0].toarray() if sp.issparse(mats[0]) else mats[0])
+    s = np.linalg.svd(K, compute_uv=False)
+    return bool(s[-1] <= 1e-10 * max(s[0], 1e-300))
+
+
+def without_rigid_body_modes(family, values, lam: np.ndarray, U: np.ndarray):
+    """The start without the eigenvalues at 0 of a singular ``K`` (rigid-body modes: a double zero eigenvalue,
+    defective, that no branch can follow; by rounding it splits into ``+-sqrt(eps)`` times the model's
+    frequencies), with a log message saying how many were left out."""
+    if not isinstance(family, PolynomialFamily):
+        return lam, U
+    mats = family.matrices(values)
+    scale = np.sqrt(_norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300)) or 1.0
+    rigid = np.abs(lam) <= 1e-6 * max(scale, float(np.max(np.abs(lam), initial=0.0)))
+    if np.any(rigid):
+        log.info("%d rigid-body eigenvalue(s) at 0 are not followed", int(rigid.sum()))
+    return lam[~rigid], U[:, ~rigid]
+
+
+def _norm1(A) -> float:
+    return float(abs(A).sum(axis=0).max()) if sp.issparse(A) else float(np.abs(A).sum(axis=0).max())
+
+
+def _refined_guesses(family, values, guesses, tol: float = 1e-10):
+    """Eigenpairs of a nonlinear family from approximate eigenvalues (multiple ones repeated).
+
+    Guesses that converge onto an eigenvalue found already are dropped. Each guess is refined by Newton on ``det T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
+    basins are wide for analytic characteristic functions; eigenvectors span the null space.
+    """
+    lams, vectors = [], []
+    for z in np.unique(np.round(np.asarray(guesses, dtype=complex), 12)):
+        lam = complex(z)
+        for _ in range(60):
+            T = family.matrix(lam, values)
+            _, sigma, vh = np.linalg.svd(T)
+            if sigma[-1] <= tol * max(1.0, sigma[0]):
+                break
+            step = 1.0 / np.trace(np.linalg.solve(T, family.dlam(lam, values)))
+            lam -= step
+            if abs(step) <= 1e-14 * (1 + abs(lam)):
+                break
+        else:
+            raise PathfollowError(f"no eigenvalue found near the guess {z}")
+        if any(abs(lam - z0) <= 1e-8 * max(1.0, abs(lam)) for z0 in lams):
+            log.info("the guess %s converged onto the eigenvalue %s, found already", z, lam)
+            continue  # (its multiplicity is counted from the null space below, once)
+        _, sigma, vh = np.linalg.svd(family.matrix(lam, values))
+        k = max(1, int(np.sum(sigma <= 1e-8 * max(1.0, sigma[0]))))
+        for row in vh[-k:]:
+            lams.append(lam)
+            vectors.append(row.conj())
+    lam = np.array(lams)
+    U = np.array(vectors).T.reshape(family.n, -1)
+    order = np.lexsort((lam.real, lam.imag))
+    return lam[order], U[:, order]
+
+
+def _companion(mats, sparse: bool):
+    """First companion linearisation ``A z = lam B z``, ``z = (u, lam u, ..., lam^(d-1) u)``."""
+    d, n = len(mats) - 1, mats[0].shape[0]
+    lib = sp if sparse else None
+    to = (lambda M: sp.csr_matrix(M)) if sparse else (lambda M: M.toarray() if sp.issparse(M) else np.asarray(M))
+    I = sp.identity(n, format="csr") if sparse else np.eye(n)
+    Z = None if sparse else np.zeros((n, n))
+    A_blocks = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
+    A_blocks.append([-to(mats[j]) for j in range(d)])
+    B_blocks = [[(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)] for i in range(d)]
+    if lib is not None:
+        return sp.bmat(A_blocks, format="csr"), sp.bmat(B_blocks, format="csr")
+    return np.block(A_blocks), np.block(B_blocks)
+
+
+def smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):
+    """Replace the eigenvector bases of multiple eigenvalues by those that continue smoothly."""
+    U = U.copy()
+    for cluster in _clusters(lam, tol):
+        pairs = degenerate_slopes(family, param, values, complex(np.mean(lam[cluster])))
+        for idx, (u, _) in zip(cluster, pairs):
+            U[:, idx] = u
+    return U
