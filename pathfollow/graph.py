@@ -12,6 +12,7 @@ from .branchcuts import branch_cuts
 from .epcurves import track_ep
 from .epsearch import DiabolicalPoint, EPSearch, find_eps
 from .errors import InvalidInputError
+from .families import Family
 from .progress import progress_bar
 
 __all__ = ["singularity_graph", "add_stability_boundary"]
@@ -26,7 +27,7 @@ def _ep_attributes(ep) -> dict[str, Any]:
 
 
 def singularity_graph(
-    family,
+    family: Family,
     plane: tuple[str, str],
     fixed: Mapping[str, float] | None = None,
     window: Mapping[str, tuple[float, float]] | None = None,
@@ -59,7 +60,8 @@ def singularity_graph(
         ``labels(dp) -> dict`` of model indices stored on the DP node (``problems.rotor6.indices``
         gives s, t, alpha, beta, epsilon, sigma; ``problems.string.indices`` n, m, epsilon, delta).
     search : EPSearch, optional
-        A result of :func:`pathfollow.find_eps` to reuse instead of searching again.
+        A result of :func:`pathfollow.find_eps` to reuse instead of searching again (``window`` may then
+        be omitted: the search's range of ``plane[0]`` is used).
     boundary : StabilityBoundary, optional
         A result of :func:`pathfollow.stability_boundary` in the same plane: its curves become
         "stability_boundary" edges (:func:`add_stability_boundary`).
@@ -117,7 +119,8 @@ def singularity_graph(
     if cuts and eps:
         if cut_window is None:  # the window and every EP, with a margin
             xs, ys = ([ep.params[k] for ep in eps] for k in plane)
-            a, b = min(*xs, window[plane[0]][0]), max(*xs, window[plane[0]][1])
+            lo, hi = window[plane[0]] if window and plane[0] in window else search.campbell.span
+            a, b = min(*xs, lo), max(*xs, hi)
             span = max(abs(y) for y in ys) or 1.0
             cut_window = {plane[0]: (a - 0.1 * (b - a), b + 0.1 * (b - a)), plane[1]: (-2 * span, 2 * span)}
         for ep in progress_bar(eps, desc="branch cuts", unit="EP", progress=progress):
@@ -136,7 +139,8 @@ def singularity_graph(
             curve = track_ep(family, ep, param, (ep.params[param], float(end)))
             a = ep_ids[id(ep)]
             target = a
-            if curve.status == "dp" and ep.parent is not None:  # it ends at its parent when it reaches the DP's coordinates
+            # it ends at its parent when it reaches the DP's coordinates
+            if curve.status == "dp" and curve.endpoint is not None and ep.parent is not None:
                 gap = max(abs(curve.endpoint[k] - ep.parent.params[k]) for k in curve.endpoint)
                 target = dp_ids[id(ep.parent)] if gap <= 1e-3 * (1 + max(abs(v) for v in curve.endpoint.values())) else a
             g.add_edge(a, target, key=f"ep_curve_{param}", kind="ep_curve", param=param,
@@ -182,7 +186,7 @@ def add_stability_boundary(g: nx.MultiDiGraph, boundary, tol: float = 1e-6) -> n
 
     for ci, curve in enumerate(boundary.curves):
         X = np.column_stack([curve.params[k] for k in plane])
-        stops = []
+        stops: list[tuple[int, str]] = []
         for q in curve.special_points:
             if q.kind not in ("exceptional_point", "diabolical_point"):
                 continue

@@ -126,3 +126,16 @@ def test_bad_graph_paths_are_named(tmp_path):
 def test_a_bad_track_parameter_is_refused_before_any_work():
     with pytest.raises(pf.InvalidInputError, match="track must name"):
         pf.singularity_graph(string.family(), ("Omega", "k"), {"d": 0.1}, {"Omega": (0.3, 0.4)}, track=("k", 0.0))
+
+
+def test_a_given_search_needs_no_window():
+    # mypy found it: with search= and no window, the default cut window read window[plane[0]] (TypeError on None)
+    fam, plane, fixed = rotor6.family(), ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}
+    window = {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)}
+    search = pf.find_eps(fam, plane, fixed, window)
+    g = pf.singularity_graph(fam, plane, fixed, search=search)
+    h = pf.singularity_graph(fam, plane, fixed, window, search=search)
+    assert sorted(g.edges(keys=True)) == sorted(h.edges(keys=True))
+    assert ("EP0", "EP1", "segment_Im") in g.edges(keys=True)
+    for u, v, k, a in g.edges(keys=True, data=True):
+        assert same(a, h.edges[u, v, k])
