@@ -246,6 +246,7 @@ def _bordered_update_solve(P: Point, row: np.ndarray, b: np.ndarray) -> np.ndarr
     The matrices differ in the last row only (Sherman-Morrison); ``P.tau`` is the old
     matrix's solution for the last unit vector.
     """
+    assert P.lu is not None  # the caller checks
     z = P.lu.solve(b)
     u = row - P.border
     return z - P.tau * (u @ z) / (1.0 + u @ P.tau)

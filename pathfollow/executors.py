@@ -144,8 +144,8 @@ def run_tasks(fn: Callable, args: Sequence, kwargs: Mapping[str, Any], tasks: Se
                 bar.update()
             return out
         if isinstance(executor, ThreadPoolExecutor):  # same process: a copy of everything per task, nothing pickled
-            calls = [(_run_copy, fn, copy.deepcopy(tuple(args)), copy.deepcopy(dict(kwargs)), copy.deepcopy(task))
-                     for task in tasks]
+            calls: list[tuple[Any, ...]] = [(_run_copy, fn, copy.deepcopy(tuple(args)), copy.deepcopy(dict(kwargs)),
+                                             copy.deepcopy(task)) for task in tasks]
         else:
             common = _dumps((fn, tuple(args), dict(kwargs)), "the family or the options")
             if type(executor).__module__.split(".")[0] == "distributed" and callable(getattr(executor, "scatter", None)):

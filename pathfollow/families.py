@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import inspect
 import warnings
-from typing import Any, Callable, Mapping, Protocol, Sequence, runtime_checkable
+from typing import Any, Callable, Literal, Mapping, Protocol, Sequence, runtime_checkable
 
 import casadi as ca
 import numpy as np
@@ -19,7 +19,7 @@ _EPS3 = np.finfo(float).eps ** (1 / 3)
 _EPS5 = np.finfo(float).eps ** (1 / 5)
 
 
-def _diff(f: Callable[[float], Any], x: complex, scale: float):
+def _diff(f: Callable[[Any], Any], x: complex, scale: float):
     """Fourth-order central difference ``f'(x)`` (step ``eps^(1/5) scale``)."""
     h = _EPS5 * scale
     return (8 * (f(x + h) - f(x - h)) - (f(x + 2 * h) - f(x - 2 * h))) / (12 * h)
@@ -95,7 +95,7 @@ class Coefficient:
             if not np.all(np.isfinite(data)):
                 bad = "NaN" if np.any(np.isnan(data)) else "inf"
                 raise InvalidInputError(f"the constant matrix {label} contains {bad}; every entry must be finite")
-        self._traced: ca.Function | None | bool = False  # False: not tried yet
+        self._traced: ca.Function | None | Literal[False] = False  # False: not tried yet
         self._cache: dict[tuple, Any] = {}
 
     def value(self, values: Mapping[str, float]):
@@ -190,7 +190,7 @@ class Coefficient:
             return None
         if derivative.nnz():  # constant k-th derivative
             terms.append(derivative)
-        at_zero = ca.Function("taylor", [q], terms)(0.0)
+        at_zero: Any = ca.Function("taylor", [q], terms)(0.0)  # the casadi stub: one DM (a tuple for several outputs)
         at_zero = at_zero if isinstance(at_zero, (list, tuple)) else [at_zero]
         shape = self.value(values).shape
         factorial = np.cumprod([1.0, *range(1, len(terms))])

@@ -56,7 +56,7 @@ class Result:
         path = Path(path)
         if path.suffix != ".npz":
             raise InvalidInputError(f"{type(self).__name__}.save writes .npz files, got {str(path)!r}")
-        arrays: dict[str, np.ndarray] = {}
+        arrays: dict[str, Any] = {}  # Any: numpy's savez stub would take a key allow_pickle for its flag
         meta = json.dumps(_encode(self, arrays))
         np.savez(path, __meta__=np.array(meta), **arrays)
 

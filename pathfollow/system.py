@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import warnings
-from typing import Callable
+from typing import Any, Callable, cast
 
 import casadi as ca
 import networkx as nx
@@ -28,7 +28,7 @@ def _trace(F: Residual, n: int) -> ca.Function | None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            out = F(xs, ps)
+            out = cast(Callable[..., Any], F)(xs, ps)  # called with CasADi symbols to trace it
             if isinstance(out, (list, tuple, np.ndarray)):
                 out = ca.vertcat(*np.asarray(out, dtype=object).ravel().tolist())
             if not isinstance(out, (ca.SX, ca.DM)) or out.numel() != n:
@@ -87,7 +87,7 @@ class System:
     def __init__(self, F: Residual, n: int, jac=None, jac_sparsity=None, x_check=None, p_check=None) -> None:
         self.F, self.n, self._user_jac = F, n, jac
         self.n_residuals = self.n_jacobians = 0
-        self._casadi = None
+        self._casadi: ca.Function | None = None
         self._pattern = self._groups = None
         if jac_sparsity is not None:
             self._pattern = sp.csc_matrix(jac_sparsity, dtype=bool)
@@ -110,6 +110,7 @@ class System:
                 self.jacobian_kind = "finite-difference" + ("" if self._groups is None else " (sparse)")
 
     def _trace_agrees(self, x, p) -> bool:
+        assert self._casadi is not None  # the caller checks
         with np.errstate(all="ignore"):
             reference = self.residual(x, p)
             traced = np.asarray(self._casadi(x, p)[0]).ravel()

@@ -12,12 +12,13 @@ zeros in a parameter plane are the predicted exceptional points.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.optimize as so
 
 from .errors import InvalidInputError, PathfollowError
+from .families import Family
 from .linalg import null_space
 
 __all__ = ["Unfolding", "unfold"]
@@ -196,7 +197,7 @@ def _real_zeros(G: np.ndarray) -> list[tuple[float, float]]:
     resultant = np.polysub(np.polymul(p, p), np.polymul(q, r))
     if np.abs(resultant).max() <= 1e-13:
         return []  # degenerate: the conics share a component (no isolated zeros)
-    candidates = []
+    candidates: list[Any] = []
     for x in np.roots(np.trim_zeros(resultant, "f")):
         if abs(x.imag) > 1e-6 * (1 + abs(x)):
             continue
@@ -226,7 +227,7 @@ def _real_zeros(G: np.ndarray) -> list[tuple[float, float]]:
     return sorted(out)
 
 
-def unfold(family, params: Mapping[str, float], eigenvalue: complex, names: Sequence[str] | None = None) -> Unfolding:
+def unfold(family: Family, params: Mapping[str, float], eigenvalue: complex, names: Sequence[str] | None = None) -> Unfolding:
     """The first-order unfolding of the semisimple double eigenvalue ``eigenvalue`` of ``family`` at ``params``.
 
     Parameters
