@@ -43,7 +43,7 @@ continuation parameter, ``row`` the arclength equation) without factoring it:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -68,7 +68,7 @@ class Evaluation:
     P: np.ndarray
     omega: float
     F: np.ndarray
-    Fx: object
+    Fx: Any  # ndarray or scipy.sparse matrix
     FP: np.ndarray
     M: object
     lu: Factorization
@@ -258,7 +258,7 @@ class Augmented:
         if self.kind == "hopf":
             row = np.r_[row, 1j * np.vdot(ev.w, ev.v)]  # g_omega = i w^H v
             G, G_others = np.array([row.real, row.imag]), np.array([row_others.real, row_others.imag])
-            J = HopfJacobian(ev, Fp, G, self.kept)
+            J: FoldJacobian | HopfJacobian = HopfJacobian(ev, Fp, G, self.kept)
         else:
             G, G_others = np.real(row)[None, :], np.real(row_others)[None, :]
             J = FoldJacobian(ev, Fp, G[0], self.kept)

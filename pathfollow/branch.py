@@ -212,7 +212,7 @@ class Branch(Result):
     def save(self, path: str | Path) -> None:
         """Write the branch to ``path`` (``.npz`` or ``.json``); :meth:`load` reads it back exactly."""
         path = Path(path)
-        meta = {
+        meta: dict[str, Any] = {
             "format": _FORMAT,
             "version": 1,
             "status": self.status,
@@ -375,7 +375,9 @@ def _checked_meta(meta: Any) -> dict[str, Any]:
 
 
 def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
-    return (a is None) == (b is None) and (a is None or np.array_equal(a, b, equal_nan=True))
+    if a is None or b is None:
+        return a is None and b is None
+    return bool(np.array_equal(a, b, equal_nan=True))
 
 
 def _encode(a: np.ndarray) -> dict[str, Any]:

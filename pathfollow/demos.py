@@ -138,6 +138,7 @@ def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoRes
     print(demo.title)
     print(f"status: {branch.status} - {branch.message}")
     n_unstable = branch.n_unstable
+    assert n_unstable is not None  # stability=True
     changes = [int(n_unstable[0])] + [int(b) for a, b in zip(n_unstable[:-1], n_unstable[1:]) if a != b]
     print(f"points: {len(branch)}, {p} in [{branch.p.min():.6g}, {branch.p.max():.6g}]; eigenvalues with Re > 0 along "
           f"the branch (from {p} = {branch.p[0]:.6g}): {' -> '.join(map(str, changes))}")
@@ -214,6 +215,7 @@ def plot_hopf_demo(demo: HopfDemo, result: DemoResult):
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
     br = result.branch
+    assert br.n_unstable is not None  # run with stability=True
     values = br.x[:, demo.y]
     line, = left.plot(br.p, np.where(br.n_unstable == 0, values, np.nan), label="stable")
     left.plot(br.p, np.where(br.n_unstable > 0, values, np.nan), "--", color=line.get_color(), label="unstable")

@@ -28,6 +28,7 @@ from .branchep import BranchEP, refine
 from .continuation import Continuation, other_branch_start, renormalised
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
+from .families import Family
 from .linalg import null_space
 from .results import Result
 from .settings import ContinuationSettings
@@ -39,7 +40,7 @@ __all__ = ["EigenBranch", "EigenSystem", "follow_eigenvalue", "degenerate_slopes
 class EigenSystem:
     """The real-ified eigenpair system of a family in one parameter, with its exact Jacobian."""
 
-    def __init__(self, family, param: str, values: Mapping[str, float], c: np.ndarray) -> None:
+    def __init__(self, family: Family, param: str, values: Mapping[str, float], c: np.ndarray) -> None:
         self.family, self.param, self.values = family, param, dict(values)
         self.n = family.n
         self.c = np.asarray(c, dtype=complex)
@@ -192,7 +193,7 @@ class EigenBranch(Result):
 
 
 def follow_eigenvalue(
-    family,
+    family: Family,
     param: str,
     span: tuple[float, float],
     lam0: complex,
@@ -292,7 +293,8 @@ class _Follow:
             except SingularStartError:
                 state = self._off_multiple(system, p, lam, u)
             except Exception as exc:
-                state = self._fail(f"could not start a segment at {self.param} = {p:.12g}: {exc}")
+                state = None
+                self._fail(f"could not start a segment at {self.param} = {p:.12g}: {exc}")
             else:
                 branch = run.run()
                 self.segments.append((system, branch.p, branch.x, branch.tangent))
@@ -381,7 +383,7 @@ class _Follow:
         return lam, u, start.p, start.t
 
 
-def rounding_scale(family, lam: complex, values: Mapping[str, float]) -> float:
+def rounding_scale(family: Family, lam: complex, values: Mapping[str, float]) -> float:
     """The size of the terms of ``L(lam) u`` for a unit ``u`` (``sum_j |lam|^j ||A_j||`` for a polynomial
     family, else ``||L|| + |lam| ||L_lam||``; infinity norms): the residual cannot drop below rounding in it.
     (``||L(lam)||`` itself vanishes at an eigenvalue of a scalar or diagonal model.)"""
@@ -405,7 +407,7 @@ def _near_ep(system: EigenSystem, x_ep: np.ndarray, p_ep: float, x_ref: np.ndarr
 
 def _place_ep(system: EigenSystem, branch, ep: BranchEP) -> None:
     """Put the refined EP in place of the located fold, the arriving segment's last point (in place)."""
-    if not ep.success:
+    if not ep.success or ep.point is None:
         return
     u = ep.point.eigenvector
     scale = np.vdot(system.c, u)
@@ -486,7 +488,9 @@ def _continuous_phase(vectors: np.ndarray) -> None:
 def _dense(segments, p_eval: np.ndarray, status: str, message: str):
     """The branch at exactly ``p_eval``: Hermite-interpolated from the continuation points and
     their tangents (linearly near a fold), then corrected by Newton at fixed ``p``."""
-    ps, lams, us = [], [], []
+    ps: list[float] = []
+    lams: list[complex] = []
+    us: list[np.ndarray] = []
     correctors: dict[int, Corrector] = {}
     for pv in p_eval:
         for system, seg_p, seg_x, seg_t in segments:
@@ -531,7 +535,7 @@ def _on_semisimple(system: EigenSystem, x: np.ndarray, p: float, tol: float = 1e
     """
     for _ in range(20):
         r = system.F(x, p)
-        if np.linalg.norm(r) <= tol * max(1.0, np.linalg.norm(x)):
+        if np.linalg.norm(r) <= tol * max(1.0, float(np.linalg.norm(x))):
             return np.r_[x, p]
         J = system.jac(x, p)[0]
         step = spla.lsqr(J, r, atol=1e-15, btol=1e-15)[0] if sp.issparse(J) else np.linalg.lstsq(J, r, rcond=None)[0]
@@ -575,7 +579,8 @@ def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings,
     return system, np.array([p0, p0 + h]), np.array([x0, X1[:-1]]), None
 
 
-def degenerate_slopes(family, param: str, values: Mapping[str, float], lam0: complex, tol: float = 1e-7):
+def degenerate_slopes(family: Family, param: str, values: Mapping[str, float], lam0: complex,
+                      tol: float = 1e-7) -> list[tuple[np.ndarray, complex]]:
     """Smooth eigenvectors and eigenvalue slopes ``dlam/dparam`` at a semisimple multiple eigenvalue.
 
     With ``U``/``V`` the right/left null spaces of ``L(lam0)``, the slopes are the eigenvalues
