@@ -11,6 +11,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 import scipy.optimize as so
+from tqdm.auto import tqdm
 
 from .branch import Branch, SpecialPoint
 from .checks import real_number
@@ -67,7 +68,7 @@ class _Origin:
     """What a branch was computed from, so that :func:`switch_branch` can go on from it."""
 
     system: System
-    p_span: tuple[float, float]
+    p_span: tuple[float, float] | None  # None: a branch read from a file, F given to switch_branch
     settings: ContinuationSettings
     events: tuple[Event, ...] = field(default=())
     weights: np.ndarray | None = None
@@ -145,7 +146,7 @@ class Continuation:
         self._points.append(self._start)
         self.ds = self.settings.ds
         self._previous: Point | None = None
-        self._bar = None
+        self._bar: tqdm | None = None
         self._derivatives: Derivatives | None = None  # (second derivatives of F, for Hopf points)
 
     # ----------------------------------------------------------------- start
@@ -277,7 +278,7 @@ class Continuation:
     def _refresh(self) -> None:
         """The newest point in the equations as ``update`` re-states them (if it does): the stale
         factorisation is dropped with the old point, the tangent recomputed oriented as before."""
-        x = self.update(self)
+        x = self.update(self) if self.update is not None else None
         if x is None:
             return
         A = self._points[-1]
@@ -311,7 +312,7 @@ class Continuation:
         if self.settings.detect_branch_points:
             values["branch_point"] = P.det_sign * math.exp(min(700.0, P.det_log - reference.det_log))
         if self.settings.stability:
-            values["hopf"] = hopf_sign(P.eigenvalues)
+            values["hopf"] = hopf_sign(_spectrum(P))
         for i, value in enumerate(P.events):
             values[f"event:{i}"] = float(value)
         values["closure"] = self.corrector.dot(self._start.t, P.X - self._start.X)
@@ -320,7 +321,7 @@ class Continuation:
     def _sign_changes(self, A: Point, B: Point) -> list[str]:
         a, b = self._tests(A, A), self._tests(B, A)
         changes = [k for k in a if k != "closure" and a[k] * b[k] < 0]
-        if "hopf" in changes and abs(unstable_count(B.eigenvalues) - unstable_count(A.eigenvalues)) != 2:
+        if "hopf" in changes and abs(unstable_count(_spectrum(B)) - unstable_count(_spectrum(A))) != 2:
             changes.remove("hopf")  # a complex pair turned real (an EP) off the axis: no Hopf point
         if len(self._points) > 1 and a["closure"] < 0 <= b["closure"]:
             changes.append("closure")
@@ -452,7 +453,8 @@ class Continuation:
             self._derivatives = Derivatives(self.system.F, self.system.n, 1)
 
         def nearest(P: Point) -> complex:
-            upper = P.eigenvalues[P.eigenvalues.imag > 0]
+            lam = _spectrum(P)
+            upper = lam[lam.imag > 0]
             return complex(upper[np.argmin(np.abs(upper.real))]) if upper.size else complex(np.inf)
 
         start = min((A, B), key=lambda P: abs(nearest(P).real))
@@ -516,7 +518,7 @@ class Continuation:
             newton_iterations=np.array([q.iterations for q in pts]),
             residual=np.array([q.residual for q in pts]),
             tangent=np.array([q.t for q in pts]),
-            eigenvalues=_padded([q.eigenvalues for q in pts]) if self.settings.stability else None,
+            eigenvalues=_padded([_spectrum(q) for q in pts]) if self.settings.stability else None,
             special_points=list(self._special),
             status=self.status,
             message=self.message,
@@ -539,6 +541,12 @@ def renormalised(c: np.ndarray, u: np.ndarray) -> np.ndarray | None:
     if abs(np.vdot(c, u)) < 0.5 * np.linalg.norm(c) * np.linalg.norm(u):
         return u / np.vdot(u, u)
     return None
+
+
+def _spectrum(P: Point) -> np.ndarray:
+    """P's eigenvalues (computed at every point of a run with ``stability``)."""
+    assert P.eigenvalues is not None
+    return P.eigenvalues
 
 
 def _padded(rows: list[np.ndarray]) -> np.ndarray:
