@@ -16,10 +16,11 @@ the displacement it arrived from. So a real eigenvalue arriving from above leave
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 import scipy.linalg as sla
+from numpy.typing import ArrayLike
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -200,7 +201,7 @@ def follow_eigenvalue(
     u0: np.ndarray,
     fixed: Mapping[str, float] | None = None,
     *,
-    p_eval: Sequence[float] | None = None,
+    p_eval: ArrayLike | None = None,
     max_angle: float = 0.2,
     max_segments: int = 50,
     label: str = "",

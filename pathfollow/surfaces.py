@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
 from .campbell import initial_eigenpairs
 from .eigenbranch import follow_eigenvalue
 from .eigsweep import sweep_dense
 from .errors import InvalidInputError
-from .families import PolynomialFamily
+from .families import Family, PolynomialFamily
 
 __all__ = ["EigenvalueSurfaces", "eigenvalue_surfaces"]
 
@@ -58,10 +59,10 @@ class EigenvalueSurfaces:
 
 
 def eigenvalue_surfaces(
-    family,
+    family: Family,
     plane: tuple[str, str],
-    x: Sequence[float],
-    y: Sequence[float],
+    x: ArrayLike,
+    y: ArrayLike,
     center: complex,
     fixed: Mapping[str, float] | None = None,
     sheets: int = 2,

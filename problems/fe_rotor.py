@@ -83,7 +83,7 @@ def _number(value, what: str, low: float | None = None, strict: bool = False) ->
 def _node(value, what: str) -> int:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
         if isinstance(value, (numbers.Real, np.floating)) and float(value).is_integer():
-            value = int(value)
+            value = int(float(value))
         else:
             raise pf.InvalidInputError(f"{what} must be a node number (an integer >= 0), got {value!r:.60}")
     if value < 0:
@@ -424,8 +424,9 @@ def rotor(shaft_elements: Sequence[ShaftElement], disks: Sequence[Disk] = (),
             if not isinstance(item, kind):
                 raise pf.InvalidInputError(f"{what}[{i}] must be a fe_rotor.{kind.__name__}, got {item!r:.60}")
     n_nodes = len(shaft_elements) + 1
-    for what, items in (("disk", disks), ("bearing", bearings)):
-        for i, item in enumerate(items):
+    placed: tuple[tuple[str, Sequence[Disk | Bearing]], ...] = (("disk", disks), ("bearing", bearings))
+    for what, at_nodes in placed:
+        for i, item in enumerate(at_nodes):
             if item.node >= n_nodes:
                 raise pf.InvalidInputError(f"{what} {i} is at node {item.node}, but the shaft's nodes are "
                                            f"0..{n_nodes - 1} ({len(shaft_elements)} elements)")

@@ -9,6 +9,7 @@ these functions; :func:`graphs` builds one singularity graph per model.
 from __future__ import annotations
 
 from functools import partial
+from typing import Any
 
 import numpy as np
 
@@ -24,7 +25,7 @@ DEFINITE = (rotor6.UnperturbedBranch(1, 1, 1, 1.0), rotor6.UnperturbedBranch(2, 
 MIXED = (rotor6.UnperturbedBranch(1, -1, 1, 1.0), rotor6.UnperturbedBranch(2, 1, -1, 3.0))
 """The rotor's mixed crossing at Omega = 4/3, lambda = i/3 (a reflected wave meets a backward one)."""
 
-MODELS = {
+MODELS: dict[str, dict[str, Any]] = {
     "rotor6": dict(family=rotor6.family, plane=("Omega", "kappa"), fixed={"delta": 0.1, "nu": 0.2},
                    window={"Omega": (0.0, 2.5), "frequency": (0.0, 10.0)}, labels=rotor6.indices),
     "shaft": dict(family=shaft.family, plane=("Omega", "kappa"), fixed={"mu1": 0.1, "mu2": 0.2, "beta": 0.2},
@@ -55,7 +56,7 @@ def _grid(center: float, half: float, n: int) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------------------------------------ Fig. 1
-def fig1(span=(0.0, 3.0), n_eval: int = 301):
+def fig1(span: tuple[float, float] = (0.0, 3.0), n_eval: int = 301):
     """Campbell diagrams of the rotor: (a) unperturbed, (b, c) ``kappa K1`` with kappa = 0.2,
     (d-f) the full Fig. 1 perturbation (a 3-D view, the frequencies and the decay rates)."""
     fam = rotor6.family()
@@ -68,7 +69,7 @@ def fig1(span=(0.0, 3.0), n_eval: int = 301):
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(13, 8), layout="constrained")
-    panels = [fig.add_subplot(2, 3, i + 1, projection="3d" if i == 3 else None) for i in range(6)]
+    panels: list[Any] = [fig.add_subplot(2, 3, i + 1, projection="3d" if i == 3 else None) for i in range(6)]  # 2-D, 3-D
     pf.plot_campbell(cds["unperturbed"], "imag", panels[0])
     pf.plot_campbell(cds["stiffness"], "imag", panels[1])
     pf.plot_campbell(cds["stiffness"], "real", panels[2])
@@ -101,7 +102,7 @@ def fig2(half: float = 0.1, n: int = 21, kappa_cut: float = 0.06):
     data = {}
     fig, axes = _figure(1, 3, (4.6, 4.2), "3d")
     for key, (b1, b2), parts, panels in (("definite", DEFINITE, ["imag"], axes[:1]), ("mixed", MIXED, ["imag", "real"], axes[1:])):
-        Omega0, omega0 = rotor6.crossing(b1, b2)
+        Omega0, omega0 = rotor6._node(b1, b2)
         x, y = _grid(Omega0, half, n), np.linspace(-half, half, n)
         S = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), x, y, 1j * omega0, sheets=2)
         cut = [pf.follow_eigenvalue(fam, "Omega", (x[0], x[-1]), *_pair_at(fam, x[0], kappa_cut, 1j * omega0, s),
@@ -117,7 +118,7 @@ def fig2(half: float = 0.1, n: int = 21, kappa_cut: float = 0.06):
     return fig, data
 
 
-def _pair_at(fam, Omega, kappa, center, s, fixed=None):
+def _pair_at(fam, Omega, kappa, center, s, fixed=None) -> tuple[complex, np.ndarray]:
     """The ``s``-th eigenpair nearest ``center`` at ``(Omega, kappa)`` (a start for ``follow_eigenvalue``)."""
     from pathfollow.campbell import initial_eigenpairs
 
@@ -270,7 +271,9 @@ def fig6(d: float = 0.3, n: int = 21):
     fig, axes = _figure(1, 4, (4.4, 4.2), "3d")
     data = {}
     for (m, letters), axs in zip(((2, "ab"), (-2, "cd")), (axes[:2], axes[2:])):
-        Omega0, omega0 = string.crossing(1, 1, m, -1)
+        node = string.crossing(1, 1, m, -1)
+        assert node is not None  # (1, 1) and (m, -1) cross
+        Omega0, omega0 = node
         x, y = _grid(Omega0, 0.06, n), np.linspace(-0.3, 0.3, n)
         start = (n // 2 + 1, n // 2 + 1)  # next to the DP; the pair continued there from the exact unperturbed one
         S = pf.eigenvalue_surfaces(fam, ("Omega", "k"), x, y, 1j * omega0, {"d": d}, start=start,
@@ -316,7 +319,7 @@ def fig7(d: float = 0.3, k: float = 0.05, graph=None):
     n1 = [n for n, a in g.nodes(data=True) if a["kind"] == "DP" and _is_n1(a)]
     eps = [g.nodes[v] for u in n1 for _, v in g.out_edges(u)]
     pf.plot_trajectories([], ax, [g.nodes[u] for u in n1] + eps)
-    s18 = []
+    s18: list[complex] = []
     for u in n1:
         s18.extend(string.ep_eigenvalues(1, g.nodes[u]["m"], d))
     ax.plot(np.real(s18), np.imag(s18), "x", color="tab:blue", ms=5)

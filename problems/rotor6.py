@@ -127,6 +127,14 @@ def crossing(b1: UnperturbedBranch, b2: UnperturbedBranch) -> tuple[float, float
     return Omega0, omega0
 
 
+def _node(b1: UnperturbedBranch, b2: UnperturbedBranch) -> tuple[float, float]:
+    """:func:`crossing`, where the formulas need one (an error names parallel branches)."""
+    node = crossing(b1, b2)
+    if node is None:
+        raise pf.InvalidInputError(f"the branches {b1} and {b2} are parallel: they do not cross")
+    return node
+
+
 def indices(dp, n: int = 3, omega=(1.0, 3.0, 6.0), tol: float = 1e-6) -> dict:
     """The indices ``s, t, alpha, beta, epsilon, sigma`` of eq. (p5) of the unperturbed crossing at a
     DP (anything with ``params["Omega"]`` and ``eigenvalue``, e.g. a :class:`pathfollow.DiabolicalPoint`);
@@ -161,7 +169,7 @@ def coefficients(b1: UnperturbedBranch, b2: UnperturbedBranch, delta=0.0, kappa=
     """``(A1, A2, B1, B2)`` of eq. (p13) at the crossing of ``b1`` (s, alpha, epsilon) and ``b2`` (t, beta, sigma)."""
     K, D, N = _perturbation(K, D, N, n)
     s, t, eps, sig = b1.s, b2.s, b1.epsilon, b2.epsilon
-    lam0 = 1j * crossing(b1, b2)[1]
+    lam0 = 1j * _node(b1, b2)[1]
     I, J = _IJ(eps, sig)
     tr = np.trace
     Dst, Kst, Nst = _block(D, s, t), _block(K, s, t), _block(N, s, t)
@@ -176,7 +184,7 @@ def c_coefficient(b1, b2, Omega, kappa=0.0, delta=0.0, nu=0.0, K=None, D=None, N
     """The complex coefficient ``c`` of eq. (p12a) near the crossing of ``b1`` and ``b2``."""
     K, D, N = _perturbation(K, D, N, n)
     s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
-    Omega0, _ = crossing(b1, b2)
+    Omega0, _ = _node(b1, b2)
     dO = Omega - Omega0
     A1, A2, B1, B2 = coefficients(b1, b2, delta, 0.0, nu, K, D, N, n)
     I, J = _IJ(eps, sig)
@@ -201,7 +209,7 @@ def sensitivity(b1, b2, Omega, kappa=0.0, delta=0.0, nu=0.0, K=None, D=None, N=N
     """The two eigenvalues of eq. (p12) near the crossing of ``b1`` and ``b2``: ``center +- i sqrt(c)``."""
     K, D, N = _perturbation(K, D, N, n)
     s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
-    Omega0, omega0 = crossing(b1, b2)
+    Omega0, omega0 = _node(b1, b2)
     A1, _, B1, _ = coefficients(b1, b2, delta, 0.0, nu, K, D, N, n)
     trKss, trKtt = np.trace(_block(K, s, s)), np.trace(_block(K, t, t))
     re = -(A1.imag / (alpha * ws) + B1.imag / (beta * wt)) / 8
@@ -249,7 +257,7 @@ def exceptional_points(b1, b2, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -
         return []  # a vanishing coupling block (D = 0) or N/D < 0: no EP
     K = _perturbation(K, None, None, n)[0]
     s, t, alpha, beta, eps, sig, ws, wt = b1.s, b2.s, b1.alpha, b2.alpha, b1.epsilon, b2.epsilon, b1.omega_s, b2.omega_s
-    Omega0, _ = crossing(b1, b2)
+    Omega0, _ = _node(b1, b2)
     trKss, trKtt = np.trace(_block(K, s, s)), np.trace(_block(K, t, t))
     r = np.sqrt(Nn / Dn)
     slope = (4 * ws * wt * U - beta * ws * trKtt + alpha * wt * trKss) / (4 * ws * wt * (t * sig - s * eps))

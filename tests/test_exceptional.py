@@ -274,3 +274,14 @@ def test_ep_of_a_pt_symmetric_dimer():
     fam = pf.PolynomialFamily([lambda k: -np.array([[1j * g, k], [k, -1j * g]]), np.eye(2)])
     ep = pf.locate_ep(fam, {"k": 0.75, "lambda": 0.05}, ("k",))
     assert ep.success and abs(ep.params["k"] - g) <= 1e-12 and abs(ep.eigenvalue) <= 1e-10
+
+
+def test_the_rotor_formulas_name_parallel_branches():
+    # mypy found it: crossing() is None for parallel branches, and the formulas unpacked it (a TypeError)
+    b1, b2 = rotor6.UnperturbedBranch(1, 1, 1, 1.0), rotor6.UnperturbedBranch(1, -1, 1, 1.0)
+    assert rotor6.crossing(b1, b2) is None
+    for formula in (rotor6.coefficients, rotor6.exceptional_points, rotor6.cf2):
+        with pytest.raises(pf.InvalidInputError, match="parallel"):
+            formula(b1, b2, delta=0.01, nu=0.02)
+    with pytest.raises(pf.InvalidInputError, match="parallel"):
+        rotor6.sensitivity(b1, b2, 0.5, kappa=0.1)
