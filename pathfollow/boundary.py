@@ -25,7 +25,7 @@ each other or themselves are marked, and so are their ends at the window.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.optimize as so
@@ -212,8 +212,8 @@ class _Plane:
 
 
 def stability_boundary(
-    family,
-    plane: tuple[str, str],
+    family: PolynomialFamily,
+    plane: Sequence[str],
     fixed: Mapping[str, float] | None = None,
     window: Mapping[str, tuple[float, float]] | None = None,
     *,
@@ -274,7 +274,7 @@ def stability_boundary(
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise InvalidInputError(f"window[{k!r}] must be an increasing pair of finite numbers, got {window[k]!r}")
         box[k] = (lo, hi)
-    if not all(isinstance(m, int) and m >= 2 for m in grid):
+    if len(grid) != 2 or not all(isinstance(m, int) and m >= 2 for m in grid):
         raise InvalidInputError(f"grid must be two integers >= 2, got {grid!r}")
     fixed = {k: v for k, v in (fixed or {}).items() if k not in plane}
     P = _Plane(family, plane, fixed)
@@ -443,12 +443,12 @@ def _joined(halves, unpack, plane, kind, mode, box, bordered, family) -> Boundar
     params = {plane[0]: qs[:, 0], plane[1]: qs[:, 1]}
     special = []
     offset = len(back) - 1
-    for branch, sign in ((back, -1), (forth, 1))[: len(halves)]:
+    for branch, sign in zip(halves, (-1, 1)):
         for r in branch.special_points:
             if r.kind == "exceptional_point":
                 k = offset + sign * r.index
                 special.append(BoundaryPoint("exceptional_point", {plane[0]: qs[k, 0], plane[1]: qs[k, 1]}, complex(lam[k]), k))
-    for k, branch in ((0, back), (len(qs) - 1, forth))[: len(halves)]:
+    for k, branch in zip((0, len(qs) - 1), halves):
         end = {plane[0]: qs[k, 0], plane[1]: qs[k, 1]}
         if branch.status == "completed" or branch.special_points and branch.special_points[-1].kind == "window":
             special.append(BoundaryPoint("window_end", end, complex(lam[k]), k))
@@ -476,7 +476,7 @@ def _mark_intersections(curves: list[BoundaryCurve], family, P: _Plane) -> None:
                     hit = _segments(XA[i], XA[i + 1], XB[j], XB[j + 1])
                     if hit is None:
                         continue
-                    reach = max(np.linalg.norm(XA[i + 1] - XA[i]), np.linalg.norm(XB[j + 1] - XB[j]))
+                    reach = float(max(np.linalg.norm(XA[i + 1] - XA[i]), np.linalg.norm(XB[j + 1] - XB[j])))
                     q, lams, exact = _refined(family, P, (A, B), hit, (A.eigenvalue[i], B.eigenvalue[j]), reach)
                     point = {plane[0]: q[0], plane[1]: q[1]}
                     if any(r.kind == "intersection" and abs(r.params[plane[0]] - q[0]) + abs(r.params[plane[1]] - q[1])

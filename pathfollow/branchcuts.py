@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -18,6 +19,7 @@ import scipy.sparse as sp
 from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint
+from .families import Family
 from .results import Result
 from .settings import ContinuationSettings
 
@@ -75,9 +77,9 @@ class BranchCut(Result):
 class _CutSystem:
     """``L(lam_i) u_i = 0, c_i^H u_i = 1`` (i = 1, 2) and ``Im (lam1 - lam2)^2 = 0`` in ``(x, y)``."""
 
-    def __init__(self, family, plane, values, c1, c2) -> None:
+    def __init__(self, family: Family, plane, values, c1, c2) -> None:
         self.family, self.plane, self.values = family, plane, dict(values)
-        self.c = (c1, c2)
+        self.c: tuple[np.ndarray, ...] = (c1, c2)
         self.n = family.n
         self.m = 2 * (self.n + 1)  # complex unknowns (u1, lam1, u2, lam2)
 
@@ -145,7 +147,7 @@ def _start(ep: ExceptionalPoint, plane, sign: int, separation: float):
 
 
 def branch_cuts(
-    family,
+    family: Family,
     ep: ExceptionalPoint,
     plane: tuple[str, str] | None = None,
     window: Mapping[str, tuple[float, float]] | None = None,
@@ -278,7 +280,8 @@ def _trace(family, ep: ExceptionalPoint, plane, xs: tuple[float, float], ys: tup
         system.c = tuple(c if n is None else n for c, n in zip(system.c, new))  # (each u keeps c^H u = 1)
         return run.x
 
-    options = dict(jac=system.jac, settings=settings, callback=monitor, update=renormalise, weights=weights)
+    options: dict[str, Any] = dict(jac=system.jac, settings=settings, callback=monitor, update=renormalise,
+                                   weights=weights)
     try:
         run = Continuation(system.F, X, point[plane[0]], xs, **options)
         if run.branch.tangent[0][-2:] @ away < 0:  # the cut must leave the EP

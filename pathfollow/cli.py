@@ -379,10 +379,10 @@ def boundary_command(args: argparse.Namespace) -> int:
     if missing:
         raise _UsageError(f"give the range of {missing[0]!r} with --range {missing[0]}=A:B")
     try:
-        grid = tuple(int(v) for v in args.grid.split(","))
+        gx, gy = (int(v) for v in args.grid.split(","))
     except ValueError:
         raise _UsageError(f"--grid takes NX,NY (two integers), got {args.grid!r}") from None
-    sb = stability_boundary(family, plane, fixed, window, grid=grid, progress=_progress(args))
+    sb = stability_boundary(family, plane, fixed, window, grid=(gx, gy), progress=_progress(args))
     if suffix == ".json":
         record = lambda q: {"kind": q.kind, "params": q.params, "eigenvalue": [q.eigenvalue.real, q.eigenvalue.imag],
                             "exact": q.exact}

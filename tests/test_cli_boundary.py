@@ -36,6 +36,8 @@ def test_boundary_png(tmp_path):
     (["--plane", "Omega,beta"], "--range beta=A:B"),
     (["--plane", "Omega,beta", "--range", "beta=1:0"], "increasing"),
     (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "a,b"], "NX,NY"),
+    (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "5"], "NX,NY"),  # was an internal IndexError
+    (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "5,5,5"], "NX,NY"),  # was run on 5 x 5
 ])
 def test_boundary_usage_errors(tmp_path, capsys, extra, message):
     assert main(["boundary", "shaft", *extra, "-o", str(tmp_path / "b.json")]) == 2

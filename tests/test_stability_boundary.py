@@ -152,3 +152,11 @@ def test_plot_plane_shades_the_unstable_regions():
     ax = pf.plot_plane(g, boundary=sb)
     assert ax.collections  # the shading
     assert len(ax.lines) >= 2 * len(sb.curves)  # the curves from the boundary and from the graph's edges
+
+
+@pytest.mark.parametrize("grid", [(5,), (5, 5, 5)])
+def test_a_grid_of_other_than_two_sizes_is_refused(grid):
+    # mypy found it (the CLI passed a tuple of any length): (5,) raised IndexError, (5, 5, 5) ran on 5 x 5
+    with pytest.raises(pf.InvalidInputError, match="grid must be two integers"):
+        pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), {"delta": 0.1, "nu": 0.2},
+                              {"Omega": (1.35, 1.5), "kappa": (0.15, 0.3)}, grid=grid)
