@@ -314,14 +314,15 @@ class _Tracker:
                 v, w = self.unit_null_vectors(y, q)
                 return float(np.real(np.vdot(w, self.derivs.B(x, P, v, v))))
 
-            def bogdanov_takens(y, q):
+            def fold_bogdanov_takens(y, q):
                 v, w = self.unit_null_vectors(y, q)
                 return float(np.real(np.vdot(w, v)))
 
-            def zero_hopf(y, q):  # a pair of the other eigenvalues crosses the axis
+            def fold_zero_hopf(y, q):  # a pair of the other eigenvalues crosses the axis
                 return pair_crossing_test(_others(self.eigenvalues(y, q), [0.0]))
 
-            return [Event(cusp), Event(bogdanov_takens), Event(zero_hopf)]
+            return [Event(cusp), Event(fold_bogdanov_takens, name="bogdanov_takens"),
+                    Event(fold_zero_hopf, name="zero_hopf")]
 
         def bautin(y, q):
             # l1 has poles where F_x is singular (zero-Hopf, Bogdanov-Takens) and is 0/0 past a BT point, where
@@ -433,7 +434,7 @@ def _run(tracker: _Tracker, y0: np.ndarray, q0: float, q_span, settings: dict) -
             y, q, status = _bt_on_fold_curve(tracker, branch.x[-1], branch.p[-1])
             if status == "located":
                 points.append(CurvePoint("bogdanov_takens", float(y[n]), q, y[:n].copy(), len(branch) - 1, status,
-                                         tracker.confirm("bogdanov_takens", y, q)))
+                                         tracker.confirm("bogdanov_takens", y, q) or {}))
                 branch.status = "stopped"
                 branch.message = f"the Hopf curve ends at a Bogdanov-Takens point (omega -> 0) at q = {q:.12g}"
     counts = {
@@ -606,6 +607,9 @@ def track_hopf(F: Callable, point, q_span: tuple[float, float], *, q0: float | N
             raise InvalidInputError("pass q0, the value of q on the branch the Hopf point was found on")
         x, q0 = _checked_start(F, point, q0, "hopf")
         p, omega = point.p, point.frequency
+        if omega is None:
+            raise InvalidInputError(f"the Hopf point at p = {p:.12g} is {point.status}, without its frequency: "
+                                    "track_hopf needs a located one (continue the branch near it with a smaller ds)")
     n = x.size
     derivs = Derivatives(F, n, 2)
     A = derivs.jacobian(x, np.array([p, q0]))[0]
@@ -644,10 +648,11 @@ def _hopf_near_bt(F: Callable, bt: CurvePoint, k_eig: int) -> tuple[np.ndarray, 
                                   ds_max=reach / 10, max_steps=300, n_eigenvalues=k_eig, progress=False)
             except PathfollowError:
                 continue
-            found += [(abs(h.p - bt.p) + abs(q - bt.q), h, q) for h in br.points("hopf")]
+            found += [(abs(h.p - bt.p) + abs(q - bt.q), h, q, h.frequency) for h in br.points("hopf")
+                      if h.frequency is not None]  # (a bracketed one has no frequency)
     if not found:
         raise PathfollowError(
             f"no Hopf point found near the Bogdanov-Takens point at p = {bt.p:.12g}, q = {bt.q:.12g}; "
             "start track_hopf from a Hopf point of a branch instead")
-    _, h, q = min(found, key=lambda item: item[0])
-    return h.x, h.p, q, h.frequency
+    _, h, q, omega = min(found, key=lambda item: item[0])
+    return h.x, h.p, q, omega

@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from pathlib import Path
-from typing import Any, ClassVar, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -40,8 +40,12 @@ class Result:
 
     SUCCESS: ClassVar[tuple[str, ...]] = ("completed",)
     _unsaved: ClassVar[tuple[str, ...]] = ()
-    status: str
-    message: str
+    if TYPE_CHECKING:  # read-only here: a field of most subclasses, a property of others (BifurcationCurve, ...)
+        @property
+        def status(self) -> str: ...
+
+        @property
+        def message(self) -> str: ...
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

@@ -24,6 +24,8 @@ References the code does not produce:
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -273,6 +275,14 @@ def test_bad_starts_are_refused():
         pf.track_hopf(_bt, br.points("fold")[0], (-1, 1), q0=1.0)
     with pytest.raises(pf.InvalidInputError, match="q0"):
         pf.track_fold(_bt, br.points("fold")[0], (-1, 1), q0="one")
+
+
+def test_a_bracketed_hopf_point_is_refused_clearly():
+    # mypy found it: a Hopf point whose location failed has no frequency, and track_hopf multiplied by None
+    br = pf.continuation(lambda x, B: brusselator.ode(x, B, 1.0), [1.0, 1.0], 1.0, (1.0, 3.0), stability=True, ds=0.05)
+    bracketed = dataclasses.replace(br.points("hopf")[0], status="bracketed", data={})
+    with pytest.raises(pf.InvalidInputError, match="bracketed, without its frequency"):
+        pf.track_hopf(brusselator.ode, bracketed, (0.5, 2.0), q0=1.0, ds=0.05)
 
 
 def test_catalytic_hopf_curve_from_a_bt_point_and_to_one_with_large_steps(catalytic_branch):
