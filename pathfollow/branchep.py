@@ -19,6 +19,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .exceptional import ExceptionalPoint, locate_ep
+from .families import Family
 from .results import Result
 
 __all__ = ["BranchEP", "refine"]
@@ -78,7 +79,7 @@ class BranchEP(Result):
                    tuple(d["branches"]))
 
 
-def refine(family, param: str, values: Mapping[str, float], p: float, lam: complex, u: np.ndarray | None = None,
+def refine(family: Family, param: str, values: Mapping[str, float], p: float, lam: complex, u: np.ndarray | None = None,
            bracket: tuple[float, float] | None = None) -> BranchEP:
     """The EP near ``(p, lam)`` on the ``param`` line (other parameters at ``values``), by Newton on the
     Jordan-chain system from that estimate (and eigenvector ``u``, if given). A solution outside

@@ -225,7 +225,8 @@ def campbell_command(args: argparse.Namespace) -> int:
     if suffix not in (".png", ".csv", ".npz"):
         raise _UsageError(f"--out must end in .png, .csv or .npz, got {args.out!r}")
     _output_file(args.out, "--out")
-    cd = campbell(family, param, span, fixed, p_eval=np.linspace(*span, args.points), progress=_progress(args))
+    cd = campbell(family, param, span, fixed, p_eval=np.linspace(span[0], span[1], args.points),
+                  progress=_progress(args))
     if suffix == ".png":
         cd.plot().savefig(args.out, dpi=150)
     else:

@@ -12,6 +12,7 @@ import scipy.sparse as sp
 from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, _finish, _left_and_gap, _newton
+from .families import Family
 from .jordan import JordanSystem, _norm
 from .results import Result
 from .settings import ContinuationSettings
@@ -74,7 +75,7 @@ class EPCurve(Result):
 
 
 def _follow(
-    family,
+    family: Family,
     ep: ExceptionalPoint,
     path: Callable[[float], dict[str, float]],
     rate: Mapping[str, float] | Callable[[float], Mapping[str, float]],
@@ -175,7 +176,7 @@ def _weights(system: JordanSystem, n_free: int) -> np.ndarray:
 
 
 def track_ep(
-    family,
+    family: Family,
     ep: ExceptionalPoint,
     param: str,
     span: tuple[float, float],

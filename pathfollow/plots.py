@@ -8,6 +8,7 @@ the paper's conventions.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -173,8 +174,9 @@ def plot_rotor_campbell(diagram, speed: str = "rpm", frequency: str = "Hz", whir
 
     fig = fig or plt.figure(figsize=(7, 7))
     top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (2, 1)})
-    styles = {"forward": dict(color="tab:blue", ls="-"), "backward": dict(color="tab:red", ls="--"),
-              "mixed": dict(color="grey", ls="-."), "": dict(color="k", ls=":")}
+    styles: dict[str, dict[str, Any]] = {"forward": dict(color="tab:blue", ls="-"),
+                                         "backward": dict(color="tab:red", ls="--"),
+                                         "mixed": dict(color="grey", ls="-."), "": dict(color="k", ls=":")}
     for b in diagram.branches:
         if not np.any(b.eigenvalue.imag > 0):
             continue

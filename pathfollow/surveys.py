@@ -52,6 +52,7 @@ from .campbell import campbell
 from .epsearch import find_eps
 from .errors import InvalidInputError
 from .executors import SurveyError, run_tasks
+from .families import Family
 from .graph import singularity_graph
 
 __all__ = ["Survey", "SurveyError", "survey_eps", "survey_graphs", "campbell_grid"]
@@ -137,8 +138,9 @@ def _campbell_task(family, param, span, fixed=None, over=None, **options):
     return campbell(family, param, span, {**(fixed or {}), **(over or {})}, **options)
 
 
-def survey_eps(family, plane: tuple[str, str], fixed=None, window=None, *, per_task: Sequence[Mapping] | None = None,
-               executor=None, progress: bool | None = None, **find_options: Any) -> Survey:
+def survey_eps(family: Family, plane: tuple[str, str], fixed=None, window=None, *,
+               per_task: Sequence[Mapping] | None = None, executor=None, progress: bool | None = None,
+               **find_options: Any) -> Survey:
     """:func:`pathfollow.find_eps` over many windows and / or fixed values, on ``executor``.
 
     Parameters
@@ -183,8 +185,9 @@ def survey_eps(family, plane: tuple[str, str], fixed=None, window=None, *, per_t
                   inputs)
 
 
-def survey_graphs(family, plane: tuple[str, str], fixed=None, window=None, *, per_task: Sequence[Mapping] | None = None,
-                  executor=None, progress: bool | None = None, **graph_options: Any) -> Survey:
+def survey_graphs(family: Family, plane: tuple[str, str], fixed=None, window=None, *,
+                  per_task: Sequence[Mapping] | None = None, executor=None, progress: bool | None = None,
+                  **graph_options: Any) -> Survey:
     """:func:`pathfollow.singularity_graph` over many fixed values and / or windows, on ``executor``.
 
     ``fixed`` and ``window`` are each a mapping (the same for every task) or a sequence of mappings
@@ -212,8 +215,8 @@ def survey_graphs(family, plane: tuple[str, str], fixed=None, window=None, *, pe
                              inputs=inputs), inputs)
 
 
-def campbell_grid(family, param: str, span: tuple[float, float], over: Mapping[str, Sequence[float]], fixed=None, *,
-                  executor=None, progress: bool | None = None, **campbell_options: Any) -> Survey:
+def campbell_grid(family: Family, param: str, span: tuple[float, float], over: Mapping[str, Sequence[float]],
+                  fixed=None, *, executor=None, progress: bool | None = None, **campbell_options: Any) -> Survey:
     """:func:`pathfollow.campbell` over ``param`` in ``span``, once per value of a second parameter, on ``executor``.
 
     Parameters

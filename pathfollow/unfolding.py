@@ -227,7 +227,8 @@ def _real_zeros(G: np.ndarray) -> list[tuple[float, float]]:
     return sorted(out)
 
 
-def unfold(family: Family, params: Mapping[str, float], eigenvalue: complex, names: Sequence[str] | None = None) -> Unfolding:
+def unfold(family: Family, params: Mapping[str, float], eigenvalue: complex,
+           names: Sequence[str] | None = None) -> Unfolding:
     """The first-order unfolding of the semisimple double eigenvalue ``eigenvalue`` of ``family`` at ``params``.
 
     Parameters

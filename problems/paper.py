@@ -69,7 +69,8 @@ def fig1(span: tuple[float, float] = (0.0, 3.0), n_eval: int = 301):
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(13, 8), layout="constrained")
-    panels: list[Any] = [fig.add_subplot(2, 3, i + 1, projection="3d" if i == 3 else None) for i in range(6)]  # 2-D, 3-D
+    # list[Any]: the stubs' add_subplot gives Axes, also for the 3-D one (set_zlabel)
+    panels: list[Any] = [fig.add_subplot(2, 3, i + 1, projection="3d" if i == 3 else None) for i in range(6)]
     pf.plot_campbell(cds["unperturbed"], "imag", panels[0])
     pf.plot_campbell(cds["stiffness"], "imag", panels[1])
     pf.plot_campbell(cds["stiffness"], "real", panels[2])

@@ -178,6 +178,7 @@ def rotor_family(M, K, C=None, G=None, Kc=None, *, symmetric: Sequence[str] = ("
     zero = sp.csr_matrix((n, n)) if sparse else np.zeros((n, n))
     Mm, C0, Gm, K0, Kcm = mats["M"], mats.get("C", zero), mats.get("G"), mats["K"], mats.get("Kc")
 
+    damping_matrix: Any  # a function of Omega (and a damping scale), or a constant matrix
     if scale_damping:
         if Gm is None:
             def damping_matrix(Omega=0.0, damping=1.0):
@@ -193,6 +194,7 @@ def rotor_family(M, K, C=None, G=None, Kc=None, *, symmetric: Sequence[str] = ("
             return C0
     else:
         damping_matrix = C0
+    stiffness_matrix: Any
     if Kcm is not None:
         def stiffness_matrix(Omega=0.0):
             return K0 + Omega * Kcm
@@ -282,11 +284,12 @@ def _read_archive(path: Path, kind: str) -> dict[str, Any]:
 def _match(available: Mapping[str, Any], keys: Mapping[str, str], where: str, extra: str) -> dict[str, Any]:
     """Pick the matrices out of ``available`` (a variable or file name each): exact name first, else the one
     name equal ignoring case."""
-    chosen, used = {}, set()
+    chosen: dict[str, Any] = {}
+    used: set[str] = set()
     for name in NAMES:
         wanted = keys.get(name, name)
         if wanted in available:
-            hit = wanted
+            hit: str | None = wanted
         else:
             folded = [k for k in available if k.lower() == wanted.lower()]
             if len(folded) > 1:
@@ -375,7 +378,7 @@ def read_rotor_matrices(source, *, keys: Mapping[str, str] | None = None, extra:
     if not path.exists():
         raise InvalidInputError(f"no file or directory {path}")
     if path.is_dir():
-        files = {}
+        files: dict[str, Path] = {}
         for child in sorted(path.iterdir()):
             kind = _kind(child)
             if child.is_file() and kind in _FILE_KINDS:

@@ -37,7 +37,7 @@ mass correction.
 from __future__ import annotations
 
 import numbers
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -164,6 +164,8 @@ def from_ross(rotor, *, dofs: Sequence[str] | None = None, sparse: bool = False,
     select = (lambda A: A) if full else (lambda A: A[np.ix_(keep, keep)])
     form = (lambda A: sp.csr_matrix(select(A))) if sparse else (lambda A: np.ascontiguousarray(select(A)))
     Gk = form(G)
+    M: Any  # M and K: matrices, or functions of Omega
+    K: Any
     if varying:
         def mass(Omega=0.0):
             return form(np.asarray(rotor.M(_real_speed(Omega)), dtype=float))
