@@ -146,7 +146,7 @@ class StabilityBoundary:
 class _Bordered:
     """``g(lam)`` of ``L(lam; values)`` with borders ``b, c`` (``c = b`` keeps ``g`` real where ``L`` is Hermitian)."""
 
-    def __init__(self, family, values: Mapping[str, float], lam: complex, symmetric: bool) -> None:
+    def __init__(self, family: PolynomialFamily, values: Mapping[str, float], lam: complex, symmetric: bool) -> None:
         self.family, self.symmetric = family, symmetric
         self.set_borders(*_null_vectors(family.matrix(lam, values)))
 
@@ -197,7 +197,7 @@ def _count(lam: np.ndarray, scale: float) -> int:
 class _Plane:
     """Eigenvalues and unstable counts of the family anywhere in the plane."""
 
-    def __init__(self, family, plane, fixed) -> None:
+    def __init__(self, family: PolynomialFamily, plane, fixed) -> None:
         self.family, self.plane, self.fixed = family, plane, dict(fixed)
 
     def values(self, a: float, b: float) -> dict:
@@ -370,7 +370,7 @@ def _near_dp(curve: BoundaryCurve, point, xs, ys) -> bool:
                for q in curve.points("diabolical_point"))
 
 
-def _trace(family, P: _Plane, box, seed, scale, max_steps) -> BoundaryCurve:
+def _trace(family: PolynomialFamily, P: _Plane, box, seed, scale, max_steps) -> BoundaryCurve:
     """Continue one boundary curve from its seed in both directions; the two halves joined."""
     plane = P.plane
     (p1, p2), lam0 = seed["point"], seed["lam"]
@@ -460,7 +460,7 @@ def _joined(halves, unpack, plane, kind, mode, box, bordered, family) -> Boundar
     return BoundaryCurve(kind, mode, params, lam, special, status, message)
 
 
-def _mark_intersections(curves: list[BoundaryCurve], family, P: _Plane) -> None:
+def _mark_intersections(curves: list[BoundaryCurve], family: PolynomialFamily, P: _Plane) -> None:
     """Crossings of the curves' polylines (two curves, or one with itself away from its own neighbours),
     refined by solving both curves' equations at once (``exact``); where that fails (a DP, whose
     bordered system is singular) the crossing of the chords stands, ``exact=False``."""
@@ -487,7 +487,7 @@ def _mark_intersections(curves: list[BoundaryCurve], family, P: _Plane) -> None:
                         B.special_points.append(BoundaryPoint("intersection", point, lams[1], j, exact))
 
 
-def _refined(family, P: _Plane, pair, q0: np.ndarray, lams, reach: float):
+def _refined(family: PolynomialFamily, P: _Plane, pair, q0: np.ndarray, lams, reach: float):
     """The crossing of two boundary curves near ``q0``: both curves' equations in ``(q, omega_A, omega_B)``."""
     flutter = [c.kind == "flutter" for c in pair]
     z0 = np.r_[q0, [abs(lam.imag) for lam, f in zip(lams, flutter) if f]]

@@ -271,7 +271,7 @@ class _Follow:
     """The segments of one eigenvalue branch (:func:`follow_eigenvalue`): arclength continuation of the
     eigenpair system, a new segment off a multiple eigenvalue and through each real EP."""
 
-    def __init__(self, family, param: str, values: Mapping[str, float], span: tuple[float, float],
+    def __init__(self, family: Family, param: str, values: Mapping[str, float], span: tuple[float, float],
                  settings: ContinuationSettings, max_angle: float) -> None:
         self.family, self.param, self.values, self.span = family, param, values, span
         self.settings, self.max_angle = settings, max_angle
