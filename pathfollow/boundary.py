@@ -25,7 +25,7 @@ each other or themselves are marked, and so are their ends at the window.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.optimize as so
@@ -146,7 +146,7 @@ class StabilityBoundary:
 class _Bordered:
     """``g(lam)`` of ``L(lam; values)`` with borders ``b, c`` (``c = b`` keeps ``g`` real where ``L`` is Hermitian)."""
 
-    def __init__(self, family, values: Mapping[str, float], lam: complex, symmetric: bool) -> None:
+    def __init__(self, family: PolynomialFamily, values: Mapping[str, float], lam: complex, symmetric: bool) -> None:
         self.family, self.symmetric = family, symmetric
         self.set_borders(*_null_vectors(family.matrix(lam, values)))
 
@@ -197,7 +197,7 @@ def _count(lam: np.ndarray, scale: float) -> int:
 class _Plane:
     """Eigenvalues and unstable counts of the family anywhere in the plane."""
 
-    def __init__(self, family, plane, fixed) -> None:
+    def __init__(self, family: PolynomialFamily, plane, fixed) -> None:
         self.family, self.plane, self.fixed = family, plane, dict(fixed)
 
     def values(self, a: float, b: float) -> dict:
@@ -212,8 +212,8 @@ class _Plane:
 
 
 def stability_boundary(
-    family,
-    plane: tuple[str, str],
+    family: PolynomialFamily,
+    plane: Sequence[str],
     fixed: Mapping[str, float] | None = None,
     window: Mapping[str, tuple[float, float]] | None = None,
     *,
@@ -274,7 +274,7 @@ def stability_boundary(
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise InvalidInputError(f"window[{k!r}] must be an increasing pair of finite numbers, got {window[k]!r}")
         box[k] = (lo, hi)
-    if not all(isinstance(m, int) and m >= 2 for m in grid):
+    if len(grid) != 2 or not all(isinstance(m, int) and m >= 2 for m in grid):
         raise InvalidInputError(f"grid must be two integers >= 2, got {grid!r}")
     fixed = {k: v for k, v in (fixed or {}).items() if k not in plane}
     P = _Plane(family, plane, fixed)
@@ -370,7 +370,7 @@ def _near_dp(curve: BoundaryCurve, point, xs, ys) -> bool:
                for q in curve.points("diabolical_point"))
 
 
-def _trace(family, P: _Plane, box, seed, scale, max_steps) -> BoundaryCurve:
+def _trace(family: PolynomialFamily, P: _Plane, box, seed, scale, max_steps) -> BoundaryCurve:
     """Continue one boundary curve from its seed in both directions; the two halves joined."""
     plane = P.plane
     (p1, p2), lam0 = seed["point"], seed["lam"]
@@ -443,12 +443,12 @@ def _joined(halves, unpack, plane, kind, mode, box, bordered, family) -> Boundar
     params = {plane[0]: qs[:, 0], plane[1]: qs[:, 1]}
     special = []
     offset = len(back) - 1
-    for branch, sign in ((back, -1), (forth, 1))[: len(halves)]:
+    for branch, sign in zip(halves, (-1, 1)):
         for r in branch.special_points:
             if r.kind == "exceptional_point":
                 k = offset + sign * r.index
                 special.append(BoundaryPoint("exceptional_point", {plane[0]: qs[k, 0], plane[1]: qs[k, 1]}, complex(lam[k]), k))
-    for k, branch in ((0, back), (len(qs) - 1, forth))[: len(halves)]:
+    for k, branch in zip((0, len(qs) - 1), halves):
         end = {plane[0]: qs[k, 0], plane[1]: qs[k, 1]}
         if branch.status == "completed" or branch.special_points and branch.special_points[-1].kind == "window":
             special.append(BoundaryPoint("window_end", end, complex(lam[k]), k))
@@ -460,7 +460,7 @@ def _joined(halves, unpack, plane, kind, mode, box, bordered, family) -> Boundar
     return BoundaryCurve(kind, mode, params, lam, special, status, message)
 
 
-def _mark_intersections(curves: list[BoundaryCurve], family, P: _Plane) -> None:
+def _mark_intersections(curves: list[BoundaryCurve], family: PolynomialFamily, P: _Plane) -> None:
     """Crossings of the curves' polylines (two curves, or one with itself away from its own neighbours),
     refined by solving both curves' equations at once (``exact``); where that fails (a DP, whose
     bordered system is singular) the crossing of the chords stands, ``exact=False``."""
@@ -476,7 +476,7 @@ def _mark_intersections(curves: list[BoundaryCurve], family, P: _Plane) -> None:
                     hit = _segments(XA[i], XA[i + 1], XB[j], XB[j + 1])
                     if hit is None:
                         continue
-                    reach = max(np.linalg.norm(XA[i + 1] - XA[i]), np.linalg.norm(XB[j + 1] - XB[j]))
+                    reach = float(max(np.linalg.norm(XA[i + 1] - XA[i]), np.linalg.norm(XB[j + 1] - XB[j])))
                     q, lams, exact = _refined(family, P, (A, B), hit, (A.eigenvalue[i], B.eigenvalue[j]), reach)
                     point = {plane[0]: q[0], plane[1]: q[1]}
                     if any(r.kind == "intersection" and abs(r.params[plane[0]] - q[0]) + abs(r.params[plane[1]] - q[1])
@@ -487,7 +487,7 @@ def _mark_intersections(curves: list[BoundaryCurve], family, P: _Plane) -> None:
                         B.special_points.append(BoundaryPoint("intersection", point, lams[1], j, exact))
 
 
-def _refined(family, P: _Plane, pair, q0: np.ndarray, lams, reach: float):
+def _refined(family: PolynomialFamily, P: _Plane, pair, q0: np.ndarray, lams, reach: float):
     """The crossing of two boundary curves near ``q0``: both curves' equations in ``(q, omega_A, omega_B)``."""
     flutter = [c.kind == "flutter" for c in pair]
     z0 = np.r_[q0, [abs(lam.imag) for lam, f in zip(lams, flutter) if f]]

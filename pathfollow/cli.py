@@ -225,7 +225,8 @@ def campbell_command(args: argparse.Namespace) -> int:
     if suffix not in (".png", ".csv", ".npz"):
         raise _UsageError(f"--out must end in .png, .csv or .npz, got {args.out!r}")
     _output_file(args.out, "--out")
-    cd = campbell(family, param, span, fixed, p_eval=np.linspace(*span, args.points), progress=_progress(args))
+    cd = campbell(family, param, span, fixed, p_eval=np.linspace(span[0], span[1], args.points),
+                  progress=_progress(args))
     if suffix == ".png":
         cd.plot().savefig(args.out, dpi=150)
     else:
@@ -379,10 +380,10 @@ def boundary_command(args: argparse.Namespace) -> int:
     if missing:
         raise _UsageError(f"give the range of {missing[0]!r} with --range {missing[0]}=A:B")
     try:
-        grid = tuple(int(v) for v in args.grid.split(","))
+        gx, gy = (int(v) for v in args.grid.split(","))
     except ValueError:
         raise _UsageError(f"--grid takes NX,NY (two integers), got {args.grid!r}") from None
-    sb = stability_boundary(family, plane, fixed, window, grid=grid, progress=_progress(args))
+    sb = stability_boundary(family, plane, fixed, window, grid=(gx, gy), progress=_progress(args))
     if suffix == ".json":
         record = lambda q: {"kind": q.kind, "params": q.params, "eigenvalue": [q.eigenvalue.real, q.eigenvalue.imag],
                             "exact": q.exact}

@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from pathlib import Path
-from typing import Any, ClassVar, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -40,8 +40,12 @@ class Result:
 
     SUCCESS: ClassVar[tuple[str, ...]] = ("completed",)
     _unsaved: ClassVar[tuple[str, ...]] = ()
-    status: str
-    message: str
+    if TYPE_CHECKING:  # read-only here: a field of most subclasses, a property of others (BifurcationCurve, ...)
+        @property
+        def status(self) -> str: ...
+
+        @property
+        def message(self) -> str: ...
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -56,7 +60,7 @@ class Result:
         path = Path(path)
         if path.suffix != ".npz":
             raise InvalidInputError(f"{type(self).__name__}.save writes .npz files, got {str(path)!r}")
-        arrays: dict[str, np.ndarray] = {}
+        arrays: dict[str, Any] = {}  # Any: numpy's savez stub would take a key allow_pickle for its flag
         meta = json.dumps(_encode(self, arrays))
         np.savez(path, __meta__=np.array(meta), **arrays)
 
