@@ -7,14 +7,15 @@ import logging
 import warnings
 from dataclasses import fields
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.optimize as so
 
 from .branchep import BranchEP
 from .corrector import StepFailure
-from .crossings import CriticalSpeed, Crossing, DiagramAnalysis, StabilityEvent
+from .crossings import DiagramAnalysis
 from .eigenbranch import EigenBranch, EigenSystem, _continuous_phase, _fixed_p, follow_eigenvalue
 from .eigsweep import krein_signs, sweep_dense
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning
@@ -55,8 +56,8 @@ class CampbellDiagram(DiagramAnalysis):
     def __init__(self, family, param: str, span, fixed: Mapping[str, float], branches: list[EigenBranch]) -> None:
         self.family, self.param, self.span, self.fixed = family, param, tuple(span), dict(fixed)
         self.branches = branches
-        self._crossings: list[Crossing] | None = None
-        self._events: list[StabilityEvent] | None = None
+        self._crossings = None
+        self._events = None
         self._share_eps()
 
     @property
@@ -238,7 +239,7 @@ class CampbellDiagram(DiagramAnalysis):
             ],
         }
         if path.suffix == ".npz":
-            arrays = {}
+            arrays: dict[str, Any] = {}
             for i, b in enumerate(self.branches):
                 arrays[f"p{i}"], arrays[f"lam{i}"], arrays[f"u{i}"] = b.p, b.eigenvalue, b.eigenvector
                 arrays[f"krein{i}"] = np.array([k or 0 for k in b.krein], dtype=int)
@@ -348,8 +349,9 @@ def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, n
         if len(chosen) < 4 and x != p and all(abs(x - c[0]) > 0.1 * abs(x - p) for c in chosen) and not any(
                 min(p, x) <= e <= max(p, x) for e in eps):
             chosen.append((x, lam, u))
-    x = np.array([c[0] for c in chosen])
-    weights = np.array([np.prod([(p - x[m]) / (x[k] - x[m]) for m in range(len(x)) if m != k]) for k in range(len(x))])
+    nodes = np.array([c[0] for c in chosen])
+    weights = np.array([np.prod([(p - nodes[m]) / (nodes[k] - nodes[m]) for m in range(len(nodes)) if m != k])
+                        for k in range(len(nodes))])
     # sums of scaled vectors, not a matrix product: a BLAS call this small costs more in waking its threads
     return complex(sum(w * c[1] for w, c in zip(weights, chosen))), sum(w * c[2] for w, c in zip(weights, chosen))
 
@@ -411,7 +413,7 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
     krein = krein_signs(family, param, values, grid, lam, U)
     inside = np.ones(lam.shape[1], dtype=bool) if window is None else (
         (lam[0].imag >= window[0]) & (lam[0].imag <= window[1]))
-    branches = []
+    branches: list[EigenBranch] = []
     for i in np.flatnonzero(inside):
         mine = [ep for ep in eps if i in ep.branches]
         p, z, u, kr = grid.copy(), lam[:, i].copy(), U[:, :, i].copy(), krein[:, i].copy()
@@ -420,7 +422,7 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
                 k = int(np.searchsorted(np.sign(span[1] - span[0]) * p, np.sign(span[1] - span[0]) * ep.p))
                 p, z = np.insert(p, k, ep.p), np.insert(z, k, ep.eigenvalue)
                 u = np.insert(u, k, ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector), axis=0)
-                kr = np.insert(kr, k, None)
+                kr = np.concatenate([kr[:k], np.array([None], dtype=object), kr[k:]])
         _continuous_phase(u)
         status = "completed" if failure is None else "failed"
         branches.append(EigenBranch(p, z, u, kr, mine, status, failure or "", f"branch {len(branches)}"))
@@ -428,7 +430,7 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
 
 
 _SETTINGS = frozenset(f.name for f in fields(ContinuationSettings))
-_METHODS = {
+_METHODS: dict[str, tuple[Callable[..., list[EigenBranch]], frozenset[str]]] = {
     # name: (implementation, the options it takes)
     "arclength": (_arclength, _SETTINGS | {"max_angle", "max_segments"}),
     "track": (_track, _SETTINGS | {"max_angle", "max_halvings", "renew_after", "labels"}),
@@ -441,7 +443,7 @@ def campbell(
     param: str,
     span: tuple[float, float],
     fixed: Mapping[str, float] | None = None,
-    p_eval: Sequence[float] | None = None,
+    p_eval: ArrayLike | None = None,
     *,
     window: tuple[float, float] | None = None,
     k: int | None = None,

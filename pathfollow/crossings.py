@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -94,6 +94,23 @@ class DiagramAnalysis:
     :class:`~pathfollow.CampbellDiagram`, which provides ``branches``, ``family``, ``eigenpair`` and the
     evaluation between points)."""
 
+    # what the diagram provides
+    family: Any
+    param: str
+    span: tuple[float, float]
+    fixed: dict[str, float]
+    branches: list[EigenBranch]
+    _crossings: list[Crossing] | None
+    _events: list[StabilityEvent] | None
+    if TYPE_CHECKING:
+        @property
+        def exceptional_points(self) -> list[BranchEP]: ...
+        def _scale(self) -> float: ...
+        def eigenpair(self, i: int, p: float) -> tuple[complex, np.ndarray]: ...
+        def _evaluate(self, i: int, p: float, known: Sequence[tuple[float, complex, np.ndarray]] = ()
+                      ) -> tuple[complex, np.ndarray]: ...
+        def _locate(self, f: Callable[[float], float], a: float, b: float) -> float: ...
+
     @property
     def crossings(self) -> list[Crossing]:
         """Coincidences of two branches, located to about 1e-12 in the parameter (to the eigenvalues' rounding
@@ -161,7 +178,7 @@ class DiagramAnalysis:
         their points do, from the second iterate on), and the crossing is recorded from the eigenpairs
         at the last one.
         """
-        seen: dict[float, tuple[tuple[complex, np.ndarray], tuple[complex, np.ndarray]]] = {}
+        seen: dict[float, tuple[tuple[complex, np.ndarray], ...]] = {}
         known: tuple[list, list] = ([], [])
 
         def f(q: float) -> float:
@@ -237,7 +254,7 @@ class DiagramAnalysis:
                 is_ep.insert(k + 1, False)
         re = np.array([z.real for z in lams])
         sign = np.where(np.abs(re) <= band, 0, np.sign(re)).astype(int)
-        runs = []  # [sign, first, last]
+        runs: list[list[int]] = []  # [sign, first, last]
         for k, s_k in enumerate(sign):
             if runs and runs[-1][0] == s_k:
                 runs[-1][2] = k
@@ -264,8 +281,8 @@ class DiagramAnalysis:
                 p = ps[b0] if sign[b0] == 0 else ps[a1]
             else:  # a sign change between two points (through crossed zeros)
                 p = self._crossing_or(i, ps[b0], ps[a1], None)
-            k = next((m for m in range(len(ps)) if ps[m] == p and is_ep[m]), None)
-            lam = lams[k] if k is not None else self._eigenvalue_at(i, p, ps, lams)
+            at_ep = next((m for m in range(len(ps)) if ps[m] == p and is_ep[m]), None)
+            lam = lams[at_ep] if at_ep is not None else self._eigenvalue_at(i, p, ps, lams)
             kind = "divergence" if abs(lam.imag) <= band else "flutter"
             out.append(StabilityEvent(kind, float(p), complex(lam), i, direction))
         return out
@@ -291,8 +308,11 @@ class DiagramAnalysis:
         for h in harmonics:
             for i, br in enumerate(self.branches):
                 g = br.eigenvalue.imag - h * br.p
+                def excess(q: float, i: int = i, h: float = h) -> float:  # the frequency above the line
+                    return self.eigenpair(i, q)[0].imag - h * q
+
                 for k in np.flatnonzero(g[:-1] * g[1:] < 0):
-                    p = self._locate(lambda q, i=i: self.eigenpair(i, q)[0].imag - h * q, br.p[k], br.p[k + 1])
+                    p = self._locate(excess, br.p[k], br.p[k + 1])
                     out.append(CriticalSpeed(float(p), self.eigenpair(i, p)[0], i, float(h)))
                 for k in np.flatnonzero(g == 0):
                     out.append(CriticalSpeed(float(br.p[k]), complex(br.eigenvalue[k]), i, float(h)))

@@ -24,9 +24,10 @@ batched LAPACK call: about the cost of the eigensolves themselves.
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
 from .branchep import BranchEP, refine
@@ -71,14 +72,14 @@ class _Coefficients:
                 out[:, j] = np.tensordot(ps[:, None] ** np.arange(len(B)), B, axes=1)
             return out
         dense = lambda A: A.toarray() if hasattr(A, "toarray") else np.asarray(A)
-        out = []
+        rows: list[list[np.ndarray]] = []
         for p in ps:
             try:
-                out.append([dense(A) for A in self.family.matrices({**self.values, self.param: p})])
+                rows.append([dense(A) for A in self.family.matrices({**self.values, self.param: p})])
             except PathfollowError as exc:
                 self.failure = f"the model could not be evaluated at {self.param} = {p:.12g}: {exc}"
                 break
-        return np.array(out).reshape(len(out), self.d + 1, self.n, self.n)
+        return np.array(rows).reshape(len(rows), self.d + 1, self.n, self.n)
 
 
 def _check_lead(lead: np.ndarray, coefs: _Coefficients, ps: np.ndarray | None) -> None:
@@ -116,7 +117,8 @@ class _Spectrum:
     """All eigenpairs at one value of ``p`` (``slope``: ``dlam/dp``, when asked for)."""
 
     def __init__(self, p: float, lam: np.ndarray, U: np.ndarray) -> None:
-        self.p, self.lam, self.U, self.slope = p, lam, U, None
+        self.p, self.lam, self.U = p, lam, U
+        self.slope: np.ndarray | None = None
 
     def smooth(self, family, param: str, values: Mapping[str, float], zero: float = 0.0,
                tol: float = 1e-7) -> _Spectrum:
@@ -184,7 +186,7 @@ def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float,
     return cols, float(np.max(ratio, initial=0.0))
 
 
-def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequence[float], max_depth: int = 12,
+def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: ArrayLike, max_depth: int = 12,
                 margin: float = 2.0, progress: bool | None = None, max_rounds: int = 4, rigid: bool = False):
     """Matched branches at ``p_eval``: eigenvalues ``(N, m)``, unit eigenvectors ``(N, n, m)``, the EPs on the
     path (each with ``branches``), columns in branch order, the start sorted by ``(Im, Re)``, and None or why
@@ -200,23 +202,23 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: Sequenc
     otherwise was matched wrongly (a grid too coarse for the EPs in it): the sweep is redone with three
     more values in each such interval, up to ``max_rounds`` times, and the result says so if it still fails.
     """
-    p_eval = np.asarray(p_eval, dtype=float)
+    wanted = np.asarray(p_eval, dtype=float)
     # identity is decided on at least 200 intervals when fewer than 99 are asked for (their even subdivision)
-    parts = int(np.ceil(200 / (len(p_eval) - 1))) if 1 < len(p_eval) < 100 else 1
-    grid = p_eval if parts == 1 else np.r_[
-        (p_eval[:-1, None] + np.outer(np.diff(p_eval), np.arange(parts) / parts)).ravel(), p_eval[-1]]
+    parts = int(np.ceil(200 / (len(wanted) - 1))) if 1 < len(wanted) < 100 else 1
+    grid = wanted if parts == 1 else np.r_[
+        (wanted[:-1, None] + np.outer(np.diff(wanted), np.arange(parts) / parts)).ravel(), wanted[-1]]
     for _ in range(max_rounds):
         lam, U, eps, failure = _sweep(family, param, values, grid, max_depth, margin, progress, rigid)
         bad = _unsymmetric(lam, grid[: len(lam)], eps)
         if not bad:
             break
         extra = [grid[k] + (grid[k + 1] - grid[k]) * f for k in bad for f in (0.25, 0.5, 0.75)]
-        grid = np.array(sorted({*grid.tolist(), *extra}, reverse=bool(p_eval[-1] < p_eval[0])))
+        grid = np.array(sorted({*grid.tolist(), *extra}, reverse=bool(wanted[-1] < wanted[0])))
     else:
         where = ", ".join(f"({grid[k]:.6g}, {grid[k + 1]:.6g})" for k in bad[:3])
         failure = failure or (f"identity uncertain between {param} = {where}: the conjugate pairs change without an EP "
-                              "(use a finer p_eval, or method='arclength')")
-    rows = np.flatnonzero(np.isin(grid[: len(lam)], p_eval))
+                              "(use a finer wanted, or method='arclength')")
+    rows = np.flatnonzero(np.isin(grid[: len(lam)], wanted))
     return lam[rows], U[rows], eps, failure
 
 
@@ -259,7 +261,7 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
         close &= (np.abs(lam_all) > zero)[:, :, None]
     multiple = np.any(close, axis=(1, 2))
 
-    def spectrum(k: int | None, p: float | None = None, slopes: bool = False) -> _Spectrum:
+    def spectrum(k: int | None, p: float = np.nan, slopes: bool = False) -> _Spectrum:
         if k is None:
             s = _Spectrum(p, *(x[0] for x in _spectra(coefs, np.array([p]))))
         else:
@@ -281,6 +283,7 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
             cost = np.abs(a.lam[:, None] - b0.lam[None, :]) + (1 - np.abs(a.U.conj().T @ b0.U) ** 2)
             b0.take(linear_sum_assignment(cost)[1])
             a.slope = b0.slope
+        assert a.slope is not None
         return a.lam + (b.p - a.p) * a.slope
 
     def advance(prev: _Spectrum | None, a: _Spectrum, b: _Spectrum, depth: int, parent: float,
@@ -334,9 +337,8 @@ def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: f
                 partners = [int(j) for j in changing if j > i and (int(i), int(j)) not in done
                             and abs(lam[side, j] - mirror[axis](lam[side, i])) <= 1e3 * band]
                 if partners:
-                    i, j = int(i), partners[0]
-                    done.add((i, j))
-                    ep = _ep_between(family, param, values, p, lam, U, on, k, i, j, found)
+                    done.add((int(i), partners[0]))
+                    ep = _ep_between(family, param, values, p, lam, U, on, k, int(i), partners[0], found)
                     found += [ep] if ep is not None else []
     for ep in list(found):  # an EP on an output value and a second one of the pair beside it
         second = _beside(family, param, values, p, lam, U, on, ep, found)
@@ -505,6 +507,7 @@ def _ep_between(family, param, values, p, lam, U, on, k, i, j, found) -> BranchE
         if (np.conj(away) * (lam[a, j] - ep.eigenvalue)).real > stay:  # the matching went the other way
             lam[a:, [i, j]], U[a:, :, [i, j]], on[:, a:, [i, j]] = lam[a:, [j, i]], U[a:, :, [j, i]], on[:, a:, [j, i]]
     for m in at:
+        assert ep.point is not None  # (converged: it has its Jordan chain)
         lam[m, [i, j]] = ep.eigenvalue
         U[m, :, i] = U[m, :, j] = ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector)
     return ep

@@ -7,7 +7,7 @@ smoothly; a nonlinear family's from its guesses, refined.
 from __future__ import annotations
 
 import logging
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 import scipy.linalg as sla
@@ -47,7 +47,7 @@ def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bo
         complete = not arpack or k >= size - 2
         if f.size > n_modes or (complete and f.size >= n_modes):
             break
-        if complete:
+        if complete or k is None:
             raise InvalidInputError(f"the model has only {f.size} oscillating modes at the start; n_modes={n_modes} asks for more")
         k = min(2 * k, family.degree * family.n - 2)
     top = f[min(n_modes, f.size) - 1]
@@ -123,7 +123,8 @@ def _refined_guesses(family, values, guesses, tol: float = 1e-10):
     Guesses that converge onto an eigenvalue found already are dropped. Each guess is refined by Newton on ``det T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
     basins are wide for analytic characteristic functions; eigenvectors span the null space.
     """
-    lams, vectors = [], []
+    lams: list[complex] = []
+    vectors: list[np.ndarray] = []
     for z in np.unique(np.round(np.asarray(guesses, dtype=complex), 12)):
         lam = complex(z)
         for _ in range(60):
@@ -145,23 +146,23 @@ def _refined_guesses(family, values, guesses, tol: float = 1e-10):
         for row in vh[-k:]:
             lams.append(lam)
             vectors.append(row.conj())
-    lam = np.array(lams)
+    found = np.array(lams)
     U = np.array(vectors).T.reshape(family.n, -1)
-    order = np.lexsort((lam.real, lam.imag))
-    return lam[order], U[:, order]
+    order = np.lexsort((found.real, found.imag))
+    return found[order], U[:, order]
 
 
 def _companion(mats, sparse: bool):
     """First companion linearisation ``A z = lam B z``, ``z = (u, lam u, ..., lam^(d-1) u)``."""
     d, n = len(mats) - 1, mats[0].shape[0]
-    lib = sp if sparse else None
     to = (lambda M: sp.csr_matrix(M)) if sparse else (lambda M: M.toarray() if sp.issparse(M) else np.asarray(M))
     I = sp.identity(n, format="csr") if sparse else np.eye(n)
-    Z = None if sparse else np.zeros((n, n))
-    A_blocks = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
+    Z: Any = None if sparse else np.zeros((n, n))  # (an empty block of sp.bmat, zeros of np.block)
+    A_blocks: list[list[Any]] = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
     A_blocks.append([-to(mats[j]) for j in range(d)])
-    B_blocks = [[(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)] for i in range(d)]
-    if lib is not None:
+    B_blocks: list[list[Any]] = [[(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)]
+                                 for i in range(d)]
+    if sparse:
         return sp.bmat(A_blocks, format="csr"), sp.bmat(B_blocks, format="csr")
     return np.block(A_blocks), np.block(B_blocks)
 
