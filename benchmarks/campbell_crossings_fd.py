@@ -45,7 +45,9 @@ def counted(calls: list[int]):
 def main(N: int = 2000, newton: bool = False) -> None:
     fam = string.fd_family(N)
     t0 = time.perf_counter()
-    cd = pf.campbell(fam, "Omega", (0, 0.5), fixed=FIXED, k=10, shift=5j, p_eval=np.linspace(0, 0.5, 101), progress=False)
+    cd = pf.campbell(
+        fam, "Omega", (0, 0.5), fixed=FIXED, k=10, shift=5j, p_eval=np.linspace(0, 0.5, 101), progress=False
+    )
     t_diagram = time.perf_counter() - t0
     calls = [0, 0]
     original = counted(calls)
@@ -56,8 +58,12 @@ def main(N: int = 2000, newton: bool = False) -> None:
     finally:
         tracking.EigenpairCorrector.__call__ = original
     print(f"string.fd_family({N}): 10 branches near 5i, 101 speeds in [0, 0.5], d = 0.1, k = 0.5 ({cd.status})")
-    print(f"diagram {t_diagram:.2f} s, crossings {t_crossings:.2f} s, crossings / diagram {t_crossings / t_diagram:.3f}")
-    print(f"{len(crossings)} crossings; branch evaluations: {calls[0]} by the corrector, {calls[1]} fell back to Newton")
+    print(
+        f"diagram {t_diagram:.2f} s, crossings {t_crossings:.2f} s, crossings / diagram {t_crossings / t_diagram:.3f}"
+    )
+    print(
+        f"{len(crossings)} crossings; branch evaluations: {calls[0]} by the corrector, {calls[1]} fell back to Newton"
+    )
     if newton:
         slow = CampbellDiagram(fam, "Omega", cd.span, cd.fixed, cd.branches)
         slow._fast = None  # every evaluation by Newton on the eigenpair system
@@ -65,10 +71,12 @@ def main(N: int = 2000, newton: bool = False) -> None:
         reference = slow.crossings
         t_newton = time.perf_counter() - t0
         same = len(reference) == len(crossings) and all(
-            (a.kind, a.branches) == (b.kind, b.branches) for a, b in zip(crossings, reference))
+            (a.kind, a.branches) == (b.kind, b.branches) for a, b in zip(crossings, reference)
+        )
         dp = max((abs(a.p - b.p) for a, b in zip(crossings, reference)), default=0.0)
-        print(f"Newton everywhere: {t_newton:.2f} s ({t_newton / t_crossings:.1f}x); same list {same}, "
-              f"max |dp| {dp:.2e}")
+        print(
+            f"Newton everywhere: {t_newton:.2f} s ({t_newton / t_crossings:.1f}x); same list {same}, max |dp| {dp:.2e}"
+        )
 
 
 if __name__ == "__main__":

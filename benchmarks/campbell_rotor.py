@@ -79,33 +79,47 @@ def main() -> None:
     print("Fig. 1 rotor, Omega in [0, 8], 12 branches (best of 5 runs each)")
     for m in (400, 100):
         grid = np.array([fine[np.argmin(np.abs(fine - g))] for g in np.linspace(0, 8, m)])
-        t_raw, raw = best_of(lambda: raw_sweep(grid, fixed))
-        t_model, model = best_of(lambda: model_sweep(fam, grid, fixed))
+        t_raw, raw = best_of(lambda grid=grid: raw_sweep(grid, fixed))
+        t_model, model = best_of(lambda grid=grid: model_sweep(fam, grid, fixed))
         results = {}
         for method in ("auto", "eig", "arclength"):
-            t, cd = best_of(lambda: pf.campbell(fam, "Omega", (0.0, 8.0), fixed=fixed, p_eval=grid, method=method),
-                            repeat=1 if method == "arclength" else 5)
+            t, cd = best_of(
+                lambda grid=grid, method=method: pf.campbell(
+                    fam, "Omega", (0.0, 8.0), fixed=fixed, p_eval=grid, method=method
+                ),
+                repeat=1 if method == "arclength" else 5,
+            )
             results[method] = (t, np.array([b.eigenvalue for b in cd.branches]).T, cd)
         eps = results["auto"][2].exceptional_points
         eps_p = [ep.p for ep in results["arclength"][2].exceptional_points]
         print(f"{m} output speeds:")
-        print(f"  baseline raw arrays (eig + Hungarian)  {t_raw:.4f} s, jumps {jumps(raw, grid, reference, fine, eps_p)}")
-        print(f"  baseline model matrices                {t_model:.4f} s ({t_model / t_raw:.2f} x raw), "
-              f"jumps {jumps(model, grid, reference, fine, eps_p)}")
+        print(
+            f"  baseline raw arrays (eig + Hungarian)  {t_raw:.4f} s, jumps {jumps(raw, grid, reference, fine, eps_p)}"
+        )
+        print(
+            f"  baseline model matrices                {t_model:.4f} s ({t_model / t_raw:.2f} x raw), "
+            f"jumps {jumps(model, grid, reference, fine, eps_p)}"
+        )
         for method, (t, values, _) in results.items():
-            print(f"  pathfollow method={method!r:<12}         {t:.4f} s, ratio to raw {t / t_raw:.2f}, "
-                  f"to model {t / t_model:.2f}, jumps {jumps(values, grid, reference, fine, eps_p)}")
+            print(
+                f"  pathfollow method={method!r:<12}         {t:.4f} s, ratio to raw {t / t_raw:.2f}, "
+                f"to model {t / t_model:.2f}, jumps {jumps(values, grid, reference, fine, eps_p)}"
+            )
         errors = []
         for ep in eps:
             p_ref, lam_ref = ep_on_line(fam, "Omega", fixed, ep.p, ep.eigenvalue)
             errors.append((abs(ep.p - p_ref), abs(ep.eigenvalue - lam_ref)))
         worst = np.max(errors, axis=0) if errors else (np.nan, np.nan)
-        print(f"  EPs recorded by the default method: {len(eps)} ({sum(ep.success for ep in eps)} exact), "
-              f"largest distance to the independent ones: |dp| {worst[0]:.1e}, |dlam| {worst[1]:.1e}")
+        print(
+            f"  EPs recorded by the default method: {len(eps)} ({sum(ep.success for ep in eps)} exact), "
+            f"largest distance to the independent ones: |dp| {worst[0]:.1e}, |dlam| {worst[1]:.1e}"
+        )
     t, cd = best_of(lambda: pf.campbell(fam, "Omega", (0.0, 8.0), fixed=fixed), repeat=3)
     t_cross, crossings = best_of(lambda: pf.campbell(fam, "Omega", (0.0, 8.0), fixed=fixed).crossings, repeat=1)
-    print(f"without p_eval (default method): {t:.3f} s, {len(cd.branches)} branches, "
-          f"{len(cd.exceptional_points)} EPs; with its crossings {t_cross:.3f} s ({len(crossings)} crossings)")
+    print(
+        f"without p_eval (default method): {t:.3f} s, {len(cd.branches)} branches, "
+        f"{len(cd.exceptional_points)} EPs; with its crossings {t_cross:.3f} s ({len(crossings)} crossings)"
+    )
 
 
 if __name__ == "__main__":

@@ -36,7 +36,9 @@ def arpack_sweep(fam, grid, k=10):
     def solve(Omega):
         K, C, M = fam.matrices(fam.resolve({**FIXED, "Omega": Omega}))
         n = M.shape[0]
-        A = sp.bmat([[None, sp.identity(n)], [-K, -C]], format="csc", dtype=complex)  # complex: only eigenvalues near SHIFT
+        A = sp.bmat(
+            [[None, sp.identity(n)], [-K, -C]], format="csc", dtype=complex
+        )  # complex: only eigenvalues near SHIFT
         B = sp.bmat([[sp.identity(n), None], [None, M]], format="csc", dtype=complex)
         lam, Z = spla.eigs(A, k=k, M=B, sigma=SHIFT)
         return lam, Z[:n]
@@ -57,7 +59,9 @@ def main(N: int = 4000, verify: bool = False) -> None:
     base = arpack_sweep(fam, grid)
     t_base = time.perf_counter() - t0
     t0 = time.perf_counter()
-    cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=FIXED, k=10, shift=SHIFT, p_eval=grid, method="track", progress=False)
+    cd = pf.campbell(
+        fam, "Omega", (0.0, 0.5), fixed=FIXED, k=10, shift=SHIFT, p_eval=grid, method="track", progress=False
+    )
     t_ours = time.perf_counter() - t0
     ours = np.array([b.eigenvalue for b in cd.branches]).T
     tol = 1e-6 * abs(SHIFT)
@@ -73,14 +77,19 @@ def main(N: int = 4000, verify: bool = False) -> None:
                 switches, c = switches + 1, hits[0]
     print(f"string.fd_family({N}): 10 branches near {SHIFT}, 100 speeds in [0, 0.5], d = 0.1, k = 0.5")
     print(f"ARPACK + matching {t_base:.2f} s, pathfollow {t_ours:.2f} s, speed-up {t_base / t_ours:.2f}x")
-    print(f"pathfollow: {shared} points with two branches on one eigenvalue; branches completed "
-          f"{sum(b.status == 'completed' for b in cd.branches)} of {len(cd.branches)}")
+    print(
+        f"pathfollow: {shared} points with two branches on one eigenvalue; branches completed "
+        f"{sum(b.status == 'completed' for b in cd.branches)} of {len(cd.branches)}"
+    )
     print(f"baseline: {switches} column switches along pathfollow's branches (identity errors of eigs + matching)")
     if verify:
         fine = np.linspace(0.0, 0.5, 20 * (len(grid) - 1) + 1)
         reference = arpack_sweep(fam, fine, k=24)[::20]
-        print(f"identity changes against ARPACK at {len(fine)} speeds, matched: pathfollow "
-              f"{track_changes(ours, reference)}, baseline {track_changes(base, reference)}")
+        print(
+            f"identity changes against ARPACK at {len(fine)} speeds, matched: pathfollow "
+            f"{track_changes(ours, reference)}, baseline {track_changes(base, reference)}"
+        )
+
 
 if __name__ == "__main__":
     numbers = [a for a in sys.argv[1:] if a != "--verify"]

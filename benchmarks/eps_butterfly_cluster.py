@@ -34,7 +34,6 @@ import sys
 import time
 import warnings
 
-
 import pathfollow as pf
 from problems import string
 
@@ -66,8 +65,16 @@ def survey(executor, m_max: int):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", pf.PathfollowWarning)
         t0, c0, b0 = time.perf_counter(), time.process_time(), busy_cpu_seconds()
-        result = pf.survey_eps(string.family(), ("Omega", "k"), {"d": D}, windows, per_task=per_task, executor=executor,
-                               verify=False, max_steps=20000)
+        result = pf.survey_eps(
+            string.family(),
+            ("Omega", "k"),
+            {"d": D},
+            windows,
+            per_task=per_task,
+            executor=executor,
+            verify=False,
+            max_steps=20000,
+        )
         return result, time.perf_counter() - t0, time.process_time() - c0, busy_cpu_seconds() - b0
 
 
@@ -76,8 +83,14 @@ def fig5_search(executor):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", pf.PathfollowWarning)
         t0 = time.perf_counter()
-        result = pf.find_eps(string.family(), ("Omega", "k"), {"d": 0.3, "mu": 0.0},
-                             {"Omega": (0.0, 0.99), "frequency": (0.0, 4.0)}, progress=False, executor=executor)
+        result = pf.find_eps(
+            string.family(),
+            ("Omega", "k"),
+            {"d": 0.3, "mu": 0.0},
+            {"Omega": (0.0, 0.99), "frequency": (0.0, 4.0)},
+            progress=False,
+            executor=executor,
+        )
         return result, time.perf_counter() - t0
 
 
@@ -88,8 +101,17 @@ def fingerprint(result):
         for dp in search.diabolical_points:
             out.append((dp.params["Omega"], dp.eigenvalue, dp.status, dp.note))
         for ep in search:
-            out.append((ep.params["Omega"], ep.params["k"], ep.eigenvalue, ep.residual, ep.iterations,
-                        ep.eigenvector.tobytes(), ep.generalized_eigenvector.tobytes()))
+            out.append(
+                (
+                    ep.params["Omega"],
+                    ep.params["k"],
+                    ep.eigenvalue,
+                    ep.residual,
+                    ep.iterations,
+                    ep.eigenvector.tobytes(),
+                    ep.generalized_eigenvector.tobytes(),
+                )
+            )
     return out
 
 
@@ -103,18 +125,31 @@ def main(m_max: int = 130, workers: int = 2) -> None:
     dps = [dp for s in serial for dp in s.diabolical_points]
     eps = [ep for s in serial for ep in s]
     statuses = {k: sum(dp.status == k for dp in dps) for k in sorted({dp.status for dp in dps})}
-    print(f"string butterfly, n = 1 wings m = 2..{m_max}, d = {D}: {len(serial)} windows, {len(dps)} DPs {statuses}, "
-          f"{len(eps)} EPs")
-    far = max(abs(ep.params["Omega"] - O) + abs(ep.params["k"] - k)
-              for s, m in zip(serial, range(2, m_max + 1)) for ep in s
-              for O, k in [min(string.exceptional_points(1, m, 1, D),
-                               key=lambda q: abs(q[0] - ep.params["Omega"]) + abs(q[1] - ep.params["k"]))])
+    print(
+        f"string butterfly, n = 1 wings m = 2..{m_max}, d = {D}: {len(serial)} windows, {len(dps)} DPs {statuses}, "
+        f"{len(eps)} EPs"
+    )
+    far = max(
+        abs(ep.params["Omega"] - O) + abs(ep.params["k"] - k)
+        for s, m in zip(serial, range(2, m_max + 1))
+        for ep in s
+        for O, k in [
+            min(
+                string.exceptional_points(1, m, 1, D),
+                key=lambda q: abs(q[0] - ep.params["Omega"]) + abs(q[1] - ep.params["k"]),
+            )
+        ]
+    )
     print(f"  largest distance of an EP from (s16): {far:.2e} (first order in d)")
-    print(f"serial (executor=None):               {t_serial:7.2f} s  (CPU {cpu_serial:.2f} s; other processes on the "
-          f"machine used {(busy_serial - cpu_serial) / t_serial:.2f} cores meanwhile)")
+    print(
+        f"serial (executor=None):               {t_serial:7.2f} s  (CPU {cpu_serial:.2f} s; other processes on the "
+        f"machine used {(busy_serial - cpu_serial) / t_serial:.2f} cores meanwhile)"
+    )
     t0 = time.perf_counter()
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    with (
+        LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        Client(cluster) as client,
+    ):
         t_start = time.perf_counter() - t0
         before = client.run(time.process_time)
         parallel, t_parallel, cpu_client, busy_parallel = survey(client, m_max)
@@ -123,17 +158,23 @@ def main(m_max: int = 130, workers: int = 2) -> None:
         fig5_parallel, t5_parallel = fig5_search(client)
     busy = [after[w] - before[w] for w in sorted(before)]
     others = (busy_parallel - sum(busy) - cpu_client) / t_parallel
-    print(f"dask LocalCluster, {workers} workers:         {t_parallel:7.2f} s  (+ {t_start:.2f} s to start the cluster; "
-          f"CPU per worker {', '.join(f'{b:.2f}' for b in busy)} s, client and scheduler {cpu_client:.2f} s; other "
-          f"processes used {others:.2f} cores meanwhile)")
-    print(f"speed-up: {t_serial / t_parallel:.2f} x ({t_serial / (t_parallel + t_start):.2f} x with the start-up), "
-          f"on {workers} workers; {cpu_serial / max(busy):.2f} x if each worker had a core of its own "
-          "(serial CPU / the busier worker's CPU)")
+    print(
+        f"dask LocalCluster, {workers} workers:         {t_parallel:7.2f} s  (+ {t_start:.2f} s to start the cluster; "
+        f"CPU per worker {', '.join(f'{b:.2f}' for b in busy)} s, client and scheduler {cpu_client:.2f} s; other "
+        f"processes used {others:.2f} cores meanwhile)"
+    )
+    print(
+        f"speed-up: {t_serial / t_parallel:.2f} x ({t_serial / (t_parallel + t_start):.2f} x with the start-up), "
+        f"on {workers} workers; {cpu_serial / max(busy):.2f} x if each worker had a core of its own "
+        "(serial CPU / the busier worker's CPU)"
+    )
     same = fingerprint(parallel) == fingerprint(serial)
     print(f"results identical to serial, in order: {same}")
     same5 = fingerprint([fig5_parallel]) == fingerprint([fig5_serial])
-    print(f"Fig. 5's window (one find_eps, {fig5_serial.message}): serial {t5_serial:.2f} s, "
-          f"find_eps(executor=client) {t5_parallel:.2f} s, speed-up {t5_serial / t5_parallel:.2f} x; identical: {same5}")
+    print(
+        f"Fig. 5's window (one find_eps, {fig5_serial.message}): serial {t5_serial:.2f} s, "
+        f"find_eps(executor=client) {t5_parallel:.2f} s, speed-up {t5_serial / t5_parallel:.2f} x; identical: {same5}"
+    )
     if not (same and same5):
         raise SystemExit(1)
 

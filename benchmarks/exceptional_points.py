@@ -44,7 +44,9 @@ def rotor() -> None:
     fam = rotor6.family()
     fixed = {"delta": 0.01, "nu": 0.02}
     guesses = []
-    for dp in pf.find_eps(fam, ("Omega", "kappa"), fixed, {"Omega": (0.0, 2.0), "frequency": (0.0, 8.0)}, verify=False).diabolical_points:
+    for dp in pf.find_eps(
+        fam, ("Omega", "kappa"), fixed, {"Omega": (0.0, 2.0), "frequency": (0.0, 8.0)}, verify=False
+    ).diabolical_points:
         guesses += dp.predictions
     pf.locate_ep(fam, guesses[0], ("Omega", "kappa"), fixed)  # builds (and caches) the CasADi function
     times, iterations, failed = [], [], []
@@ -57,11 +59,18 @@ def rotor() -> None:
         iterations.append(ep.iterations)
         good = ep
     lu = one_factorisation(fam, good)
-    print(f"rotor (n = 6, extended system {4 * 6 + 4} x {4 * 6 + 4}): {len(times)} of {len(guesses)} predicted EPs located "
-          f"by Newton, iterations {iterations}")
+    print(
+        f"rotor (n = 6, extended system {4 * 6 + 4} x {4 * 6 + 4}): {len(times)} of {len(guesses)} predicted EPs "
+        f"located by Newton, iterations {iterations}"
+    )
     for g in failed:
-        print(f"  not from its first-order guess (Omega = {g['Omega']:.4f}, kappa = {g['kappa']:.4f}): needs the homotopy")
-    print(f"  time per EP {np.mean(times) * 1e3:.2f} ms = {np.mean(times) / lu:.0f} x one factorisation ({lu * 1e6:.1f} us)")
+        print(
+            f"  not from its first-order guess (Omega = {g['Omega']:.4f}, kappa = {g['kappa']:.4f}): needs the homotopy"
+        )
+    print(
+        f"  time per EP {np.mean(times) * 1e3:.2f} ms = {np.mean(times) / lu:.0f} x one factorisation "
+        f"({lu * 1e6:.1f} us)"
+    )
 
 
 def sparse_string(sizes=(1000, 2000, 4000)) -> None:
@@ -76,7 +85,8 @@ def sparse_string(sizes=(1000, 2000, 4000)) -> None:
         assert ep.success, ep
         lu = one_factorisation(fam, ep)
         print(
-            f"string fd_family({N}) (extended system {4 * N + 4} x {4 * N + 4}, sparse): {ep.iterations} Newton iterations, "
+            f"string fd_family({N}) (extended system {4 * N + 4} x {4 * N + 4}, sparse): {ep.iterations} Newton "
+            "iterations, "
             f"time per EP {t * 1e3:.0f} ms = {t / lu:.1f} x one factorisation ({lu * 1e3:.1f} ms); "
             f"|Omega - exact| = {abs(ep.params['Omega'] - exact.params['Omega']):.1e}"
         )

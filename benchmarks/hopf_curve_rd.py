@@ -105,8 +105,10 @@ def main(N: int = 1000) -> None:
     F = brusselator.reaction_diffusion(N)
     x_start = np.tile([1.0, 2.0], N)
     with threadpool_limits(limits=1, user_api="blas"):
-        t_branch, br = best_of(lambda: pf.continuation(F, x_start, 2.0, (2.0, 2.3), stability=True, ds=0.1,
-                                                       ds_max=0.2, progress=False), repeat=1)
+        t_branch, br = best_of(
+            lambda: pf.continuation(F, x_start, 2.0, (2.0, 2.3), stability=True, ds=0.1, ds_max=0.2, progress=False),
+            repeat=1,
+        )
     h = br.points("hopf")[0]
     B1, omega1 = brusselator.hopf_reaction_diffusion(N, 1.0)
 
@@ -128,26 +130,40 @@ def main(N: int = 1000) -> None:
     base_err = np.max(np.abs(base[:, 0] - reference[1:, 0]))
 
     print(f"Brusselator reaction-diffusion, N = {N} nodes: {n} unknowns (sparse), Hopf curve in (B, A), A in [1, 1.5]")
-    print(f"first Hopf point on the branch in B at A = 1: B = {h.p:.12f} (exact {B1:.12f}), omega = {h.frequency:.12f} "
-          f"(exact {omega1:.12f}); branch {t_branch:.2f} s")
-    print(f"track_hopf: {hc.status}, {len(hc)} points ({steps} accepted steps, {s['rejected_steps']} rejected), "
-          f"{t_curve:.3f} s (best of 3), {t_curve / steps * 1e3:.0f} ms per accepted point")
-    print(f"  max error against B_H(A): |B| {err_B:.1e}, |omega| {err_omega:.1e}; codimension-two points: "
-          f"{len(hc.special_points)} (none exist there)")
-    print(f"  Newton iterations per accepted step {np.mean(hc.branch.newton_iterations[1:]):.2f}; "
-          f"residual evaluations {s['residuals']}")
-    print(f"  LUs per accepted point: {s['factorizations'] / steps:.2f} in all = "
-          f"{s['factorizations_bordered'] / steps:.2f} of M (one per Newton step and predictor, end location "
-          f"included) + {s['factorizations_jacobian'] / steps:.2f} of the Jacobian (GMRES preconditioner) + "
-          f"{s['factorizations_tests'] / steps:.2f} for the test functions (eigenvalues, l1)")
+    print(
+        f"first Hopf point on the branch in B at A = 1: B = {h.p:.12f} (exact {B1:.12f}), omega = {h.frequency:.12f} "
+        f"(exact {omega1:.12f}); branch {t_branch:.2f} s"
+    )
+    print(
+        f"track_hopf: {hc.status}, {len(hc)} points ({steps} accepted steps, {s['rejected_steps']} rejected), "
+        f"{t_curve:.3f} s (best of 3), {t_curve / steps * 1e3:.0f} ms per accepted point"
+    )
+    print(
+        f"  max error against B_H(A): |B| {err_B:.1e}, |omega| {err_omega:.1e}; codimension-two points: "
+        f"{len(hc.special_points)} (none exist there)"
+    )
+    print(
+        f"  Newton iterations per accepted step {np.mean(hc.branch.newton_iterations[1:]):.2f}; "
+        f"residual evaluations {s['residuals']}"
+    )
+    print(
+        f"  LUs per accepted point: {s['factorizations'] / steps:.2f} in all = "
+        f"{s['factorizations_bordered'] / steps:.2f} of M (one per Newton step and predictor, end location "
+        f"included) + {s['factorizations_jacobian'] / steps:.2f} of the Jacobian (GMRES preconditioner) + "
+        f"{s['factorizations_tests'] / steps:.2f} for the test functions (eigenvalues, l1)"
+    )
     print(f"  GMRES iterations per Jacobian solve {s['gmres_iterations'] / s['jacobians']:.1f}")
     m = len(A_base)
-    print(f"baseline (bisection in B on the rightmost Re of eigs near i omega, to {tol:.1e}) at the curve's {m} "
-          f"values of A after the start: {t_base:.3f} s, {t_base / m * 1e3:.0f} ms per point; {bstats['eigs']} eigs "
-          f"calls ({bstats['eigs'] / m:.1f} per point, {bstats['eigs_time']:.3f} s), {bstats['newton']} Newton "
-          f"iterations; max error |B| {base_err:.1e}")
-    print(f"time ratio baseline / track_hopf: {t_base / t_curve:.1f} (eigs calls alone: "
-          f"{bstats['eigs_time'] / t_curve:.1f})")
+    print(
+        f"baseline (bisection in B on the rightmost Re of eigs near i omega, to {tol:.1e}) at the curve's {m} "
+        f"values of A after the start: {t_base:.3f} s, {t_base / m * 1e3:.0f} ms per point; {bstats['eigs']} eigs "
+        f"calls ({bstats['eigs'] / m:.1f} per point, {bstats['eigs_time']:.3f} s), {bstats['newton']} Newton "
+        f"iterations; max error |B| {base_err:.1e}"
+    )
+    print(
+        f"time ratio baseline / track_hopf: {t_base / t_curve:.1f} (eigs calls alone: "
+        f"{bstats['eigs_time'] / t_curve:.1f})"
+    )
 
 
 if __name__ == "__main__":

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import logging
 
-from .branch import Branch, SpecialPoint
-from .branchep import BranchEP
-from .branchcuts import BranchCut, branch_cuts
+from . import units
 from .boundary import BoundaryCurve, BoundaryPoint, StabilityBoundary, stability_boundary
-from .codim2 import BifurcationCurve, CurvePoint, track_fold, track_hopf
+from .branch import Branch, SpecialPoint
+from .branchcuts import BranchCut, branch_cuts
+from .branchep import BranchEP
 from .campbell import CampbellDiagram, campbell
-from .crossings import Crossing, StabilityEvent
+from .codim2 import BifurcationCurve, CurvePoint, track_fold, track_hopf
 from .continuation import Continuation, Event, continuation, switch_branch
+from .crossings import Crossing, StabilityEvent
 from .eigenbranch import EigenBranch, follow_eigenvalue
 from .epcurves import EPCurve, track_ep
 from .epsearch import DiabolicalPoint, EPSearch, find_eps
@@ -26,7 +27,6 @@ from .settings import ContinuationSettings
 from .surfaces import EigenvalueSurfaces, eigenvalue_surfaces
 from .surveys import Survey, SurveyError, campbell_grid, survey_eps, survey_graphs
 from .system import System
-from . import units
 from .unfolding import Unfolding, unfold
 
 __all__ = [

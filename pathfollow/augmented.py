@@ -42,14 +42,23 @@ continuation parameter, ``row`` the arclength equation) without factoring it:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
 from .derivatives import Derivatives
-from .linalg import BORDERED_ORDERING, Factorization, KeptFactorization, KrylovSolve, LowRankUpdate, StructuredJacobian, bordered
+from .linalg import (
+    BORDERED_ORDERING,
+    Factorization,
+    KeptFactorization,
+    KrylovSolve,
+    LowRankUpdate,
+    StructuredJacobian,
+    bordered,
+)
 
 __all__ = ["Augmented", "Evaluation", "FoldJacobian", "HopfJacobian"]
 
@@ -93,8 +102,9 @@ class FoldJacobian(StructuredJacobian):
     def matrix(self):
         Fx = self.ev.Fx
         if sp.issparse(Fx):
-            return sp.bmat([[Fx, self.Fp[:, None]], [sp.csr_matrix(self.G[None, :-1]), self.G[-1:, None]]],
-                           format="csc")
+            return sp.bmat(
+                [[Fx, self.Fp[:, None]], [sp.csr_matrix(self.G[None, :-1]), self.G[-1:, None]]], format="csc"
+            )
         return np.block([[Fx, self.Fp[:, None]], [self.G[None, :]]])
 
     def norm_inf(self) -> float:
@@ -129,10 +139,22 @@ class FoldJacobian(StructuredJacobian):
         def K_apply(z):
             return np.r_[Fx @ z[:n] + Fp * z[n] + Jq[:n] * z[n + 1], G @ z[: n + 1] + Jq[n] * z[n + 1], row @ z]
 
-        norm_K = max(float(np.max(self._top_sums + np.abs(Jq[:n]), initial=0.0)),
-                     float(np.sum(np.abs(G)) + abs(Jq[n])), float(np.sum(np.abs(row))))
-        return LowRankUpdate(B_solve, lu.sign, lu.logabsdet, np.hstack([U, E]), np.hstack([E, V]), K_apply, norm_K,
-                             lambda: bordered(self.matrix(), Jq, row), self.counter)
+        norm_K = max(
+            float(np.max(self._top_sums + np.abs(Jq[:n]), initial=0.0)),
+            float(np.sum(np.abs(G)) + abs(Jq[n])),
+            float(np.sum(np.abs(row))),
+        )
+        return LowRankUpdate(
+            B_solve,
+            lu.sign,
+            lu.logabsdet,
+            np.hstack([U, E]),
+            np.hstack([E, V]),
+            K_apply,
+            norm_K,
+            lambda: bordered(self.matrix(), Jq, row),
+            self.counter,
+        )
 
 
 class HopfJacobian(StructuredJacobian):
@@ -171,8 +193,11 @@ class HopfJacobian(StructuredJacobian):
         def K_apply(z):
             return np.r_[Fx @ z[:n] + Fp * z[n] + Jq[:n] * z[n + 2], G @ z[: n + 2] + Jq[n:] * z[n + 2], row @ z]
 
-        norm_K = max(float(np.max(self._top_sums + np.abs(Jq[:n]), initial=0.0)),
-                     float(np.max(np.sum(np.abs(G), axis=1) + np.abs(Jq[n:]))), float(np.sum(np.abs(row))))
+        norm_K = max(
+            float(np.max(self._top_sums + np.abs(Jq[:n]), initial=0.0)),
+            float(np.max(np.sum(np.abs(G), axis=1) + np.abs(Jq[n:]))),
+            float(np.sum(np.abs(row))),
+        )
         return KrylovSolve(K_apply, norm_K, lambda: bordered(self.matrix(), Jq, row), self.kept)
 
 

@@ -24,8 +24,9 @@ each other or themselves are marked, and so are their ends at the window.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.optimize as so
@@ -46,14 +47,16 @@ class BoundaryPoint:
     """A singular point of a boundary curve: ``kind`` "exceptional_point" (flutter meets divergence, or a
     double zero eigenvalue), "diabolical_point" (a Krein-collision curve reaches the DP it unfolds from;
     located to where the double eigenvalue is 1e-4 from semisimple, ``exact=False``), "intersection"
-    (two boundary curves, or one with itself, cross) or "window_end"; ``params`` in the plane, ``eigenvalue`` there, ``index`` its row in the curve; ``exact``
+    (two boundary curves, or one with itself, cross) or "window_end"; ``params`` in the plane, ``eigenvalue`` there,
+    ``index`` its row in the curve; ``exact``
     False for a crossing of two curves located only as the crossing of their chords (at a DP).
 
     Examples
     --------
     >>> import pathfollow as pf
     >>> from problems import rotor6
-    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None,
+    ...                            {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
     ...                           grid=(9, 5))
     >>> q = sb.curves[0].points("intersection")[0]     # the two curves cross at the DP (1, 0)
     >>> print(q.kind, round(q.params["Omega"], 4), round(abs(q.params["kappa"]), 4), q.eigenvalue)
@@ -79,7 +82,8 @@ class BoundaryCurve:
     >>> import numpy as np
     >>> import pathfollow as pf
     >>> from problems import rotor6
-    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None,
+    ...                            {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
     ...                           grid=(9, 5))
     >>> curve = sb.curves[0]
     >>> curve.kind, curve.mode, curve.status, bool(np.all(curve.eigenvalue == 0))
@@ -113,7 +117,8 @@ class StabilityBoundary:
     --------
     >>> import pathfollow as pf
     >>> from problems import rotor6
-    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None,
+    ...                            {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
     ...                           grid=(9, 5))
     >>> x, y, counts = sb.grid
     >>> sb.success, x.round(6).tolist(), y.round(6).tolist(), counts.shape
@@ -158,8 +163,11 @@ class _Bordered:
     def solve(self, values, lam):
         L = self.family.matrix(lam, values)
         n = L.shape[0]
-        M = (sp.bmat([[L, self.b[:, None]], [self.c.conj()[None, :], None]], format="csc") if sp.issparse(L)
-             else np.block([[L, self.b[:, None]], [self.c.conj()[None, :], np.zeros((1, 1))]]))
+        M = (
+            sp.bmat([[L, self.b[:, None]], [self.c.conj()[None, :], None]], format="csc")
+            if sp.issparse(L)
+            else np.block([[L, self.b[:, None]], [self.c.conj()[None, :], np.zeros((1, 1))]])
+        )
         lu = Factorization(M)
         e = np.zeros(n + 1, dtype=M.dtype)
         e[-1] = 1.0
@@ -251,7 +259,8 @@ def stability_boundary(
 
     >>> import pathfollow as pf
     >>> from problems import rotor6
-    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None,
+    ...                            {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
     ...                           grid=(9, 5))
     >>> sb
     StabilityBoundary(plane=('Omega', 'kappa'), 2 curves (flutter: 0, divergence: 2), status='completed')
@@ -262,12 +271,18 @@ def stability_boundary(
     if not isinstance(family, PolynomialFamily):
         raise InvalidInputError("stability_boundary needs a PolynomialFamily or QuadraticFamily (dense coefficients)")
     if family.sparse:
-        raise InvalidInputError("stability_boundary samples every eigenvalue: it needs dense coefficients (a small model)")
+        raise InvalidInputError(
+            "stability_boundary samples every eigenvalue: it needs dense coefficients (a small model)"
+        )
     plane = tuple(plane)
     if len(plane) != 2 or len(set(plane)) != 2 or any(k not in family.params for k in plane):
-        raise InvalidInputError(f"plane must name two different parameters of the family {list(family.params)}, got {plane!r}")
+        raise InvalidInputError(
+            f"plane must name two different parameters of the family {list(family.params)}, got {plane!r}"
+        )
     if window is None or any(k not in window for k in plane):
-        raise InvalidInputError(f"window must give a range for each of {plane}, e.g. {{{plane[0]!r}: (0, 8), {plane[1]!r}: (-1, 1)}}")
+        raise InvalidInputError(
+            f"window must give a range for each of {plane}, e.g. {{{plane[0]!r}: (0, 8), {plane[1]!r}: (-1, 1)}}"
+        )
     box = {}
     for k in plane:
         lo, hi = (float(v) for v in window[k])
@@ -297,10 +312,16 @@ def stability_boundary(
             unstarted.append((seed, exc))
     # a seed at a singular point of the boundary (an EP, a DP) cannot start a curve; one that no curve
     # passes through is a boundary missed
-    missed = [(seed, exc) for seed, exc in unstarted
-              if not any(_on(c, seed["point"], xs, ys) or _near_dp(c, seed["point"], xs, ys) for c in curves)]
-    message = "; ".join(f"no boundary curve could be continued from {plane[0]} = {seed['point'][0]:.6g}, "
-                        f"{plane[1]} = {seed['point'][1]:.6g}: {exc}" for seed, exc in missed[:3])
+    missed = [
+        (seed, exc)
+        for seed, exc in unstarted
+        if not any(_on(c, seed["point"], xs, ys) or _near_dp(c, seed["point"], xs, ys) for c in curves)
+    ]
+    message = "; ".join(
+        f"no boundary curve could be continued from {plane[0]} = {seed['point'][0]:.6g}, "
+        f"{plane[1]} = {seed['point'][1]:.6g}: {exc}"
+        for seed, exc in missed[:3]
+    )
     _mark_intersections(curves, family, P)
     failed = [c for c in curves if c.status == "failed"]
     status = "failed" if message or failed else "completed"
@@ -334,8 +355,12 @@ def _seed(P: _Plane, a: np.ndarray, b: np.ndarray, axis: int, scale: float) -> d
     side = lb if _count(lb, scale) > _count(la, scale) else la  # the unstable side
     lam = side[np.argmin(np.where(side.real > 1e-9 * scale, side.real, np.inf))]
     kind = "divergence" if abs(lam) <= 1e-6 * scale else "flutter"
-    return {"point": (a + b) / 2, "lam": complex(0.0 if kind == "divergence" else 1j * abs(lam.imag)), "kind": kind,
-            "axis": axis}
+    return {
+        "point": (a + b) / 2,
+        "lam": complex(0.0 if kind == "divergence" else 1j * abs(lam.imag)),
+        "kind": kind,
+        "axis": axis,
+    }
 
 
 def _crosses(curve: BoundaryCurve, plane, a: np.ndarray, b: np.ndarray) -> bool:
@@ -366,8 +391,10 @@ def _on(curve: BoundaryCurve, point, xs, ys) -> bool:
 def _near_dp(curve: BoundaryCurve, point, xs, ys) -> bool:
     """Whether ``point`` lies within a grid cell of the DP a curve ends at (where no curve can start)."""
     keys = list(curve.params)
-    return any(abs(q.params[keys[0]] - point[0]) <= xs[1] - xs[0] and abs(q.params[keys[1]] - point[1]) <= ys[1] - ys[0]
-               for q in curve.points("diabolical_point"))
+    return any(
+        abs(q.params[keys[0]] - point[0]) <= xs[1] - xs[0] and abs(q.params[keys[1]] - point[1]) <= ys[1] - ys[0]
+        for q in curve.points("diabolical_point")
+    )
 
 
 def _trace(family: PolynomialFamily, P: _Plane, box, seed, scale, max_steps) -> BoundaryCurve:
@@ -419,14 +446,32 @@ def _trace(family: PolynomialFamily, P: _Plane, box, seed, scale, max_steps) -> 
     # plane of a speed in rad/s and a stiffness in N/m is followed as finely along both
     spans = [box[plane[k]][1] - box[plane[k]][0] for k in (free, cont)]
     weights = np.r_[[1.0 / scale**2] if kind == "flutter" else [], 1.0 / spans[0] ** 2, 1.0 / spans[1] ** 2]
-    settings: dict[str, Any] = dict(ds=1e-3, ds_max=2e-2, ds_min=1e-10, max_steps=max_steps, progress=False,
-                                    detect_branch_points=False, detect_folds=False)
+    settings: dict[str, Any] = dict(
+        ds=1e-3,
+        ds_max=2e-2,
+        ds_min=1e-10,
+        max_steps=max_steps,
+        progress=False,
+        detect_branch_points=False,
+        detect_folds=False,
+    )
     halves = []
     for direction in (1, -1):
-        events = [Event(ep_test, name="exceptional_point", terminal=kind == "flutter"),
-                  Event(inside, name="window", terminal=True)]
-        run = Continuation(F, x0, seed["point"][cont], box[plane[cont]], events=events, callback=refresh,
-                           direction=direction, weights=weights, **settings)
+        events = [
+            Event(ep_test, name="exceptional_point", terminal=kind == "flutter"),
+            Event(inside, name="window", terminal=True),
+        ]
+        run = Continuation(
+            F,
+            x0,
+            seed["point"][cont],
+            box[plane[cont]],
+            events=events,
+            callback=refresh,
+            direction=direction,
+            weights=weights,
+            **settings,
+        )
         halves.append(run.run())
         if halves[0].status == "closed":  # (a closed curve: once round is all of it)
             break
@@ -447,7 +492,9 @@ def _joined(halves, unpack, plane, kind, mode, box, bordered, family) -> Boundar
         for r in branch.special_points:
             if r.kind == "exceptional_point":
                 k = offset + sign * r.index
-                special.append(BoundaryPoint("exceptional_point", {plane[0]: qs[k, 0], plane[1]: qs[k, 1]}, complex(lam[k]), k))
+                special.append(
+                    BoundaryPoint("exceptional_point", {plane[0]: qs[k, 0], plane[1]: qs[k, 1]}, complex(lam[k]), k)
+                )
     for k, branch in zip((0, len(qs) - 1), halves):
         end = {plane[0]: qs[k, 0], plane[1]: qs[k, 1]}
         if branch.status == "completed" or branch.special_points and branch.special_points[-1].kind == "window":
@@ -479,8 +526,11 @@ def _mark_intersections(curves: list[BoundaryCurve], family: PolynomialFamily, P
                     reach = float(max(np.linalg.norm(XA[i + 1] - XA[i]), np.linalg.norm(XB[j + 1] - XB[j])))
                     q, lams, exact = _refined(family, P, (A, B), hit, (A.eigenvalue[i], B.eigenvalue[j]), reach)
                     point = {plane[0]: q[0], plane[1]: q[1]}
-                    if any(r.kind == "intersection" and abs(r.params[plane[0]] - q[0]) + abs(r.params[plane[1]] - q[1])
-                           <= 1e-6 * reach for r in A.special_points):
+                    if any(
+                        r.kind == "intersection"
+                        and abs(r.params[plane[0]] - q[0]) + abs(r.params[plane[1]] - q[1]) <= 1e-6 * reach
+                        for r in A.special_points
+                    ):
                         continue
                     A.special_points.append(BoundaryPoint("intersection", point, lams[0], i, exact))
                     if B is not A:

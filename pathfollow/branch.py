@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import json
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -219,8 +220,14 @@ class Branch(Result):
             "message": self.message,
             "stats": self.stats,
             "special_points": [
-                {"kind": q.kind, "p": q.p, "index": q.index, "status": q.status, "bracket": list(q.bracket),
-                 "data": {k: float(v).hex() for k, v in q.data.items()}}
+                {
+                    "kind": q.kind,
+                    "p": q.p,
+                    "index": q.index,
+                    "status": q.status,
+                    "bracket": list(q.bracket),
+                    "data": {k: float(v).hex() for k, v in q.data.items()},
+                }
                 for q in self.special_points
             ],
         }
@@ -269,8 +276,19 @@ class Branch(Result):
             return cls._read(path)
         except InvalidInputError as exc:
             raise InvalidInputError(f"{str(path)!r} is not a readable pathfollow branch: {exc}") from None
-        except (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError, EOFError, OSError,
-                RecursionError, SyntaxError, zipfile.BadZipFile) as exc:  # truncated, foreign or hand-edited
+        except (
+            KeyError,
+            IndexError,
+            TypeError,
+            ValueError,
+            AttributeError,
+            OverflowError,
+            EOFError,
+            OSError,
+            RecursionError,
+            SyntaxError,
+            zipfile.BadZipFile,
+        ) as exc:  # truncated, foreign or hand-edited
             raise InvalidInputError(
                 f"{str(path)!r} is not a readable pathfollow branch ({type(exc).__name__}: {str(exc):.200}); "
                 "is it complete and written by Branch.save?"
@@ -298,12 +316,20 @@ class Branch(Result):
             eigenvalues = arrays.pop("eigenvalues_real") + 1j * arrays.pop("eigenvalues_imag")
         m = arrays["p"].shape[0] if arrays["p"].ndim == 1 else -1
         n = arrays["x"].shape[1] if arrays["x"].ndim == 2 else -1
-        shapes = {"p": (m,), "x": (m, n), "s": (m,), "ds": (m,), "newton_iterations": (m,), "residual": (m,),
-                  "tangent": (m, n + 1)}
+        shapes = {
+            "p": (m,),
+            "x": (m, n),
+            "s": (m,),
+            "ds": (m,),
+            "newton_iterations": (m,),
+            "residual": (m,),
+            "tangent": (m, n + 1),
+        }
         for a, shape in shapes.items():
             if m < 1 or n < 1 or arrays[a].shape != shape or arrays[a].dtype.kind not in "iuf":
-                raise InvalidInputError(f"array {a!r} has shape {arrays[a].shape} and dtype {arrays[a].dtype}, "
-                                        f"expected {shape} numbers")
+                raise InvalidInputError(
+                    f"array {a!r} has shape {arrays[a].shape} and dtype {arrays[a].dtype}, expected {shape} numbers"
+                )
         if len(sp_x) != len(meta["special_points"]) or len(sp_t) != len(sp_x):
             raise InvalidInputError("the special points' states and tangents do not match their records")
         special = []
@@ -315,7 +341,14 @@ class Branch(Result):
             special.append(SpecialPoint(e["kind"], e["p"], x, e["index"], e["status"], tuple(e["bracket"]), t, data))
         if eigenvalues is not None and eigenvalues.shape[0] != m:
             raise InvalidInputError(f"the eigenvalues have {eigenvalues.shape[0]} rows for {m} points")
-        return cls(**arrays, eigenvalues=eigenvalues, special_points=special, status=meta["status"], message=meta["message"], stats=meta["stats"])
+        return cls(
+            **arrays,
+            eigenvalues=eigenvalues,
+            special_points=special,
+            status=meta["status"],
+            message=meta["message"],
+            stats=meta["stats"],
+        )
 
     def plot(self, y: int | Callable[[np.ndarray], float] | None = None, ax=None, **line_kwargs):
         """Plot the branch against ``p`` with its special points marked.
@@ -361,10 +394,15 @@ def _checked_meta(meta: Any) -> dict[str, Any]:
             raise InvalidInputError(f"field {key!r} is missing or not a {kind.__name__}")
     for e in meta["special_points"]:
         ok = (
-            isinstance(e, dict) and isinstance(e.get("kind"), str) and isinstance(e.get("status"), str)
-            and isinstance(e.get("p"), (int, float)) and not isinstance(e.get("p"), bool)
-            and isinstance(e.get("index"), int) and not isinstance(e.get("index"), bool)
-            and isinstance(e.get("bracket"), list) and len(e["bracket"]) == 2
+            isinstance(e, dict)
+            and isinstance(e.get("kind"), str)
+            and isinstance(e.get("status"), str)
+            and isinstance(e.get("p"), (int, float))
+            and not isinstance(e.get("p"), bool)
+            and isinstance(e.get("index"), int)
+            and not isinstance(e.get("index"), bool)
+            and isinstance(e.get("bracket"), list)
+            and len(e["bracket"]) == 2
             and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in e["bracket"])
             and isinstance(e.get("data", {}), dict)
             and all(isinstance(k, str) and isinstance(v, str) for k, v in e.get("data", {}).items())
@@ -389,8 +427,11 @@ def _encode(a: np.ndarray) -> dict[str, Any]:
 
 def _decode(d: dict[str, Any]) -> np.ndarray:
     if (
-        not isinstance(d, dict) or not isinstance(d.get("values"), list) or not isinstance(d.get("dtype"), str)
-        or not isinstance(d.get("shape"), list) or not all(isinstance(k, int) and k >= 0 for k in d["shape"])
+        not isinstance(d, dict)
+        or not isinstance(d.get("values"), list)
+        or not isinstance(d.get("dtype"), str)
+        or not isinstance(d.get("shape"), list)
+        or not all(isinstance(k, int) and k >= 0 for k in d["shape"])
     ):
         raise InvalidInputError(f"an encoded array is malformed: {str(d):.80}")
     dtype = np.dtype(d["dtype"])

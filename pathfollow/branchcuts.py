@@ -52,7 +52,8 @@ class BranchCut(Result):
     >>> import pathfollow as pf
     >>> from problems import rotor6
     >>> fam = rotor6.family()
-    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> cuts = pf.branch_cuts(fam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)
     >>> cut = next(cut for cut in cuts if cut.coincide == "Im")
     >>> lam = cut.eigenvalues                          # (points, 2): equal imaginary parts along the cut
@@ -95,7 +96,9 @@ class _CutSystem:
         u1, l1, u2, l2, y = self.unpack(X)
         v = self.at(x, y)
         fam = self.family
-        r = np.r_[fam.matrix(l1, v) @ u1, np.vdot(self.c[0], u1) - 1, fam.matrix(l2, v) @ u2, np.vdot(self.c[1], u2) - 1]
+        r = np.r_[
+            fam.matrix(l1, v) @ u1, np.vdot(self.c[0], u1) - 1, fam.matrix(l2, v) @ u2, np.vdot(self.c[1], u2) - 1
+        ]
         return np.r_[r.real, r.imag, ((l1 - l2) ** 2).imag]
 
     def jac(self, X, x):
@@ -112,8 +115,10 @@ class _CutSystem:
             dy.append(np.r_[fam.dparam(self.plane[1], lam, v) @ u, 0])
             dx.append(np.r_[fam.dparam(self.plane[0], lam, v) @ u, 0])
         sparse = sp.issparse(blocks[0])
-        A = sp.block_diag(blocks, format="csc") if sparse else np.block(
-            [[blocks[0], np.zeros((n + 1, n + 1))], [np.zeros((n + 1, n + 1)), blocks[1]]]
+        A = (
+            sp.block_diag(blocks, format="csc")
+            if sparse
+            else np.block([[blocks[0], np.zeros((n + 1, n + 1))], [np.zeros((n + 1, n + 1)), blocks[1]]])
         )
         Py, Px = np.r_[dy[0], dy[1]], np.r_[dx[0], dx[1]]
         d2 = 2 * (l1 - l2)  # d (lam1 - lam2)^2 / d lam1
@@ -188,7 +193,8 @@ def branch_cuts(
     >>> import pathfollow as pf
     >>> from problems import rotor6
     >>> fam = rotor6.family()
-    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
+    ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> cuts = pf.branch_cuts(fam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)
     >>> sorted((cut.coincide, cut.kind, cut.status) for cut in cuts)
     [('Im', 'segment', 'completed'), ('Re', 'ray', 'completed')]
@@ -207,8 +213,13 @@ def branch_cuts(
     weights = np.full(2 * m + 2, 1e-6 / m)  # arclength in the eigenvalues and the plane, hardly in the eigenvectors
     weights[[n, 2 * n + 1, m + n, m + 2 * n + 1, 2 * m, 2 * m + 1]] = 1.0
     settings = ContinuationSettings(
-        ds=min(1e-3, 0.02 * max(x1 - x0, y1 - y0)), ds_min=1e-10, ds_max=0.02 * max(x1 - x0, y1 - y0),
-        max_steps=max_steps, detect_branch_points=False, detect_folds=False, progress=False,
+        ds=min(1e-3, 0.02 * max(x1 - x0, y1 - y0)),
+        ds_min=1e-10,
+        ds_max=0.02 * max(x1 - x0, y1 - y0),
+        max_steps=max_steps,
+        detect_branch_points=False,
+        detect_folds=False,
+        progress=False,
     ).updated(**changes)
     size = max(x1 - x0, y1 - y0)
 
@@ -218,8 +229,17 @@ def branch_cuts(
 
     cuts = []
     for sign in (1, -1):
-        path, coincide, status, message = _trace(family, ep, plane, (x0, x1), (y0, y1), sign, settings,
-                                                         weights, lambda *a: any(near(o, *a) for o in others if o is not ep))
+        path, coincide, status, message = _trace(
+            family,
+            ep,
+            plane,
+            (x0, x1),
+            (y0, y1),
+            sign,
+            settings,
+            weights,
+            lambda *a: any(near(o, *a) for o in others if o is not ep),
+        )
         xs, ys, lams = path
         if message == "reached another coalescence of the pair":  # drop the points past it
             gaps = np.abs(lams[:, 0] - lams[:, 1])
@@ -235,15 +255,33 @@ def branch_cuts(
                 xs, ys = np.r_[xs, end.params[plane[0]]], np.r_[ys, end.params[plane[1]]]
                 lams = np.vstack([lams, [end.eigenvalue, end.eigenvalue]])
         keep = (ys >= y0) & (ys <= y1)
-        cuts.append(BranchCut(
-            coincide, "segment" if end is not None else "ray", plane, {plane[0]: xs[keep], plane[1]: ys[keep]},
-            lams[keep], ep, end, status, message,
-        ))
+        cuts.append(
+            BranchCut(
+                coincide,
+                "segment" if end is not None else "ray",
+                plane,
+                {plane[0]: xs[keep], plane[1]: ys[keep]},
+                lams[keep],
+                ep,
+                end,
+                status,
+                message,
+            )
+        )
     return cuts
 
 
-def _trace(family, ep: ExceptionalPoint, plane, xs: tuple[float, float], ys: tuple[float, float], sign: int,
-           settings: ContinuationSettings, weights: np.ndarray, near_other):
+def _trace(
+    family,
+    ep: ExceptionalPoint,
+    plane,
+    xs: tuple[float, float],
+    ys: tuple[float, float],
+    sign: int,
+    settings: ContinuationSettings,
+    weights: np.ndarray,
+    near_other,
+):
     """The cut leaving ``ep`` on the side ``sign``, by continuation in ``plane[0]`` within the window ``xs`` x
     ``ys``: ``((x, y, eigenvalue pairs), coincide, status, message)``. It stops on leaving the window
     or where the pair's gap passes a minimum at another coalescence (``near_other(x, y, pair)``: at another
@@ -266,8 +304,10 @@ def _trace(family, ep: ExceptionalPoint, plane, xs: tuple[float, float], ys: tup
         if not ys[0] <= y <= ys[1]:
             why["stop"] = "left the window"
         elif far > 3 * closing["start"] and (
-            gap < 1.5 * closing["start"] or last < min(gap, 0.05 * far)
-            or last < min(gap, 0.25 * far) and near_other(run.p, y, (l1_, l2_))
+            gap < 1.5 * closing["start"]
+            or last < min(gap, 0.05 * far)
+            or last < min(gap, 0.25 * far)
+            and near_other(run.p, y, (l1_, l2_))
         ):  # the gap passed a minimum at a coalescence (the path folds back at it, the labels swapped)
             why["stop"] = "reached another coalescence of the pair"
         return bool(why)
@@ -280,8 +320,9 @@ def _trace(family, ep: ExceptionalPoint, plane, xs: tuple[float, float], ys: tup
         system.c = tuple(c if n is None else n for c, n in zip(system.c, new))  # (each u keeps c^H u = 1)
         return run.x
 
-    options: dict[str, Any] = dict(jac=system.jac, settings=settings, callback=monitor, update=renormalise,
-                                   weights=weights)
+    options: dict[str, Any] = dict(
+        jac=system.jac, settings=settings, callback=monitor, update=renormalise, weights=weights
+    )
     try:
         run = Continuation(system.F, X, point[plane[0]], xs, **options)
         if run.branch.tangent[0][-2:] @ away < 0:  # the cut must leave the EP

@@ -13,8 +13,9 @@ error in ``p``. The branches that meet there share one :class:`BranchEP`.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -70,17 +71,37 @@ class BranchEP(Result):
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready record (without ``point``); :meth:`from_dict` reads it back."""
-        return {"p": self.p, "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag], "status": self.status,
-                "message": self.message, "residual": self.residual, "branches": list(self.branches)}
+        return {
+            "p": self.p,
+            "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
+            "status": self.status,
+            "message": self.message,
+            "residual": self.residual,
+            "branches": list(self.branches),
+        }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> BranchEP:
-        return cls(float(d["p"]), complex(*d["eigenvalue"]), d["status"], d["message"], float(d["residual"]), None,
-                   tuple(d["branches"]))
+        return cls(
+            float(d["p"]),
+            complex(*d["eigenvalue"]),
+            d["status"],
+            d["message"],
+            float(d["residual"]),
+            None,
+            tuple(d["branches"]),
+        )
 
 
-def refine(family: Family, param: str, values: Mapping[str, float], p: float, lam: complex, u: np.ndarray | None = None,
-           bracket: tuple[float, float] | None = None) -> BranchEP:
+def refine(
+    family: Family,
+    param: str,
+    values: Mapping[str, float],
+    p: float,
+    lam: complex,
+    u: np.ndarray | None = None,
+    bracket: tuple[float, float] | None = None,
+) -> BranchEP:
     """The EP near ``(p, lam)`` on the ``param`` line (other parameters at ``values``), by Newton on the
     Jordan-chain system from that estimate (and eigenvector ``u``, if given). A solution outside
     ``bracket`` (the interval the branch method placed it in) is another EP: the estimate is kept."""

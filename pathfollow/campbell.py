@@ -5,13 +5,14 @@ from __future__ import annotations
 import json
 import logging
 import warnings
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import fields
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 import scipy.optimize as so
+from numpy.typing import ArrayLike
 
 from .branchep import BranchEP
 from .corrector import StepFailure
@@ -62,7 +63,7 @@ class CampbellDiagram(DiagramAnalysis):
 
     @property
     def status(self) -> str:
-        """"completed" when every branch spans the interval, else "failed" (see :attr:`message`)."""
+        """ "completed" when every branch spans the interval, else "failed" (see :attr:`message`)."""
         return "completed" if all(br.status == "completed" for br in self.branches) else "failed"
 
     @property
@@ -83,19 +84,25 @@ class CampbellDiagram(DiagramAnalysis):
         """A few lines: the branches, how many completed, the EPs, crossings and stability events."""
         ok = sum(br.status == "completed" for br in self.branches)
         eps = self.exceptional_points
-        lines = [f"Campbell diagram over {self.param} in [{self.span[0]:g}, {self.span[1]:g}]: {len(self.branches)} "
-                 f"branches, {ok} completed; {len(eps)} EPs ({sum(ep.success for ep in eps)} exact)"]
+        lines = [
+            f"Campbell diagram over {self.param} in [{self.span[0]:g}, {self.span[1]:g}]: {len(self.branches)} "
+            f"branches, {ok} completed; {len(eps)} EPs ({sum(ep.success for ep in eps)} exact)"
+        ]
         if self.family is not None:
             kinds = [c.kind for c in self.crossings]
-            lines.append(f"crossings: {len(kinds)} ({kinds.count('crossing')} DPs, {kinds.count('exceptional_point')} at EPs); "
-                         f"stability events: {len(self.stability_events)}")
+            lines.append(
+                f"crossings: {len(kinds)} ({kinds.count('crossing')} DPs, {kinds.count('exceptional_point')} at EPs); "
+                f"stability events: {len(self.stability_events)}"
+            )
         if self.message:
             lines.append(self.message)
         return "\n".join(lines)
 
     def __repr__(self) -> str:
-        return f"<CampbellDiagram {self.param} in [{self.span[0]:g}, {self.span[1]:g}], {len(self.branches)} branches, " \
-               f"status {self.status!r}>"
+        return (
+            f"<CampbellDiagram {self.param} in [{self.span[0]:g}, {self.span[1]:g}], {len(self.branches)} branches, "
+            f"status {self.status!r}>"
+        )
 
     @property
     def exceptional_points(self) -> list[BranchEP]:
@@ -119,8 +126,11 @@ class CampbellDiagram(DiagramAnalysis):
                     exact = ref.success and ep.success
                     tol_p = (1e-9 * max(1.0, abs(ep.p))) if exact else 1e-6 * width
                     tol_lam = (1e-7 if exact else 1e-3) * scale
-                    if i not in (j for j, _ in group) and abs(ref.p - ep.p) <= tol_p and abs(
-                            ref.eigenvalue - ep.eigenvalue) <= tol_lam:
+                    if (
+                        i not in (j for j, _ in group)
+                        and abs(ref.p - ep.p) <= tol_p
+                        and abs(ref.eigenvalue - ep.eigenvalue) <= tol_lam
+                    ):
                         group.append((i, ep))
                         break
                 else:
@@ -184,7 +194,8 @@ class CampbellDiagram(DiagramAnalysis):
 
     @staticmethod
     def _bracket(br: EigenBranch, p: float) -> tuple[int, float]:
-        """``(j, w)``: ``p`` lies between the branch's points ``j - 1`` and ``j``, at the fraction ``w`` (either order of ``br.p``)."""
+        """``(j, w)``: ``p`` lies between the branch's points ``j - 1`` and ``j``, at the fraction ``w`` (either order
+        of ``br.p``)."""
         step = 1.0 if br.p[-1] >= br.p[0] else -1.0
         j = int(np.clip(np.searchsorted(step * br.p, step * p), 1, len(br.p) - 1))
         return j, float((p - br.p[j - 1]) / (br.p[j] - br.p[j - 1]))
@@ -206,15 +217,18 @@ class CampbellDiagram(DiagramAnalysis):
     def _locate(self, f, a: float, b: float) -> float:
         return so.brentq(f, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps, maxiter=100)
 
-
-
-
-
     # ----------------------------------------------------------------- output
     def to_records(self) -> list[dict[str, Any]]:
         """One record per branch point: branch, label, p, re, im, krein (0 where undefined)."""
         return [
-            {"branch": i, "label": br.label, self.param: float(p), "re": float(z.real), "im": float(z.imag), "krein": int(k or 0)}
+            {
+                "branch": i,
+                "label": br.label,
+                self.param: float(p),
+                "re": float(z.real),
+                "im": float(z.imag),
+                "krein": int(k or 0),
+            }
             for i, br in enumerate(self.branches)
             for p, z, k in zip(br.p, br.eigenvalue, br.krein)
         ]
@@ -231,10 +245,16 @@ class CampbellDiagram(DiagramAnalysis):
         """Write the branches to ``.npz`` (everything, exactly) or ``.csv`` (p, eigenvalues, Krein signs, exactly)."""
         path = Path(path)
         meta = {
-            "param": self.param, "span": list(self.span), "fixed": self.fixed,
+            "param": self.param,
+            "span": list(self.span),
+            "fixed": self.fixed,
             "branches": [
-                {"label": b.label, "status": b.status, "message": b.message,
-                 "exceptional_points": [ep.to_dict() for ep in b.exceptional_points]}
+                {
+                    "label": b.label,
+                    "status": b.status,
+                    "message": b.message,
+                    "exceptional_points": [ep.to_dict() for ep in b.exceptional_points],
+                }
                 for b in self.branches
             ],
         }
@@ -261,14 +281,17 @@ class CampbellDiagram(DiagramAnalysis):
         if path.suffix == ".npz":
             with np.load(path) as data:
                 meta = json.loads(str(data["meta"]))
-                columns = [(data[f"p{i}"], data[f"lam{i}"], data[f"u{i}"], data[f"krein{i}"]) for i in range(len(meta["branches"]))]
+                columns = [
+                    (data[f"p{i}"], data[f"lam{i}"], data[f"u{i}"], data[f"krein{i}"])
+                    for i in range(len(meta["branches"]))
+                ]
         elif path.suffix == ".csv":
             text = path.read_text().splitlines()
             comments = [line for line in text if line.startswith("#")]
             data = [line for line in text if line and not line.startswith("#")]
             # the metadata line (before the header in files written before the header came first)
             meta_line = next((c for c in comments if c.startswith(_CSV_META)), comments[0] if comments else "# {}")
-            meta = json.loads(meta_line[len(_CSV_META):] if meta_line.startswith(_CSV_META) else meta_line[2:])
+            meta = json.loads(meta_line[len(_CSV_META) :] if meta_line.startswith(_CSV_META) else meta_line[2:])
             rows = [line.split(",") for line in data[1:]]
             columns = []
             for i in range(len(meta["branches"])):
@@ -312,7 +335,9 @@ class CampbellDiagram(DiagramAnalysis):
         shown = [i for i, b in enumerate(self.branches) if frequencies == "all" or np.any(b.eigenvalue.imag >= -1e-9)]
         for i in shown:
             b = self.branches[i]
-            ax.plot(b.p, f(b.eigenvalue), color=colours[i] if colours is not None else cmap(i % 20), **{"lw": 1.2, **line})
+            ax.plot(
+                b.p, f(b.eigenvalue), color=colours[i] if colours is not None else cmap(i % 20), **{"lw": 1.2, **line}
+            )
         if marks and part == "imag":
             for c in self.crossings:
                 if c.kind == "crossing" and set(c.branches) <= set(shown):
@@ -341,17 +366,27 @@ def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, n
     lo, hi = sorted((float(br.p[j - 1]), float(br.p[j])))
     if any(lo <= e <= hi for e in eps):
         return None
-    points = [(float(br.p[k]), br.eigenvalue[k], br.eigenvector[k]) for k in range(max(0, j - 2), min(len(br.p), j + 2))]
+    points = [
+        (float(br.p[k]), br.eigenvalue[k], br.eigenvector[k]) for k in range(max(0, j - 2), min(len(br.p), j + 2))
+    ]
     points += [(float(q), lam, u) for q, lam, u in known]
     chosen: list = []
     # (points bunched much closer together than to p, a root search's last iterates, would extrapolate their noise)
     for x, lam, u in sorted(points, key=lambda point: abs(point[0] - p)):
-        if len(chosen) < 4 and x != p and all(abs(x - c[0]) > 0.1 * abs(x - p) for c in chosen) and not any(
-                min(p, x) <= e <= max(p, x) for e in eps):
+        if (
+            len(chosen) < 4
+            and x != p
+            and all(abs(x - c[0]) > 0.1 * abs(x - p) for c in chosen)
+            and not any(min(p, x) <= e <= max(p, x) for e in eps)
+        ):
             chosen.append((x, lam, u))
     nodes = np.array([c[0] for c in chosen])
-    weights = np.array([np.prod([(p - nodes[m]) / (nodes[k] - nodes[m]) for m in range(len(nodes)) if m != k])
-                        for k in range(len(nodes))])
+    weights = np.array(
+        [
+            np.prod([(p - nodes[m]) / (nodes[k] - nodes[m]) for m in range(len(nodes)) if m != k])
+            for k in range(len(nodes))
+        ]
+    )
     # sums of scaled vectors, not a matrix product: a BLAS call this small costs more in waking its threads
     return complex(sum(w * c[1] for w, c in zip(weights, chosen))), sum(w * c[2] for w, c in zip(weights, chosen))
 
@@ -403,16 +438,22 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
     if not isinstance(family, PolynomialFamily):
         raise InvalidInputError('method="eig" needs a polynomial family; use method="arclength"')
     if family.degree * family.n > _EIG_LIMIT:
-        raise InvalidInputError(f'method="eig" computes every eigenvalue: {family.degree * family.n} of them at each value '
-                                f'is too many (at most {_EIG_LIMIT}); use method="track" (with p_eval) or "arclength"')
+        raise InvalidInputError(
+            f'method="eig" computes every eigenvalue: {family.degree * family.n} of them at each value '
+            f'is too many (at most {_EIG_LIMIT}); use method="track" (with p_eval) or "arclength"'
+        )
     grid = np.linspace(span[0], span[1], 401) if p_eval is None else p_eval
     # every branch is swept (an EP's partner may lie outside the window), those in it kept; rigid-body modes not
-    lam, U, eps, failure = sweep_dense(family, param, values, grid, progress=progress,
-                                       rigid=has_rigid_body_modes(family, values), **options)
+    lam, U, eps, failure = sweep_dense(
+        family, param, values, grid, progress=progress, rigid=has_rigid_body_modes(family, values), **options
+    )
     grid = grid[: len(lam)]
     krein = krein_signs(family, param, values, grid, lam, U)
-    inside = np.ones(lam.shape[1], dtype=bool) if window is None else (
-        (lam[0].imag >= window[0]) & (lam[0].imag <= window[1]))
+    inside = (
+        np.ones(lam.shape[1], dtype=bool)
+        if window is None
+        else ((lam[0].imag >= window[0]) & (lam[0].imag <= window[1]))
+    )
     branches: list[EigenBranch] = []
     for i in np.flatnonzero(inside):
         mine = [ep for ep in eps if i in ep.branches]
@@ -522,13 +563,18 @@ def campbell(
     if not (np.isfinite(a) and np.isfinite(b)) or a == b:
         raise InvalidInputError(f"span must be two different finite numbers, got {span!r}")
     p_eval = None if p_eval is None else _checked_p_eval(p_eval, a, b)
-    if n_modes is not None and not (isinstance(n_modes, (int, np.integer)) and not isinstance(n_modes, bool) and n_modes >= 1):
+    if n_modes is not None and not (
+        isinstance(n_modes, (int, np.integer)) and not isinstance(n_modes, bool) and n_modes >= 1
+    ):
         raise InvalidInputError(f"n_modes must be a positive integer, got {n_modes!r}")
     if method == "auto":  # chosen by size: every eigenvalue of a small model, shift-invert tracking of a large one
         polynomial = isinstance(family, PolynomialFamily)
         small = polynomial and family.degree * family.n <= _EIG_LIMIT
-        method = "eig" if small and start is None and k is None else (
-            "track" if p_eval is not None and polynomial else "arclength")
+        method = (
+            "eig"
+            if small and start is None and k is None
+            else ("track" if p_eval is not None and polynomial else "arclength")
+        )
     if method not in _METHODS:
         raise InvalidInputError(f"method must be 'auto', {', '.join(map(repr, _METHODS))}, got {method!r}")
     run, accepted = _METHODS[method]
@@ -542,7 +588,9 @@ def campbell(
         window, k, shift = lowest_modes(family, values, n_modes, k_needed=method != "eig")
     if method == "eig":
         if start is not None or k is not None:
-            raise InvalidInputError('method="eig" computes every eigenvalue: select branches with window=, not k= or start=')
+            raise InvalidInputError(
+                'method="eig" computes every eigenvalue: select branches with window=, not k= or start='
+            )
         branches = run(family, param, values, (a, b), p_eval, window, **options)
     else:
         if start is None:

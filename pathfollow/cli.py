@@ -118,8 +118,16 @@ def _bratu_demo(args: argparse.Namespace) -> int:
     with warnings.catch_warnings():  # a failed branch is reported below, with the exit code
         warnings.simplefilter("ignore", PathfollowWarning)
         branch = continuation(
-            problem.F, problem.x0, 0.0, (0.0, 4.0), jac=problem.jac, events=[u_max], ds=min(0.1, args.ds_max),
-            ds_max=args.ds_max, max_steps=args.max_steps, progress=_progress(args),
+            problem.F,
+            problem.x0,
+            0.0,
+            (0.0, 4.0),
+            jac=problem.jac,
+            events=[u_max],
+            ds=min(0.1, args.ds_max),
+            ds_max=args.ds_max,
+            max_steps=args.max_steps,
+            progress=_progress(args),
         )
     print(f"Bratu u'' + p exp(u) = 0 on (0, 1), {args.n} interior nodes (h = 1/{args.n + 1})")
     print(f"status: {branch.status} - {branch.message}")
@@ -149,8 +157,9 @@ def _bratu_demo(args: argparse.Namespace) -> int:
     if branch.status not in ("stopped", "completed"):
         failures.append(f"the Bratu branch ended with status {branch.status!r}: {branch.message}")
     if not branch.points("fold"):
-        failures.append("no fold was found on the branch (it should lie near p = 3.51); "
-                        "raise --max-steps or lower --ds-max")
+        failures.append(
+            "no fold was found on the branch (it should lie near p = 3.51); raise --max-steps or lower --ds-max"
+        )
     return _failed("demo", failures)
 
 
@@ -212,7 +221,9 @@ def campbell_command(args: argparse.Namespace) -> int:
     spec, family, fixed = _model(args.model, args.set, plane_free=False)
     param = args.param or spec["plane"][0]
     if param not in family.params:
-        raise _UsageError(f"unknown parameter {param!r} for {args.model}; its parameters are {', '.join(family.params)}")
+        raise _UsageError(
+            f"unknown parameter {param!r} for {args.model}; its parameters are {', '.join(family.params)}"
+        )
     if param in fixed:
         raise _UsageError(
             f"--set {param}={fixed[param]:g} sets the swept parameter {param!r}; choose its range with --span A:B "
@@ -225,8 +236,9 @@ def campbell_command(args: argparse.Namespace) -> int:
     if suffix not in (".png", ".csv", ".npz"):
         raise _UsageError(f"--out must end in .png, .csv or .npz, got {args.out!r}")
     _output_file(args.out, "--out")
-    cd = campbell(family, param, span, fixed, p_eval=np.linspace(span[0], span[1], args.points),
-                  progress=_progress(args))
+    cd = campbell(
+        family, param, span, fixed, p_eval=np.linspace(span[0], span[1], args.points), progress=_progress(args)
+    )
     if suffix == ".png":
         cd.plot().savefig(args.out, dpi=150)
     else:
@@ -234,11 +246,15 @@ def campbell_command(args: argparse.Namespace) -> int:
     print(f"{len(cd.branches)} branches over {param} in [{span[0]:g}, {span[1]:g}] with {fixed}: {args.out}")
     for c in cd.crossings:
         if c.kind == "crossing":
-            print(f"  DP  {param} = {c.p:.10f}  lambda = {c.eigenvalue:.10f}  branches {c.branches}  {c.signature or ''}")
+            print(
+                f"  DP  {param} = {c.p:.10f}  lambda = {c.eigenvalue:.10f}  branches {c.branches}  {c.signature or ''}"
+            )
     for e in cd.stability_events:
         print(f"  {e.kind:<10}{param} = {e.p:.10f}  lambda = {e.eigenvalue:.10f}  branch {e.branch}")
-    return _failed("campbell", [f"{br.label} ended with status {br.status!r}: {br.message}"
-                                for br in cd.branches if br.status != "completed"])
+    return _failed(
+        "campbell",
+        [f"{br.label} ended with status {br.status!r}: {br.message}" for br in cd.branches if br.status != "completed"],
+    )
 
 
 _TEXTBOOK = {f"friswell-5.9.{k}": f"friswell_5_9_{k}" for k in range(1, 6)}
@@ -283,20 +299,25 @@ def rotor_command(args: argparse.Namespace) -> int:
     speeds = to_rad_per_s(np.linspace(a, b, args.points), args.speed_unit)
     cd = campbell(family, "Omega", (speeds[0], speeds[-1]), p_eval=speeds, n_modes=args.modes, progress=_progress(args))
     if suffix == ".png":
-        plot_rotor_campbell(cd, speed=args.speed_unit, frequency=args.frequency_unit, whirl=pairs,
-                            harmonics=harmonics).savefig(args.out, dpi=150)
+        plot_rotor_campbell(
+            cd, speed=args.speed_unit, frequency=args.frequency_unit, whirl=pairs, harmonics=harmonics
+        ).savefig(args.out, dpi=150)
     else:
         cd.save(args.out)
     f, s = args.frequency_unit, args.speed_unit
     print(f"{len(cd.branches)} modes of {args.model} over {a:g}-{b:g} {s}: {args.out}")
     for i, br in enumerate(cd.branches):
         whirl = f"  {br.whirl(pairs)[-1]:<8}" if pairs is not None else ""
-        print(f"  mode {i}: {from_rad_per_s(br.frequency[0], f):.6g} -> {from_rad_per_s(br.frequency[-1], f):.6g} {f}"
-              f"{whirl}  log dec {br.log_decrement[-1]:.4g}")
+        print(
+            f"  mode {i}: {from_rad_per_s(br.frequency[0], f):.6g} -> {from_rad_per_s(br.frequency[-1], f):.6g} {f}"
+            f"{whirl}  log dec {br.log_decrement[-1]:.4g}"
+        )
     for c in cd.critical_speeds(harmonics):
         print(f"  critical speed {c.harmonic:g}x: {from_rad_per_s(c.p, s):.6g} {s} (mode {c.branch})")
-    return _failed("rotor", [f"{br.label} ended with status {br.status!r}: {br.message}"
-                             for br in cd.branches if br.status != "completed"])
+    return _failed(
+        "rotor",
+        [f"{br.label} ended with status {br.status!r}: {br.message}" for br in cd.branches if br.status != "completed"],
+    )
 
 
 def _ep_failures(found, plane) -> list[str]:
@@ -304,11 +325,16 @@ def _ep_failures(found, plane) -> list[str]:
     (flagged EPs, converged but with no parent DP in the window, are listed as a warning, not a failure)."""
     where = lambda ep: ", ".join(f"{k} = {ep.params[k]:.8g}" for k in plane)
     out = [f"EP at {where(ep)} has status {ep.status!r}: {ep.message}" for ep in found if ep.status != "converged"]
-    out += [f"DP at {where(dp)}, lambda = {dp.eigenvalue:.8g}: {dp.status}: {dp.message}"
-            for dp in found.diabolical_points if dp.status not in ("ok", "no_ep_predicted")]
+    out += [
+        f"DP at {where(dp)}, lambda = {dp.eigenvalue:.8g}: {dp.status}: {dp.message}"
+        for dp in found.diabolical_points
+        if dp.status not in ("ok", "no_ep_predicted")
+    ]
     for ep in found.flagged:
-        print(f"pathfollow: warning: EP at {where(ep)} is flagged (no parent DP in the window): {ep.message}",
-              file=sys.stderr)
+        print(
+            f"pathfollow: warning: EP at {where(ep)} is flagged (no parent DP in the window): {ep.message}",
+            file=sys.stderr,
+        )
     return out
 
 
@@ -325,7 +351,9 @@ def _graph_failures(g, prefix: str = "") -> list[str]:
             print(f"pathfollow: warning: {prefix}{node} is flagged (no parent DP in the window)", file=sys.stderr)
     for u, v, key, a in g.edges(keys=True, data=True):
         if "status" in a and a["status"] not in ("completed", "dp", "closed"):
-            out.append(f"{prefix}{a.get('kind', key)} {u} -> {v} ended with status {a['status']!r}: {a.get('message', '')}")
+            out.append(
+                f"{prefix}{a.get('kind', key)} {u} -> {v} ended with status {a['status']!r}: {a.get('message', '')}"
+            )
     return out
 
 
@@ -337,20 +365,47 @@ def eps_command(args: argparse.Namespace) -> int:
     found = find_eps(family, spec["plane"], fixed, _window(spec, args), progress=_progress(args))
     failures = _ep_failures(found, spec["plane"])
     records = [
-        {"params": ep.params, "eigenvalue": [ep.eigenvalue.real, ep.eigenvalue.imag], "residual": ep.residual,
-         "iterations": ep.iterations, "found_by": ep.found_by, "status": ep.status,
-         "parent": None if ep.parent is None else {"params": ep.parent.params, "eigenvalue": [ep.parent.eigenvalue.real, ep.parent.eigenvalue.imag]}}
+        {
+            "params": ep.params,
+            "eigenvalue": [ep.eigenvalue.real, ep.eigenvalue.imag],
+            "residual": ep.residual,
+            "iterations": ep.iterations,
+            "found_by": ep.found_by,
+            "status": ep.status,
+            "parent": None
+            if ep.parent is None
+            else {"params": ep.parent.params, "eigenvalue": [ep.parent.eigenvalue.real, ep.parent.eigenvalue.imag]},
+        }
         for ep in [*found, *found.flagged]
     ]
     if args.json:
-        print(json.dumps({"model": args.model, "plane": list(spec["plane"]), "fixed": fixed, "eps": records,
-                          "dps_without_eps": [{"params": dp.params, "note": dp.note} for dp in found.diabolical_points if dp.note]}, indent=1))
+        print(
+            json.dumps(
+                {
+                    "model": args.model,
+                    "plane": list(spec["plane"]),
+                    "fixed": fixed,
+                    "eps": records,
+                    "dps_without_eps": [
+                        {"params": dp.params, "note": dp.note} for dp in found.diabolical_points if dp.note
+                    ],
+                },
+                indent=1,
+            )
+        )
         return _failed("eps", failures)
     x, y = spec["plane"]
     print(f"{len(found)} EPs ({len(found.flagged)} flagged) of {args.model} in ({x}, {y}) with {fixed}")
     for ep in [*found, *found.flagged]:
-        parent = "flagged" if ep.parent is None else f"from DP at {x} = {ep.parent.params[x]:.8f}, {ep.parent.eigenvalue:.8f}"
-        print(f"  {x} = {ep.params[x]:>13.9f}  {y} = {ep.params[y]:>13.9f}  lambda = {ep.eigenvalue:.9f}  residual {ep.residual:.1e}  {parent}")
+        parent = (
+            "flagged"
+            if ep.parent is None
+            else f"from DP at {x} = {ep.parent.params[x]:.8f}, {ep.parent.eigenvalue:.8f}"
+        )
+        print(
+            f"  {x} = {ep.params[x]:>13.9f}  {y} = {ep.params[y]:>13.9f}  lambda = {ep.eigenvalue:.9f}  residual "
+            f"{ep.residual:.1e}  {parent}"
+        )
     return _failed("eps", failures)
 
 
@@ -366,7 +421,9 @@ def boundary_command(args: argparse.Namespace) -> int:
     spec, family, given = _model(args.model, args.set, plane_free=False)
     plane = tuple(v.strip() for v in args.plane.split(","))
     if len(plane) != 2 or any(k not in family.params for k in plane) or plane[0] == plane[1]:
-        raise _UsageError(f"--plane takes two different parameters of {args.model} ({', '.join(family.params)}), got {args.plane!r}")
+        raise _UsageError(
+            f"--plane takes two different parameters of {args.model} ({', '.join(family.params)}), got {args.plane!r}"
+        )
     if any(k in given for k in plane):
         raise _UsageError(f"--set names a parameter of the plane {plane}; give its range with --range NAME=A:B")
     fixed = {**{k: v for k, v in spec["fixed"].items() if k not in plane}, **given}
@@ -385,15 +442,38 @@ def boundary_command(args: argparse.Namespace) -> int:
         raise _UsageError(f"--grid takes NX,NY (two integers), got {args.grid!r}") from None
     sb = stability_boundary(family, plane, fixed, window, grid=(gx, gy), progress=_progress(args))
     if suffix == ".json":
-        record = lambda q: {"kind": q.kind, "params": q.params, "eigenvalue": [q.eigenvalue.real, q.eigenvalue.imag],
-                            "exact": q.exact}
-        Path(args.output).write_text(json.dumps({
-            "model": args.model, "plane": list(plane), "fixed": fixed, "window": {k: list(v) for k, v in window.items()},
-            "status": sb.status, "message": sb.message,
-            "curves": [{"kind": c.kind, "mode": c.mode, "status": c.status, "message": c.message,
-                        "params": {k: v.tolist() for k, v in c.params.items()}, "omega": c.eigenvalue.imag.tolist(),
-                        "special_points": [record(q) for q in c.special_points]} for c in sb.curves]},
-            default=float, indent=1))
+        record = lambda q: {
+            "kind": q.kind,
+            "params": q.params,
+            "eigenvalue": [q.eigenvalue.real, q.eigenvalue.imag],
+            "exact": q.exact,
+        }
+        Path(args.output).write_text(
+            json.dumps(
+                {
+                    "model": args.model,
+                    "plane": list(plane),
+                    "fixed": fixed,
+                    "window": {k: list(v) for k, v in window.items()},
+                    "status": sb.status,
+                    "message": sb.message,
+                    "curves": [
+                        {
+                            "kind": c.kind,
+                            "mode": c.mode,
+                            "status": c.status,
+                            "message": c.message,
+                            "params": {k: v.tolist() for k, v in c.params.items()},
+                            "omega": c.eigenvalue.imag.tolist(),
+                            "special_points": [record(q) for q in c.special_points],
+                        }
+                        for c in sb.curves
+                    ],
+                },
+                default=float,
+                indent=1,
+            )
+        )
     else:
         import matplotlib
 
@@ -406,8 +486,10 @@ def boundary_command(args: argparse.Namespace) -> int:
         matplotlib.pyplot.close(ax.figure)
     kinds = [c.kind for c in sb.curves]
     eps = sum(len(c.points("exceptional_point")) for c in sb.curves)
-    print(f"{kinds.count('flutter')} flutter and {kinds.count('divergence')} divergence curves, {eps} EP(s) on them: "
-          f"{args.output}")
+    print(
+        f"{kinds.count('flutter')} flutter and {kinds.count('divergence')} divergence curves, {eps} EP(s) on them: "
+        f"{args.output}"
+    )
     return _failed("boundary", [] if sb.success else [sb.message])
 
 
@@ -421,8 +503,9 @@ def graph_command(args: argparse.Namespace) -> int:
     _output_file(args.output, "-o")
     spec, family, fixed = _model(args.model, args.set, plane_free=True)
     window = _window(spec, args)
-    g = singularity_graph(family, spec["plane"], fixed, window, labels=spec["labels"], cuts=not args.no_cuts,
-                          progress=_progress(args))
+    g = singularity_graph(
+        family, spec["plane"], fixed, window, labels=spec["labels"], cuts=not args.no_cuts, progress=_progress(args)
+    )
     write_graph(g, args.output)
     kinds = [a["kind"] for _, a in g.nodes(data=True)]
     print(f"{kinds.count('DP')} DPs, {kinds.count('EP')} EPs, {g.number_of_edges()} edges: {args.output}")
@@ -451,14 +534,23 @@ def reproduce(args: argparse.Namespace) -> int:
         raise _UsageError(f"--out {args.out!r}: the directory {str(out.parent)!r} does not exist; create it first")
     out.mkdir(exist_ok=True)
     graphs, failures = {}, []
-    for name, spec in progress_bar(paper.MODELS.items(), desc="singularity graphs", progress=_progress(args),
-                                   total=len(paper.MODELS)):
-        graphs[name] = singularity_graph(spec["family"](), spec["plane"], spec["fixed"], spec["window"], labels=spec["labels"],
-                                         progress=_progress(args))
+    for name, spec in progress_bar(
+        paper.MODELS.items(), desc="singularity graphs", progress=_progress(args), total=len(paper.MODELS)
+    ):
+        graphs[name] = singularity_graph(
+            spec["family"](),
+            spec["plane"],
+            spec["fixed"],
+            spec["window"],
+            labels=spec["labels"],
+            progress=_progress(args),
+        )
         failures += _graph_failures(graphs[name], prefix=f"{name}: ")
         for suffix in (".graphml", ".json"):
             write_graph(graphs[name], out / f"{name}_graph{suffix}")
-    for stem, figure in progress_bar(paper.FIGURES.items(), desc="figures", progress=_progress(args), total=len(paper.FIGURES)):
+    for stem, figure in progress_bar(
+        paper.FIGURES.items(), desc="figures", progress=_progress(args), total=len(paper.FIGURES)
+    ):
         fig, _ = figure(graph=graphs["string"]) if stem in ("fig5_string", "fig7_complex_plane") else figure()
         fig.savefig(out / f"{stem}.png", dpi=args.dpi)
         plt.close(fig)
@@ -488,19 +580,28 @@ def _parser() -> argparse.ArgumentParser:
 def _add_demo(sub) -> None:
     """``demo``: the Bratu fold, or a model's Hopf points and codimension-two curves."""
     p_demo = sub.add_parser(
-        "demo", help="continue the 1-D Bratu problem through its fold (or, with --model, a Hopf/fold example)",
+        "demo",
+        help="continue the 1-D Bratu problem through its fold (or, with --model, a Hopf/fold example)",
         description="Without --model: the 1-D Bratu problem through its fold. --model brusselator, lorenz or "
-                    "catalytic: an equilibrium branch with its stability, its Hopf points (frequency, first Lyapunov "
-                    "coefficient l1) and folds, the Hopf (and fold) curve in a second parameter and its "
-                    "codimension-two points, each beside a closed form or MatCont's published value.")
-    p_demo.add_argument("--model", choices=["bratu", "brusselator", "lorenz", "catalytic"], default="bratu",
-                        help="bratu (default): a fold; brusselator: a supercritical Hopf point and its curve B = 1 + A^2; "
-                             "lorenz: a subcritical Hopf point and its curve in (r, b); catalytic: folds, Hopf points, "
-                             "a cusp, Bogdanov-Takens and Bautin points (MatCont's tutorial model)")
+        "catalytic: an equilibrium branch with its stability, its Hopf points (frequency, first Lyapunov "
+        "coefficient l1) and folds, the Hopf (and fold) curve in a second parameter and its "
+        "codimension-two points, each beside a closed form or MatCont's published value.",
+    )
+    p_demo.add_argument(
+        "--model",
+        choices=["bratu", "brusselator", "lorenz", "catalytic"],
+        default="bratu",
+        help="bratu (default): a fold; brusselator: a supercritical Hopf point and its curve B = 1 + A^2; "
+        "lorenz: a subcritical Hopf point and its curve in (r, b); catalytic: folds, Hopf points, "
+        "a cusp, Bogdanov-Takens and Bautin points (MatCont's tutorial model)",
+    )
     p_demo.add_argument("--n", type=int, help="interior nodes (Bratu; default 200)")
     p_demo.add_argument("--u-max", type=float, help="stop where max u reaches this (Bratu; default 6)")
-    p_demo.add_argument("--max-steps", type=int, help="step budget (Bratu: default 500; other models: per branch "
-                                                      "and curve, default the model's)")
+    p_demo.add_argument(
+        "--max-steps",
+        type=int,
+        help="step budget (Bratu: default 500; other models: per branch and curve, default the model's)",
+    )
     p_demo.add_argument("--ds-max", type=float, help="largest step (Bratu; default 0.5)")
     p_demo.add_argument("--save", metavar="FILE", help="write the branch to FILE (.npz or .json)")
     p_demo.add_argument("-o", "--output", metavar="FILE", help="a figure of the branch (and curves) as PNG")
@@ -508,18 +609,26 @@ def _add_demo(sub) -> None:
     p_demo.set_defaults(run=demo)
 
 
-
 def _add_rotor(sub) -> None:
     """``rotor``: an FE rotor's Campbell diagram in engineering units."""
-    p_rot = sub.add_parser("rotor", help="an FE rotor's Campbell diagram in engineering units (PNG, CSV or NPZ)",
-                           description=rotor_command.__doc__)
+    p_rot = sub.add_parser(
+        "rotor",
+        help="an FE rotor's Campbell diagram in engineering units (PNG, CSV or NPZ)",
+        description=rotor_command.__doc__,
+    )
     p_rot.add_argument("model", help=f"a textbook rotor ({', '.join(_TEXTBOOK)}) or a matrix file (.npz, .mat, .mtx)")
     p_rot.add_argument("--span", default="0:4000", metavar="A:B", help="the speed range (default 0:4000)")
-    p_rot.add_argument("--speed-unit", choices=["rpm", "rad/s", "Hz"], default="rpm", help="of --span and the plot (default rpm)")
-    p_rot.add_argument("--frequency-unit", choices=["Hz", "rad/s", "rpm"], default="Hz", help="of the output (default Hz)")
+    p_rot.add_argument(
+        "--speed-unit", choices=["rpm", "rad/s", "Hz"], default="rpm", help="of --span and the plot (default rpm)"
+    )
+    p_rot.add_argument(
+        "--frequency-unit", choices=["Hz", "rad/s", "rpm"], default="Hz", help="of the output (default Hz)"
+    )
     p_rot.add_argument("--modes", type=int, default=8, help="the lowest modes by frequency at the start (default 8)")
     p_rot.add_argument("--points", type=int, default=101, help="output speeds (default 101)")
-    p_rot.add_argument("--harmonics", default="1", metavar="H,...", help="excitation orders for critical speeds (default 1)")
+    p_rot.add_argument(
+        "--harmonics", default="1", metavar="H,...", help="excitation orders for critical speeds (default 1)"
+    )
     p_rot.add_argument("--elements", type=int, help="shaft elements of a textbook rotor (default 6)")
     p_rot.add_argument("--out", required=True, metavar="FILE", help="campbell.png, campbell.csv or campbell.npz")
     p_rot.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -528,8 +637,12 @@ def _add_rotor(sub) -> None:
 
 def _add_model_commands(sub) -> None:
     """``reproduce`` and the commands on a model of the paper (``campbell``, ``boundary``, ``eps``, ``graph``)."""
-    p_rep = sub.add_parser("reproduce", help="every figure of the paper (PNG), a singularity graph per model, a table of DPs and EPs")
-    p_rep.add_argument("--out", default="pathfollow-figures", metavar="DIR", help="output directory (default pathfollow-figures)")
+    p_rep = sub.add_parser(
+        "reproduce", help="every figure of the paper (PNG), a singularity graph per model, a table of DPs and EPs"
+    )
+    p_rep.add_argument(
+        "--out", default="pathfollow-figures", metavar="DIR", help="output directory (default pathfollow-figures)"
+    )
     p_rep.add_argument("--dpi", type=int, default=120, help="figure resolution (default 120)")
     p_rep.add_argument("--quiet", action="store_true", help="no progress bars")
     p_rep.set_defaults(run=reproduce)
@@ -537,25 +650,37 @@ def _add_model_commands(sub) -> None:
     def model_parser(name, help_text, run):
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.add_argument("model", help="rotor6, shaft or string")
-        p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a parameter value (repeatable)")
+        p.add_argument(
+            "--set", action="append", default=[], metavar="NAME=VALUE", help="a parameter value (repeatable)"
+        )
         p.add_argument("--quiet", action="store_true", help="no progress bars")
         p.set_defaults(run=run)
         return p
 
-    p_cd = model_parser("campbell", "a Campbell diagram of a model (PNG, or CSV/NPZ with every value exactly)", campbell_command)
+    p_cd = model_parser(
+        "campbell", "a Campbell diagram of a model (PNG, or CSV/NPZ with every value exactly)", campbell_command
+    )
     p_cd.add_argument("--param", help="the swept parameter (default the model's speed, Omega)")
     p_cd.add_argument("--span", metavar="A:B", help="its range (default the model's window)")
     p_cd.add_argument("--points", type=int, default=201, help="output values (default 201)")
     p_cd.add_argument("--out", required=True, metavar="FILE", help="campbell.png, campbell.csv or campbell.npz")
-    p_sb = model_parser("boundary", "the stability boundary of a model in a parameter plane (PNG or JSON)",
-                        boundary_command)
+    p_sb = model_parser(
+        "boundary", "the stability boundary of a model in a parameter plane (PNG or JSON)", boundary_command
+    )
     p_sb.add_argument("--plane", required=True, metavar="P,Q", help="the two parameters, e.g. Omega,kappa")
-    p_sb.add_argument("--range", action="append", default=[], metavar="NAME=A:B",
-                      help="the window's range of a plane parameter (repeatable; the speed defaults to the model's)")
+    p_sb.add_argument(
+        "--range",
+        action="append",
+        default=[],
+        metavar="NAME=A:B",
+        help="the window's range of a plane parameter (repeatable; the speed defaults to the model's)",
+    )
     p_sb.add_argument("--grid", default="41,21", metavar="NX,NY", help="sampling grid (default 41,21)")
     p_sb.add_argument("-o", "--output", required=True, metavar="FILE", help="boundary.png or boundary.json")
-    for name, help_text, run in (("eps", "the EPs of a model and their parent DPs", eps_command),
-                                 ("graph", "the singularity graph of a model (GraphML or JSON by suffix)", graph_command)):
+    for name, help_text, run in (
+        ("eps", "the EPs of a model and their parent DPs", eps_command),
+        ("graph", "the singularity graph of a model (GraphML or JSON by suffix)", graph_command),
+    ):
         p = model_parser(name, help_text, run)
         p.add_argument("--window", metavar="A:B", help="the range of the plane's first parameter for the DPs")
         p.add_argument("--frequency", metavar="F0:F1", help="the frequency range (Im lambda) for the DPs")

@@ -32,9 +32,10 @@ re-locating its points by bisection on the eigenvalues.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import scipy.optimize as so
@@ -46,8 +47,14 @@ from .continuation import Continuation, Event, _warn_if_failed, continuation
 from .derivatives import Derivatives
 from .errors import InvalidInputError, PathfollowError
 from .linalg import Factorization
-from .normalforms import (bogdanov_takens_coefficients, cusp_coefficient, double_hopf_coefficients, first_lyapunov,
-                          second_lyapunov, zero_hopf_coefficients)
+from .normalforms import (
+    bogdanov_takens_coefficients,
+    cusp_coefficient,
+    double_hopf_coefficients,
+    first_lyapunov,
+    second_lyapunov,
+    zero_hopf_coefficients,
+)
 from .results import Result, record
 from .stability import critical_eigenvalues, eigenvectors, newton, pair_crossing_test, real_crossing_test
 
@@ -150,17 +157,31 @@ class BifurcationCurve(Result):
         for q in self.special_points:
             counts[q.kind] = counts.get(q.kind, 0) + 1
         special = ", ".join(f"{k}: {v}" for k, v in counts.items()) or "none"
-        return (f"BifurcationCurve({self.kind!r}, status={self.status!r}, {len(self)} points, "
-                f"q in [{np.min(self.q):.6g}, {np.max(self.q):.6g}], special points: {special})")
+        return (
+            f"BifurcationCurve({self.kind!r}, status={self.status!r}, {len(self)} points, "
+            f"q in [{np.min(self.q):.6g}, {np.max(self.q):.6g}], special points: {special})"
+        )
 
     def save(self, path: str | Path) -> None:
         """Write the curve (``.npz`` or ``.json``); :meth:`load` reads it back exactly."""
-        records = [SpecialPoint(c.kind, c.q, np.r_[c.x, self.branch.x[c.index, self.n :]], c.index, c.status,
-                                (c.q, c.q), self.branch.tangent[c.index], dict(c.data)) for c in self.special_points]
+        records = [
+            SpecialPoint(
+                c.kind,
+                c.q,
+                np.r_[c.x, self.branch.x[c.index, self.n :]],
+                c.index,
+                c.status,
+                (c.q, c.q),
+                self.branch.tangent[c.index],
+                dict(c.data),
+            )
+            for c in self.special_points
+        ]
         b = self.branch
         stats = {**b.stats, "curve": self.kind, "n": self.n}
-        Branch(b.p, b.x, b.s, b.ds, b.newton_iterations, b.residual, b.tangent, None, records, b.status, b.message,
-               stats).save(path)
+        Branch(
+            b.p, b.x, b.s, b.ds, b.newton_iterations, b.residual, b.tangent, None, records, b.status, b.message, stats
+        ).save(path)
 
     @classmethod
     def load(cls, path: str | Path) -> BifurcationCurve:
@@ -168,8 +189,9 @@ class BifurcationCurve(Result):
         kind, n = b.stats.get("curve"), b.stats.get("n")
         if kind not in ("fold", "hopf") or not isinstance(n, int):
             raise InvalidInputError(f"{str(path)!r} holds a branch, not a fold or Hopf curve")
-        points = [CurvePoint(r.kind, float(r.x[n]), r.p, r.x[:n], r.index, r.status, dict(r.data))
-                  for r in b.special_points]
+        points = [
+            CurvePoint(r.kind, float(r.x[n]), r.p, r.x[:n], r.index, r.status, dict(r.data)) for r in b.special_points
+        ]
         return cls(kind, b, n, points)
 
     def plot(self, ax=None, **line_kwargs):
@@ -259,16 +281,18 @@ class _Tracker:
 
     def evaluation(self, y, q):
         """The :class:`~pathfollow.augmented.Evaluation` at ``(y, q)`` with the current borders."""
-        return self._cached("evaluation", self._with_borders(y, q),
-                            lambda: self.aug.evaluate(np.asarray(y, float), self.P(q)))
+        return self._cached(
+            "evaluation", self._with_borders(y, q), lambda: self.aug.evaluate(np.asarray(y, float), self.P(q))
+        )
 
     def residual(self, y, q):
         return self.aug.residual_of(self.evaluation(y, q))
 
     def jacobian(self, y, q):
         """``(J_y, J_q)``: ``J_y`` structured (it solves the engine's bordered matrices with ``M``'s LU)."""
-        J, Jq = self._cached("jacobian", self._with_borders(y, q),
-                             lambda: self.aug.linearization(self.evaluation(y, q), (1,)))
+        J, Jq = self._cached(
+            "jacobian", self._with_borders(y, q), lambda: self.aug.linearization(self.evaluation(y, q), (1,))
+        )
         return J, Jq.ravel()
 
     def state(self, y, q):
@@ -284,11 +308,13 @@ class _Tracker:
         critical eigenvalue (``0`` on a fold curve, ``i omega`` on a Hopf curve), not on it, where ``A - s I``
         is singular and the other eigenvalues would lose their accuracy (see
         :func:`~pathfollow.stability.critical_eigenvalues`)."""
+
         def compute():
             omega = self.state(y, q)[2]
             beside = 1e-4 * (1.0 + abs(omega))
             shifts = (beside, 1j * omega + beside) if self.kind == "hopf" else (beside,)
             return critical_eigenvalues(self.A(y, q), self.k_eig, shifts, zero=False)
+
         return self._cached("eig", self._key(y, q), compute)
 
     def unit_null_vectors(self, y, q):
@@ -302,13 +328,18 @@ class _Tracker:
                 return 0.0
             v, w = self.unit_null_vectors(y, q)
             A = self.A(y, q)
-            return first_lyapunov(self.derivs, x, P, abs(omega), A, v, w) if omega > 0 else \
-                first_lyapunov(self.derivs, x, P, -omega, A, v.conj(), w.conj())
+            return (
+                first_lyapunov(self.derivs, x, P, abs(omega), A, v, w)
+                if omega > 0
+                else first_lyapunov(self.derivs, x, P, -omega, A, v.conj(), w.conj())
+            )
+
         return self._cached("l1", self._key(y, q), compute)
 
     # test functions, each a function of the engine's (y, q)
     def events(self) -> list[Event]:
         if self.kind == "fold":
+
             def cusp(y, q):
                 x, P, _ = self.state(y, q)
                 v, w = self.unit_null_vectors(y, q)
@@ -321,8 +352,11 @@ class _Tracker:
             def fold_zero_hopf(y, q):  # a pair of the other eigenvalues crosses the axis
                 return pair_crossing_test(_others(self.eigenvalues(y, q), [0.0]))
 
-            return [Event(cusp), Event(fold_bogdanov_takens, name="bogdanov_takens"),
-                    Event(fold_zero_hopf, name="zero_hopf")]
+            return [
+                Event(cusp),
+                Event(fold_bogdanov_takens, name="bogdanov_takens"),
+                Event(fold_zero_hopf, name="zero_hopf"),
+            ]
 
         def bautin(y, q):
             # l1 has poles where F_x is singular (zero-Hopf, Bogdanov-Takens) and is 0/0 past a BT point, where
@@ -373,14 +407,22 @@ class _Tracker:
                 v, w = v.conj(), w.conj()
             if kind == "zero_hopf":
                 w_hopf = abs(omega) if self.kind == "hopf" else abs(z.imag)
-                zero, hopf = ((v.real, w.real), eigenvectors(A, 1j * w_hopf)) if self.kind == "fold" else \
-                    (tuple(np.real(u) for u in eigenvectors(A, 0.0)), (v, w))
-                return {"frequency": w_hopf, **zero_hopf_coefficients(self.derivs, x, P, A, zero[0], zero[1], w_hopf,
-                                                                      hopf[0], hopf[1])}
+                zero, hopf = (
+                    ((v.real, w.real), eigenvectors(A, 1j * w_hopf))
+                    if self.kind == "fold"
+                    else (tuple(np.real(u) for u in eigenvectors(A, 0.0)), (v, w))
+                )
+                return {
+                    "frequency": w_hopf,
+                    **zero_hopf_coefficients(self.derivs, x, P, A, zero[0], zero[1], w_hopf, hopf[0], hopf[1]),
+                }
             w2 = abs(z.imag)
             second = eigenvectors(A, 1j * w2)
-            return {"frequency_1": abs(omega), "frequency_2": w2, **double_hopf_coefficients(
-                self.derivs, x, P, A, [(abs(omega), v, w), (w2, second[0], second[1])])}
+            return {
+                "frequency_1": abs(omega),
+                "frequency_2": w2,
+                **double_hopf_coefficients(self.derivs, x, P, A, [(abs(omega), v, w), (w2, second[0], second[1])]),
+            }
         v, w = self.unit_null_vectors(y, q)
         if kind == "cusp":
             return {"c": cusp_coefficient(self.derivs, x, P, A, v.real, w.real)}
@@ -411,8 +453,17 @@ def _run(tracker: _Tracker, y0: np.ndarray, q0: float, q_span, settings: dict) -
     """
     settings = {**settings, "detect_folds": False, "detect_branch_points": False}
     made, bordered, kept = Factorization.made, tracker.aug.n_lu, tracker.aug.kept.n_lu
-    cont = Continuation(tracker.residual, y0, q0, q_span, jac=tracker.jacobian, events=tracker.events(),
-                        callback=tracker.refresh, step_check=tracker.step_check, **settings)
+    cont = Continuation(
+        tracker.residual,
+        y0,
+        q0,
+        q_span,
+        jac=tracker.jacobian,
+        events=tracker.events(),
+        callback=tracker.refresh,
+        step_check=tracker.step_check,
+        **settings,
+    )
     branch = cont.run()
     n = tracker.n
     points = []
@@ -433,8 +484,17 @@ def _run(tracker: _Tracker, y0: np.ndarray, q0: float, q_span, settings: dict) -
         if abs(omega[-1]) <= 1e-3 * np.max(np.abs(omega)):  # the step control gave up as omega -> 0: a BT point
             y, q, status = _bt_on_fold_curve(tracker, branch.x[-1], branch.p[-1])
             if status == "located":
-                points.append(CurvePoint("bogdanov_takens", float(y[n]), q, y[:n].copy(), len(branch) - 1, status,
-                                         tracker.confirm("bogdanov_takens", y, q) or {}))
+                points.append(
+                    CurvePoint(
+                        "bogdanov_takens",
+                        float(y[n]),
+                        q,
+                        y[:n].copy(),
+                        len(branch) - 1,
+                        status,
+                        tracker.confirm("bogdanov_takens", y, q) or {},
+                    )
+                )
                 branch.status = "stopped"
                 branch.message = f"the Hopf curve ends at a Bogdanov-Takens point (omega -> 0) at q = {q:.12g}"
     counts = {
@@ -442,8 +502,9 @@ def _run(tracker: _Tracker, y0: np.ndarray, q0: float, q_span, settings: dict) -
         "factorizations_bordered": tracker.aug.n_lu - bordered,
         "factorizations_jacobian": tracker.aug.kept.n_lu - kept + cont.corrector.n_factorizations,
     }
-    counts["factorizations_tests"] = counts["factorizations"] - counts["factorizations_bordered"] - counts[
-        "factorizations_jacobian"]
+    counts["factorizations_tests"] = (
+        counts["factorizations"] - counts["factorizations_bordered"] - counts["factorizations_jacobian"]
+    )
     if tracker.kind == "hopf":
         counts["gmres_iterations"] = tracker.aug.kept.iterations
     branch.stats.update(counts)
@@ -491,7 +552,9 @@ def _checked_start(F, point, q0, kind: str) -> tuple[np.ndarray, float]:
     if not callable(F):
         raise InvalidInputError(f"F must be a callable F(x, p, q), got {type(F).__name__}")
     if not isinstance(point, (SpecialPoint, CurvePoint)):
-        raise InvalidInputError(f"point must be a special point of a branch (branch.points({kind!r})[0]), got {point!r:.80}")
+        raise InvalidInputError(
+            f"point must be a special point of a branch (branch.points({kind!r})[0]), got {point!r:.80}"
+        )
     try:
         q0 = float(q0)
     except (TypeError, ValueError) as exc:
@@ -503,8 +566,9 @@ def _checked_start(F, point, q0, kind: str) -> tuple[np.ndarray, float]:
 # solves) are small, and a second thread only spins (the Brusselator grid's Hopf curve at 2000 unknowns took
 # 4.2 s with two threads, 1.3 s with one, on two cores with one of them busy)
 @threadpool_limits.wrap(limits=1, user_api="blas")
-def track_fold(F: Callable, point: SpecialPoint, q_span: tuple[float, float], *, q0: float, **settings: Any
-               ) -> BifurcationCurve:
+def track_fold(
+    F: Callable, point: SpecialPoint, q_span: tuple[float, float], *, q0: float, **settings: Any
+) -> BifurcationCurve:
     """Continue a fold of the equilibria of ``x' = F(x, p, q)`` in ``(p, q)``.
 
     Parameters
@@ -555,8 +619,9 @@ def track_fold(F: Callable, point: SpecialPoint, q_span: tuple[float, float], *,
 
 
 @threadpool_limits.wrap(limits=1, user_api="blas")
-def track_hopf(F: Callable, point, q_span: tuple[float, float], *, q0: float | None = None, **settings: Any
-               ) -> BifurcationCurve:
+def track_hopf(
+    F: Callable, point, q_span: tuple[float, float], *, q0: float | None = None, **settings: Any
+) -> BifurcationCurve:
     """Continue a Hopf point of the equilibria of ``x' = F(x, p, q)`` in ``(p, q)``.
 
     Parameters
@@ -586,7 +651,8 @@ def track_hopf(F: Callable, point, q_span: tuple[float, float], *, q0: float | N
     >>> import numpy as np
     >>> import pathfollow as pf
     >>> from problems import brusselator
-    >>> br = pf.continuation(lambda x, B: brusselator.ode(x, B, 1.0), [1.0, 1.0], 1.0, (1.0, 3.0), stability=True, ds=0.05)
+    >>> br = pf.continuation(lambda x, B: brusselator.ode(x, B, 1.0), [1.0, 1.0], 1.0, (1.0, 3.0), stability=True,
+    ...                      ds=0.05)
     >>> hopf = br.points("hopf")[0]
     >>> print(round(hopf.p, 10), round(hopf.frequency, 10), round(hopf.lyapunov, 10))
     2.0 1.0 -0.5
@@ -597,19 +663,25 @@ def track_hopf(F: Callable, point, q_span: tuple[float, float], *, q0: float | N
     k_eig = settings.pop("n_eigenvalues", 6)
     if isinstance(point, CurvePoint):
         if point.kind != "bogdanov_takens":
-            raise InvalidInputError(f"a Hopf curve starts from a Bogdanov-Takens point of a fold curve, not a {point.kind!r}")
+            raise InvalidInputError(
+                f"a Hopf curve starts from a Bogdanov-Takens point of a fold curve, not a {point.kind!r}"
+            )
         x, p, q0, omega = _hopf_near_bt(F, point, k_eig)
         settings.setdefault("direction", 1 if q0 > point.q else -1)  # away from the BT point, where it ends
     else:
         if getattr(point, "kind", None) != "hopf":
-            raise InvalidInputError(f"track_hopf needs a point of kind 'hopf' (or 'bogdanov_takens'), got {point.kind!r}")
+            raise InvalidInputError(
+                f"track_hopf needs a point of kind 'hopf' (or 'bogdanov_takens'), got {point.kind!r}"
+            )
         if q0 is None:
             raise InvalidInputError("pass q0, the value of q on the branch the Hopf point was found on")
         x, q0 = _checked_start(F, point, q0, "hopf")
         p, omega = point.p, point.frequency
         if omega is None:
-            raise InvalidInputError(f"the Hopf point at p = {p:.12g} is {point.status}, without its frequency: "
-                                    "track_hopf needs a located one (continue the branch near it with a smaller ds)")
+            raise InvalidInputError(
+                f"the Hopf point at p = {p:.12g} is {point.status}, without its frequency: "
+                "track_hopf needs a located one (continue the branch near it with a smaller ds)"
+            )
     n = x.size
     derivs = Derivatives(F, n, 2)
     A = derivs.jacobian(x, np.array([p, q0]))[0]
@@ -634,9 +706,20 @@ def _hopf_near_bt(F: Callable, bt: CurvePoint, k_eig: int) -> tuple[np.ndarray, 
     for direction in (1, -1):
         tracker = _Tracker(derivs, "fold", n, np.real(v), np.real(w), k_eig)
         try:
-            side = Continuation(tracker.residual, np.r_[bt.x, bt.p], bt.q, (bt.q - scale, bt.q + scale),
-                                jac=tracker.jacobian, callback=tracker.refresh, direction=direction, ds=1e-3 * scale,
-                                ds_max=1e-3 * scale, max_steps=4, progress=False, detect_branch_points=False).run()
+            side = Continuation(
+                tracker.residual,
+                np.r_[bt.x, bt.p],
+                bt.q,
+                (bt.q - scale, bt.q + scale),
+                jac=tracker.jacobian,
+                callback=tracker.refresh,
+                direction=direction,
+                ds=1e-3 * scale,
+                ds_max=1e-3 * scale,
+                max_steps=4,
+                progress=False,
+                detect_branch_points=False,
+            ).run()
         except PathfollowError:
             continue
         x, p, q = side.x[-1, :n], float(side.x[-1, n]), float(side.p[-1])
@@ -644,15 +727,30 @@ def _hopf_near_bt(F: Callable, bt: CurvePoint, k_eig: int) -> tuple[np.ndarray, 
         G = lambda z, pp, q=q: F(z, pp, q)
         for way in (1, -1):
             try:
-                br = continuation(G, x, p, (p - reach, p + reach), stability=True, direction=way, ds=1e-4 * reach,
-                                  ds_max=reach / 10, max_steps=300, n_eigenvalues=k_eig, progress=False)
+                br = continuation(
+                    G,
+                    x,
+                    p,
+                    (p - reach, p + reach),
+                    stability=True,
+                    direction=way,
+                    ds=1e-4 * reach,
+                    ds_max=reach / 10,
+                    max_steps=300,
+                    n_eigenvalues=k_eig,
+                    progress=False,
+                )
             except PathfollowError:
                 continue
-            found += [(abs(h.p - bt.p) + abs(q - bt.q), h, q, h.frequency) for h in br.points("hopf")
-                      if h.frequency is not None]  # (a bracketed one has no frequency)
+            found += [
+                (abs(h.p - bt.p) + abs(q - bt.q), h, q, h.frequency)
+                for h in br.points("hopf")
+                if h.frequency is not None
+            ]  # (a bracketed one has no frequency)
     if not found:
         raise PathfollowError(
             f"no Hopf point found near the Bogdanov-Takens point at p = {bt.p:.12g}, q = {bt.q:.12g}; "
-            "start track_hopf from a Hopf point of a branch instead")
+            "start track_hopf from a Hopf point of a branch instead"
+        )
     _, h, q, omega = min(found, key=lambda item: item[0])
     return h.x, h.p, q, omega

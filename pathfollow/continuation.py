@@ -6,8 +6,9 @@ import logging
 import math
 import numbers
 import warnings
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.optimize as so
@@ -15,11 +16,11 @@ from tqdm.auto import tqdm
 
 from .branch import Branch, SpecialPoint
 from .checks import real_number
-from .errors import InvalidInputError, PathfollowError, PathfollowWarning, SingularStartError
 from .corrector import Corrector, Point, StepFailure
+from .derivatives import Derivatives
+from .errors import InvalidInputError, PathfollowError, PathfollowWarning, SingularStartError
 from .linalg import bordered, null_vector
 from .progress import progress_bar
-from .derivatives import Derivatives
 from .settings import ContinuationSettings
 from .stability import hopf_sign, locate_hopf, unstable_count
 from .system import System
@@ -160,11 +161,13 @@ class Continuation:
             raise InvalidInputError(f"F raised {exc!r} at the starting point; F must be defined at (x0, p0)") from exc
         if not np.all(np.isfinite(r0)):
             raise InvalidInputError("F(x0, p0) contains NaN or inf; start from a point where F is finite")
-        for event, g in zip(self.events, self.corrector.events):
+        for g in self.corrector.events:
             try:
                 g(x0, p0)
             except EventError as exc:
-                raise InvalidInputError(f"{exc} at the start (x0, p0 = {p0:.12g}); an event must be a finite real number there") from exc
+                raise InvalidInputError(
+                    f"{exc} at the start (x0, p0 = {p0:.12g}); an event must be a finite real number there"
+                ) from exc
         iterations = 0
         if np.max(np.abs(r0)) > self.settings.newton_tol:
             e_p = np.zeros_like(X0)
@@ -343,7 +346,9 @@ class Continuation:
         for sigma, key, P in found:
             if key == "closure":
                 start = self._start.X
-                if P is not None and self.corrector.norm(P.X - start) <= cfg.close_tol * (1 + self.corrector.norm(start)):
+                if P is not None and self.corrector.norm(P.X - start) <= cfg.close_tol * (
+                    1 + self.corrector.norm(start)
+                ):
                     P.s, P.ds = A.s + sigma, sigma
                     self._points.append(P)
                     self._finish("closed", f"the branch closed on itself after arclength {P.s:.6g}")
@@ -366,10 +371,18 @@ class Continuation:
                 point, point.s, point.ds = P, A.s + sigma, 0.0
                 self._points.append(point)
             status = "located" if P is not None else "bracketed"
-            self._special.append(SpecialPoint(
-                kind, point.p, point.X[:-1].copy(), len(self._points) - 1, status, (A.p, B.p), point.t.copy(),
-                dict(P.data) if P is not None else {},
-            ))
+            self._special.append(
+                SpecialPoint(
+                    kind,
+                    point.p,
+                    point.X[:-1].copy(),
+                    len(self._points) - 1,
+                    status,
+                    (A.p, B.p),
+                    point.t.copy(),
+                    dict(P.data) if P is not None else {},
+                )
+            )
             log.info("%s at p = %.12g (%s)", kind, point.p, status)
             if key in cfg.stop_at or (event is not None and event.terminal):
                 self._finish("stopped", f"stopped at the {kind} at p = {point.p:.12g}")
@@ -407,7 +420,9 @@ class Continuation:
             near = min(cache, key=lambda s: abs(s - sigma))
             P = cache[near]
             guess = P.X + (sigma - near) / float(row @ P.t) * P.t
-            X, iterations, residual = corr.newton(guess, row, row @ A.X + sigma, 3 * self.settings.max_newton, guard=False)
+            X, iterations, residual = corr.newton(
+                guess, row, row @ A.X + sigma, 3 * self.settings.max_newton, guard=False
+            )
             if corr.norm(X - guess) > 2 * ds:  # converged onto another branch crossing the hyperplane
                 raise StepFailure(f"the corrector left the step between p = {A.p:.12g} and {B.p:.12g}")
             return corr.point(X, P.t, iterations, residual, events=key != "end")  # (the end: no test follows)
@@ -586,7 +601,9 @@ def _real_vector(value, name: str) -> np.ndarray:
         a = np.array(value, ndmin=1)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"{name} must be a 1-D array of real numbers, got {value!r:.80}") from exc
-    if a.dtype.kind == "c" or (a.dtype == object and any(isinstance(v, (complex, np.complexfloating)) for v in a.ravel())):
+    if a.dtype.kind == "c" or (
+        a.dtype == object and any(isinstance(v, (complex, np.complexfloating)) for v in a.ravel())
+    ):
         raise InvalidInputError(
             f"{name} has complex entries; pathfollow continues real systems: write the real and imaginary "
             "parts as separate unknowns"
@@ -686,14 +703,22 @@ def continuation(
     >>> from problems.bratu import bratu
     >>> problem = bratu(20)
     >>> br = pf.continuation(problem.F, problem.x0, 0.0, (0.0, 4.0), jac=problem.jac, ds=0.1, ds_max=0.5,
-    ...                      stop_at=("fold",))
+    ...                                       stop_at=("fold",))
     >>> fold = br.points("fold")[0]
     >>> br.status, fold.status, round(fold.p, 2)
     ('stopped', 'located', 3.51)
     """
     branch = Continuation(
-        F, x0, p0, p_span, jac=jac, jac_sparsity=jac_sparsity, events=events, callback=callback,
-        settings=settings, **changes,
+        F,
+        x0,
+        p0,
+        p_span,
+        jac=jac,
+        jac_sparsity=jac_sparsity,
+        events=events,
+        callback=callback,
+        settings=settings,
+        **changes,
     ).run()
     _warn_if_failed(branch)
     return branch
@@ -761,14 +786,18 @@ def switch_branch(
     if isinstance(point, (int, np.integer)) and not isinstance(point, bool):
         count = len(branch.special_points)
         if not -count <= point < count:
-            listing = ", ".join(f"{i}: {q.kind} at p = {q.p:.6g}" for i, q in enumerate(branch.special_points)) or "none"
+            listing = (
+                ", ".join(f"{i}: {q.kind} at p = {q.p:.6g}" for i, q in enumerate(branch.special_points)) or "none"
+            )
             raise InvalidInputError(
                 f"special point index {point} is out of range: the branch has {count} special point(s) ({listing}); "
                 "pass one of these indices or a SpecialPoint from branch.points('branch_point')"
             )
         point = branch.special_points[point]
     if not isinstance(point, SpecialPoint):
-        raise InvalidInputError(f"point must be a SpecialPoint or an index into branch.special_points, got {point!r:.80}")
+        raise InvalidInputError(
+            f"point must be a SpecialPoint or an index into branch.special_points, got {point!r:.80}"
+        )
     if point.kind != "branch_point":
         raise InvalidInputError(f"switch_branch needs a special point of kind 'branch_point', got {point.kind!r}")
     if direction not in (1, -1):
@@ -784,12 +813,24 @@ def switch_branch(
         raise InvalidInputError("pass p_span for the new branch")
     settings = origin.settings.updated(direction=1, **changes)
     first = other_branch_start(
-        origin.system, settings, np.r_[point.x, point.p], point.tangent, lambda phi: _oriented(phi, direction),
+        origin.system,
+        settings,
+        np.r_[point.x, point.p],
+        point.tangent,
+        lambda phi: _oriented(phi, direction),
         weights=origin.weights,
     )
     new = Continuation(
-        origin.system.F, first.X[:-1], first.p, span, system=origin.system, settings=settings, events=origin.events,
-        callback=callback, tangent=first.t, weights=origin.weights,
+        origin.system.F,
+        first.X[:-1],
+        first.p,
+        span,
+        system=origin.system,
+        settings=settings,
+        events=origin.events,
+        callback=callback,
+        tangent=first.t,
+        weights=origin.weights,
     ).run()
     _warn_if_failed(new)
     return new
@@ -824,5 +865,7 @@ def other_branch_start(
     except StepFailure as exc:
         raise PathfollowError(f"no point of the other branch found at ds={settings.ds}: {exc}; try another ds") from exc
     if abs(corr.dot(first.t, tangent)) > 0.99:
-        raise PathfollowError(f"the branch switch came back to the original branch at p = {first.p:.12g}; try a smaller ds")
+        raise PathfollowError(
+            f"the branch switch came back to the original branch at p = {first.p:.12g}; try a smaller ds"
+        )
     return first

@@ -25,15 +25,21 @@ Jacobian Newton factors anyway (for the chord step, from the point it reuses).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 import scipy.sparse as sp
 
 from .errors import InvalidInputError
-from .linalg import (BORDERED_ORDERING, BorderedFactorization, Factorization, StructuredJacobian, bordered,
-                     factor_bordered)
+from .linalg import (
+    BORDERED_ORDERING,
+    BorderedFactorization,
+    Factorization,
+    StructuredJacobian,
+    bordered,
+    factor_bordered,
+)
 from .settings import ContinuationSettings
 from .stability import critical_eigenvalues
 from .system import System
@@ -158,7 +164,12 @@ class Corrector:
         return Factorization(bordered(Fx, Fp, row)) if full else factor_bordered(Fx, Fp, row)
 
     def newton(
-        self, X: np.ndarray, row: np.ndarray, c: float, max_iter: int | None = None, chord: Point | None = None,
+        self,
+        X: np.ndarray,
+        row: np.ndarray,
+        c: float,
+        max_iter: int | None = None,
+        chord: Point | None = None,
         guard: bool = True,
     ):
         """Solve ``F(X) = 0, row . X = c`` from ``X``; returns ``(X, iterations, max|F|)``.
@@ -205,12 +216,11 @@ class Corrector:
             if guard and norm_new > norm_r and norm_new > tol and not small_step:
                 raise StepFailure(f"Newton diverged (residual grew from {norm_r:.3g} to {norm_new:.3g})")
             norm_r = norm_new
-        raise StepFailure(
-            f"Newton did not converge in {max_iter} iterations (residual {norm_r:.3g}, target {tol:.3g})"
-        )
+        raise StepFailure(f"Newton did not converge in {max_iter} iterations (residual {norm_r:.3g}, target {tol:.3g})")
 
-    def point(self, X: np.ndarray, t_prev: np.ndarray, iterations: int = 0, residual: float | None = None,
-              events: bool = True) -> Point:
+    def point(
+        self, X: np.ndarray, t_prev: np.ndarray, iterations: int = 0, residual: float | None = None, events: bool = True
+    ) -> Point:
         """The point at ``X`` with its tangent oriented like ``t_prev``, and its test data (the events' values
         NaN with ``events=False``: a point that only locates the end of the span, where they are not tested)."""
         n = self.system.n
@@ -225,8 +235,17 @@ class Corrector:
         values = np.array([float(g(x, p)) for g in self.events] if events else np.full(len(self.events), np.nan))
         border = self.weights * t_prev
         return Point(
-            X, tau / self.norm(tau), iterations, residual, lu.sign, lu.logabsdet, values, lu=lu,
-            jac_norms=(_inf_norm(Fx), _inf_norm(Fp)), border=border, tau=tau,
+            X,
+            tau / self.norm(tau),
+            iterations,
+            residual,
+            lu.sign,
+            lu.logabsdet,
+            values,
+            lu=lu,
+            jac_norms=(_inf_norm(Fx), _inf_norm(Fp)),
+            border=border,
+            tau=tau,
             eigenvalues=self.eigenvalues(Fx) if self.settings.stability else None,
         )
 

@@ -8,8 +8,9 @@ the branches evaluated between their points. :class:`DiagramAnalysis` is the hal
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -103,12 +104,14 @@ class DiagramAnalysis:
     _crossings: list[Crossing] | None
     _events: list[StabilityEvent] | None
     if TYPE_CHECKING:
+
         @property
         def exceptional_points(self) -> list[BranchEP]: ...
         def _scale(self) -> float: ...
         def eigenpair(self, i: int, p: float) -> tuple[complex, np.ndarray]: ...
-        def _evaluate(self, i: int, p: float, known: Sequence[tuple[float, complex, np.ndarray]] = ()
-                      ) -> tuple[complex, np.ndarray]: ...
+        def _evaluate(
+            self, i: int, p: float, known: Sequence[tuple[float, complex, np.ndarray]] = ()
+        ) -> tuple[complex, np.ndarray]: ...
         def _locate(self, f: Callable[[float], float], a: float, b: float) -> float: ...
 
     @property
@@ -308,6 +311,7 @@ class DiagramAnalysis:
         for h in harmonics:
             for i, br in enumerate(self.branches):
                 g = br.eigenvalue.imag - h * br.p
+
                 def excess(q: float, i: int = i, h: float = h) -> float:  # the frequency above the line
                     return self.eigenpair(i, q)[0].imag - h * q
 
@@ -340,8 +344,12 @@ def _merge_conjugates(events: list[StabilityEvent], real: bool, band: float, wid
             f = events[b]
             if f.p - e.p > 1e-9 * max(1.0, width):
                 break
-            if not used[b] and f.direction == e.direction and abs(f.eigenvalue - np.conj(e.eigenvalue)) <= 1e3 * band \
-                    and abs(e.eigenvalue.imag) > band:
+            if (
+                not used[b]
+                and f.direction == e.direction
+                and abs(f.eigenvalue - np.conj(e.eigenvalue)) <= 1e3 * band
+                and abs(e.eigenvalue.imag) > band
+            ):
                 used[b] = True
                 keep, other = (e, f) if e.eigenvalue.imag >= 0 else (f, e)
                 e = StabilityEvent(keep.kind, keep.p, keep.eigenvalue, keep.branch, keep.direction, other.branch)
@@ -375,14 +383,25 @@ def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> flo
     k = int(np.clip(np.searchsorted(grid, x_lin) - 2, 0, grid.size - 4))
     t = (grid[k : k + 4] - x_lin) / (b - a)
     roots = np.roots(np.polyfit(t, values[k : k + 4], 3))
-    roots = roots[(np.abs(roots.imag) <= 1e-12) & (roots.real >= (a - x_lin) / (b - a)) & (roots.real <= (b - x_lin) / (b - a))]
+    roots = roots[
+        (np.abs(roots.imag) <= 1e-12) & (roots.real >= (a - x_lin) / (b - a)) & (roots.real <= (b - x_lin) / (b - a))
+    ]
     if roots.size == 0:
         return x_lin
     return x_lin + float(roots.real[np.argmin(np.abs(roots.real))]) * (b - a)
 
 
-def bracketed_root(f, a: float, fa: float, b: float, fb: float, guess: float | None = None,
-                 xtol: float = 1e-13, ftol: float = 0.0, max_iter: int = 100) -> float:
+def bracketed_root(
+    f,
+    a: float,
+    fa: float,
+    b: float,
+    fb: float,
+    guess: float | None = None,
+    xtol: float = 1e-13,
+    ftol: float = 0.0,
+    max_iter: int = 100,
+) -> float:
     """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``, from ``guess``;
     a point where ``|f| <= ftol`` (the noise of ``f``, below which its sign means nothing) is one.
 
@@ -414,8 +433,12 @@ def bracketed_root(f, a: float, fa: float, b: float, fb: float, guess: float | N
         points.append((x, fx))
         (x0, f0), (x1, f1), (x2, f2) = points[-3:]
         if f0 != f1 and f0 != f2 and f1 != f2:
-            step = x0 * f1 * f2 / ((f0 - f1) * (f0 - f2)) + x1 * f0 * f2 / ((f1 - f0) * (f1 - f2)) \
-                + x2 * f0 * f1 / ((f2 - f0) * (f2 - f1)) - x
+            step = (
+                x0 * f1 * f2 / ((f0 - f1) * (f0 - f2))
+                + x1 * f0 * f2 / ((f1 - f0) * (f1 - f2))
+                + x2 * f0 * f1 / ((f2 - f0) * (f2 - f1))
+                - x
+            )
         elif f1 != f2:
             step = -f2 * (x2 - x1) / (f2 - f1)
         else:

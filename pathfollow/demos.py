@@ -9,8 +9,8 @@ values for its catalytic oscillator).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -66,13 +66,18 @@ def hopf_demos() -> dict[str, HopfDemo]:
     from problems import brusselator, catalytic, lorenz
 
     def brusselator_hopf(h, A=1.0):
-        return ("B = 1 + A^2, omega = A, l1 = -(A^2 + 2) / (2 A (2 A^2 + 1))",
-                {"p": 1 + A**2, "omega": A, "l1": -(A**2 + 2) / (2 * A * (2 * A**2 + 1))})
+        return (
+            "B = 1 + A^2, omega = A, l1 = -(A^2 + 2) / (2 A (2 A^2 + 1))",
+            {"p": 1 + A**2, "omega": A, "l1": -(A**2 + 2) / (2 * A * (2 * A**2 + 1))},
+        )
 
     def lorenz_hopf(h):
         r_H, omega = lorenz.hopf()
-        return ("r_H = sigma (sigma + b + 3) / (sigma - b - 1), omega^2 = 2 sigma b (sigma + 1) / (sigma - b - 1), "
-                "l1 of problems/lorenz.py", {"p": r_H, "omega": omega, "l1": lorenz.first_lyapunov()})
+        return (
+            "r_H = sigma (sigma + b + 3) / (sigma - b - 1), omega^2 = 2 sigma b (sigma + 1) / (sigma - b - 1), "
+            "l1 of problems/lorenz.py",
+            {"p": r_H, "omega": omega, "l1": lorenz.first_lyapunov()},
+        )
 
     matcont = catalytic.MATCONT_EQUILIBRIA
 
@@ -87,27 +92,62 @@ def hopf_demos() -> dict[str, HopfDemo]:
     return {
         "brusselator": HopfDemo(
             title="Brusselator u' = A - (B + 1) u + u^2 v, v' = B u - u^2 v: equilibria (A, B/A) in B at A = 1",
-            F=lambda x, B, A: brusselator.ode(x, B, A), p="B", q="A", x0=[1.0, 1.0], p0=1.0, q0=1.0,
-            p_span=(1.0, 3.0), q_span=(0.2, 3.0), branch_settings=dict(ds=0.05), curve_settings=dict(ds=0.05, ds_max=0.2),
-            y=1, y_label="v", hopf_reference=brusselator_hopf,
-            curve_reference=("1 + A^2", lambda A: 1 + A**2), expected={"hopf": 1}),
+            F=lambda x, B, A: brusselator.ode(x, B, A),
+            p="B",
+            q="A",
+            x0=[1.0, 1.0],
+            p0=1.0,
+            q0=1.0,
+            p_span=(1.0, 3.0),
+            q_span=(0.2, 3.0),
+            branch_settings=dict(ds=0.05),
+            curve_settings=dict(ds=0.05, ds_max=0.2),
+            y=1,
+            y_label="v",
+            hopf_reference=brusselator_hopf,
+            curve_reference=("1 + A^2", lambda A: 1 + A**2),
+            expected={"hopf": 1},
+        ),
         "lorenz": HopfDemo(
             title="Lorenz x' = sigma (y - x), y' = r x - y - x z, z' = x y - b z: the equilibrium C+ in r at "
-                  "sigma = 10, b = 8/3",
-            F=lambda x, r, b: lorenz.rhs(x, r, b), p="r", q="b", x0=list(lorenz.equilibrium(1.5)), p0=1.5,
-            q0=lorenz.BETA, p_span=(1.5, 30.0), q_span=(0.2, 6.0), branch_settings=dict(ds=0.5, ds_max=1.0),
-            curve_settings=dict(ds=0.1, ds_max=0.5), y=0, y_label="x", hopf_reference=lorenz_hopf,
+            "sigma = 10, b = 8/3",
+            F=lambda x, r, b: lorenz.rhs(x, r, b),
+            p="r",
+            q="b",
+            x0=list(lorenz.equilibrium(1.5)),
+            p0=1.5,
+            q0=lorenz.BETA,
+            p_span=(1.5, 30.0),
+            q_span=(0.2, 6.0),
+            branch_settings=dict(ds=0.5, ds_max=1.0),
+            curve_settings=dict(ds=0.1, ds_max=0.5),
+            y=0,
+            y_label="x",
+            hopf_reference=lorenz_hopf,
             curve_reference=("sigma (sigma + b + 3) / (sigma - b - 1)", lambda b: lorenz.hopf(b)[0]),
-            expected={"hopf": 1}),
+            expected={"hopf": 1},
+        ),
         "catalytic": HopfDemo(
             title="catalytic oscillator (MatCont's tutorial model): equilibria in q2 at k = 0.4 from the manual's "
-                  "start q2 = 2.204678",
-            F=catalytic.rhs, p="q2", q="k", x0=catalytic.X0, p0=catalytic.Q2_0, q0=catalytic.K0, p_span=(0.5, 2.3),
-            q_span=(0.0, 2.0), branch_settings=dict(ds=0.01, ds_max=0.025, direction=-1),
-            curve_settings=dict(ds=0.005, ds_max=0.01, max_steps=2000), y=0, y_label="x",
-            hopf_reference=catalytic_hopf, fold_reference=catalytic_fold, codim2=catalytic.CODIM2,
+            "start q2 = 2.204678",
+            F=catalytic.rhs,
+            p="q2",
+            q="k",
+            x0=catalytic.X0,
+            p0=catalytic.Q2_0,
+            q0=catalytic.K0,
+            p_span=(0.5, 2.3),
+            q_span=(0.0, 2.0),
+            branch_settings=dict(ds=0.01, ds_max=0.025, direction=-1),
+            curve_settings=dict(ds=0.005, ds_max=0.01, max_steps=2000),
+            y=0,
+            y_label="x",
+            hopf_reference=catalytic_hopf,
+            fold_reference=catalytic_fold,
+            codim2=catalytic.CODIM2,
             codim2_source="MatCont manual; 40 digits in tests/test_codim2.py",
-            expected={"hopf": 2, "fold": 2, "cusp": 1, "bogdanov_takens": 2, "bautin": 2}),
+            expected={"hopf": 2, "fold": 2, "cusp": 1, "bogdanov_takens": 2, "bautin": 2},
+        ),
     }
 
 
@@ -140,16 +180,20 @@ def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoRes
     n_unstable = branch.n_unstable
     assert n_unstable is not None  # stability=True
     changes = [int(n_unstable[0])] + [int(b) for a, b in zip(n_unstable[:-1], n_unstable[1:]) if a != b]
-    print(f"points: {len(branch)}, {p} in [{branch.p.min():.6g}, {branch.p.max():.6g}]; eigenvalues with Re > 0 along "
-          f"the branch (from {p} = {branch.p[0]:.6g}): {' -> '.join(map(str, changes))}")
+    print(
+        f"points: {len(branch)}, {p} in [{branch.p.min():.6g}, {branch.p.max():.6g}]; eigenvalues with Re > 0 along "
+        f"the branch (from {p} = {branch.p[0]:.6g}): {' -> '.join(map(str, changes))}"
+    )
     failures = []
     if branch.status not in ("stopped", "completed"):
         failures.append(f"the branch ended with status {branch.status!r}: {branch.message}")
     for h in branch.special_points:
         if h.kind == "hopf":
             omega, l1 = _num(h.frequency, ".12f"), _num(h.lyapunov, ".12g")
-            print(f"hopf  {p} = {h.p:.12f}  omega = {omega}  l1 = {l1}  {criticality(h.lyapunov)}"
-                  + ("" if h.status == "located" else f"  ({h.status})"))
+            print(
+                f"hopf  {p} = {h.p:.12f}  omega = {omega}  l1 = {l1}  {criticality(h.lyapunov)}"
+                + ("" if h.status == "located" else f"  ({h.status})")
+            )
             if h.frequency is None or h.lyapunov is None:
                 failures.append(f"the Hopf point at {p} = {h.p:.10g} has no frequency or l1 ({h.status})")
             elif demo.hopf_reference is not None:
@@ -175,8 +219,10 @@ def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoRes
         name = "fold" if kind == "fold" else "Hopf"
         print(f"{name} curve in ({p}, {q}) through {p} = {start.p:.10g} at {q} = {demo.q0:g}, both ways:")
         for piece in pieces:
-            print(f"  {q} in [{piece.q.min():.6g}, {piece.q.max():.6g}]: {len(piece)} points, status {piece.status} - "
-                  f"{piece.message}")
+            print(
+                f"  {q} in [{piece.q.min():.6g}, {piece.q.max():.6g}]: {len(piece)} points, status {piece.status} - "
+                f"{piece.message}"
+            )
             if piece.status not in ("completed", "stopped"):
                 failures.append(f"the {name} curve ended with status {piece.status!r}: {piece.message}")
         if kind == "hopf" and demo.curve_reference is not None:
@@ -217,7 +263,7 @@ def plot_hopf_demo(demo: HopfDemo, result: DemoResult):
     br = result.branch
     assert br.n_unstable is not None  # run with stability=True
     values = br.x[:, demo.y]
-    line, = left.plot(br.p, np.where(br.n_unstable == 0, values, np.nan), label="stable")
+    (line,) = left.plot(br.p, np.where(br.n_unstable == 0, values, np.nan), label="stable")
     left.plot(br.p, np.where(br.n_unstable > 0, values, np.nan), "--", color=line.get_color(), label="unstable")
     for kind, marker in (("hopf", "o"), ("fold", "s")):
         pts = br.points(kind)

@@ -2,7 +2,8 @@
 
 Normal-form coefficients and the Jacobians of minimally augmented systems need the
 multilinear forms of ``F`` at a point — ``B(u, v) = D_x^2 F [u, v]``, ``C(u, v, w) = D_x^3 F
-[u, v, w]``, and the fourth and fifth ``D``, ``E`` (the second Lyapunov coefficient) — and the gradient of ``w^H F_x v`` in ``(x, params)``. When ``F`` can be traced
+[u, v, w]``, and the fourth and fifth ``D``, ``E`` (the second Lyapunov coefficient) — and the gradient of ``w^H F_x
+v`` in ``(x, params)``. When ``F`` can be traced
 by CasADi (numpy arithmetic on its arguments) every one is exact: forward-mode directional
 derivatives (``jtimes``) for the forms and one reverse sweep for the gradient, functions
 built once per kind. Otherwise they are central differences of ``F`` (accuracy about
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import itertools
 import warnings
-from typing import Callable
+from collections.abc import Callable
 
 import casadi as ca
 import numpy as np

@@ -15,14 +15,15 @@ the displacement it arrived from. So a real eigenvalue arriving from above leave
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
-from numpy.typing import ArrayLike
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from numpy.typing import ArrayLike
 
 from .branch import Branch
 from .branchep import BranchEP, refine
@@ -77,15 +78,42 @@ class EigenSystem:
             L = L.tocoo()
             i, j, v = L.row, L.col, L.data
             dense_rows, idx = np.arange(2 * n), np.arange(n)
-            rows = np.concatenate([i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)])
-            cols = np.concatenate([j, j + n, j, j + n, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1),
-                                   np.r_[idx, idx + n], np.r_[idx, idx + n]])
-            data = np.concatenate([v.real, -v.imag, v.imag, v.real, np.r_[a.real, a.imag], np.r_[-a.imag, a.real],
-                                   np.r_[cr, ci], np.r_[-ci, cr]])
+            rows = np.concatenate(
+                [i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)]
+            )
+            cols = np.concatenate(
+                [
+                    j,
+                    j + n,
+                    j,
+                    j + n,
+                    np.full(2 * n, 2 * n),
+                    np.full(2 * n, 2 * n + 1),
+                    np.r_[idx, idx + n],
+                    np.r_[idx, idx + n],
+                ]
+            )
+            data = np.concatenate(
+                [
+                    v.real,
+                    -v.imag,
+                    v.imag,
+                    v.real,
+                    np.r_[a.real, a.imag],
+                    np.r_[-a.imag, a.real],
+                    np.r_[cr, ci],
+                    np.r_[-ci, cr],
+                ]
+            )
             return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
         Fx = np.zeros((2 * n + 2, 2 * n + 2))
         Fx[:n, :n], Fx[:n, n : 2 * n], Fx[n : 2 * n, :n], Fx[n : 2 * n, n : 2 * n] = L.real, -L.imag, L.imag, L.real
-        Fx[:n, 2 * n], Fx[n : 2 * n, 2 * n], Fx[:n, 2 * n + 1], Fx[n : 2 * n, 2 * n + 1] = a.real, a.imag, -a.imag, a.real
+        Fx[:n, 2 * n], Fx[n : 2 * n, 2 * n], Fx[:n, 2 * n + 1], Fx[n : 2 * n, 2 * n + 1] = (
+            a.real,
+            a.imag,
+            -a.imag,
+            a.real,
+        )
         Fx[2 * n, :n], Fx[2 * n, n : 2 * n], Fx[2 * n + 1, :n], Fx[2 * n + 1, n : 2 * n] = cr, ci, -ci, cr
         return Fx, Fp
 
@@ -140,7 +168,8 @@ class EigenBranch(Result):
         lam = self.eigenvalue
         return (
             f"{head}status={self.status!r}, {len(self.p)} points, p in [{np.min(self.p):.6g}, {np.max(self.p):.6g}], "
-            f"lambda from {complex(lam[0]):.6g} to {complex(lam[-1]):.6g}, exceptional points: {len(self.exceptional_points)})"
+            f"lambda from {complex(lam[0]):.6g} to {complex(lam[-1]):.6g}, exceptional points: "
+            f"{len(self.exceptional_points)})"
         )
 
     __str__ = __repr__
@@ -168,7 +197,7 @@ class EigenBranch(Result):
             return -2 * np.pi * self.eigenvalue.real / np.abs(self.eigenvalue.imag)
 
     def whirl(self, pairs, rotation: int = 1, mixed: float = 0.1) -> np.ndarray:
-        """"forward", "backward" or "mixed" at each point, from the orbits of the nodes.
+        """ "forward", "backward" or "mixed" at each point, from the orbits of the nodes.
 
         ``pairs`` are the ``(x, y)`` indices of the lateral displacements of each node; ``rotation`` the sense
         of the shaft's spin (+1: from ``x`` towards ``y``, positive ``Omega`` in the usual models). A node's
@@ -236,7 +265,7 @@ def follow_eigenvalue(
     >>> import pathfollow as pf
     >>> from problems import shaft
     >>> br = pf.follow_eigenvalue(shaft.family(), "Omega", (0.0, 1.0), 2j, np.array([1.0, 0.0]), {"kappa": 0.2},
-    ...                           p_eval=np.linspace(0.0, 1.0, 11))
+    ...                                                 p_eval=np.linspace(0.0, 1.0, 11))
     >>> lam, Omega = br.eigenvalue, br.p
     >>> br.status, bool(np.allclose((lam**2 + 4 - Omega**2) * (lam**2 + 4.2 - Omega**2) + 4 * Omega**2 * lam**2, 0))
     ('completed', True)
@@ -257,8 +286,12 @@ def follow_eigenvalue(
     # matrices (a fine mesh, ||L|| ~ 1/h^2) need a tolerance relative to it
     scale = rounding_scale(family, complex(lam0), {**values, param: a})
     settings = ContinuationSettings(
-        ds=max(min(0.02, width / 40), 1e-9 * width), ds_min=1e-10 * max(1.0, width), ds_max=width / 20, max_angle=max_angle,
-        detect_branch_points=False, newton_tol=max(1e-10, 1e3 * np.finfo(float).eps * scale),
+        ds=max(min(0.02, width / 40), 1e-9 * width),
+        ds_min=1e-10 * max(1.0, width),
+        ds_max=width / 20,
+        max_angle=max_angle,
+        detect_branch_points=False,
+        newton_tol=max(1e-10, 1e3 * np.finfo(float).eps * scale),
     )
     settings = settings.updated(direction=direction, stop_at=("fold",), **changes)
 
@@ -271,8 +304,15 @@ class _Follow:
     """The segments of one eigenvalue branch (:func:`follow_eigenvalue`): arclength continuation of the
     eigenpair system, a new segment off a multiple eigenvalue and through each real EP."""
 
-    def __init__(self, family: Family, param: str, values: Mapping[str, float], span: tuple[float, float],
-                 settings: ContinuationSettings, max_angle: float) -> None:
+    def __init__(
+        self,
+        family: Family,
+        param: str,
+        values: Mapping[str, float],
+        span: tuple[float, float],
+        settings: ContinuationSettings,
+        max_angle: float,
+    ) -> None:
         self.family, self.param, self.values, self.span = family, param, values, span
         self.settings, self.max_angle = settings, max_angle
         self.direction = 1 if span[1] > span[0] else -1
@@ -328,9 +368,19 @@ class _Follow:
             cos = abs(np.vdot(ua, ub)) / (np.linalg.norm(ua) * np.linalg.norm(ub))
             return "the eigenvector turned too much" if cos < cos_max else None
 
-        return Continuation(system.F, x, p, (min(self.span), max(self.span)), jac=system.jac, settings=self.settings,
-                            update=renormalise, step_check=eigenvector_turn, tangent=tangent,
-                            direction=self.direction, weights=self.weights)
+        return Continuation(
+            system.F,
+            x,
+            p,
+            (min(self.span), max(self.span)),
+            jac=system.jac,
+            settings=self.settings,
+            update=renormalise,
+            step_check=eigenvector_turn,
+            tangent=tangent,
+            direction=self.direction,
+            weights=self.weights,
+        )
 
     def _off_multiple(self, system: EigenSystem, p: float, lam: complex, u: np.ndarray):
         """A start on a multiple eigenvalue: a stub segment off it (by the degenerate perturbation problem).
@@ -343,8 +393,19 @@ class _Follow:
             (_, ps, xs, _), self.reach = segments.pop(), 10 * self.reach
             p, (u, lam) = float(ps[0]), system.unpack(xs[0])
         try:
-            stub = _off_degenerate_start(self.family, system, self.param, self.values, p, lam, u, self.settings,
-                                         self.direction, self.span, self.reach)
+            stub = _off_degenerate_start(
+                self.family,
+                system,
+                self.param,
+                self.values,
+                p,
+                lam,
+                u,
+                self.settings,
+                self.direction,
+                self.span,
+                self.reach,
+            )
         except (StepFailure, PathfollowError) as exc:
             return self._fail(f"could not leave the multiple eigenvalue at {self.param} = {p:.12g}: {exc}")
         segments.append(stub)
@@ -442,7 +503,9 @@ def _through_ep(system, run, branch, lam, lam_before, settings, direction):
     for ds in (1e-3, 1e-4, 1e-5):  # a smaller step when the first landed back on the arriving branch or far away
         step = min(settings.ds, ds)
         try:
-            first = other_branch_start(run.system, settings.updated(ds=step), X, arriving, orient, phi, run.corrector.weights)
+            first = other_branch_start(
+                run.system, settings.updated(ds=step), X, arriving, orient, phi, run.corrector.weights
+            )
         except PathfollowError:
             continue
         near = run.corrector.norm(first.X - X) <= 3 * step  # not a point of some other branch on the hyperplane
@@ -580,8 +643,9 @@ def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings,
     return system, np.array([p0, p0 + h]), np.array([x0, X1[:-1]]), None
 
 
-def degenerate_slopes(family: Family, param: str, values: Mapping[str, float], lam0: complex,
-                      tol: float = 1e-7) -> list[tuple[np.ndarray, complex]]:
+def degenerate_slopes(
+    family: Family, param: str, values: Mapping[str, float], lam0: complex, tol: float = 1e-7
+) -> list[tuple[np.ndarray, complex]]:
     """Smooth eigenvectors and eigenvalue slopes ``dlam/dparam`` at a semisimple multiple eigenvalue.
 
     With ``U``/``V`` the right/left null spaces of ``L(lam0)``, the slopes are the eigenvalues
@@ -596,7 +660,9 @@ def degenerate_slopes(family: Family, param: str, values: Mapping[str, float], l
     if U.shape[1]:
         U, V = _within(L, L1, U, V, tol * max(1.0, abs(lam0)))
     if U.shape[1] == 0:
-        raise PathfollowError(f"lambda = {lam0} is not an eigenvalue at {dict(values)} (smallest singular value {smallest:.3g})")
+        raise PathfollowError(
+            f"lambda = {lam0} is not an eigenvalue at {dict(values)} (smallest singular value {smallest:.3g})"
+        )
     Q = V.conj().T @ (L1 @ U)
     R = V.conj().T @ (family.dparam(param, lam0, values) @ U)
     slopes, A = np.linalg.eig(-np.linalg.solve(Q, R))

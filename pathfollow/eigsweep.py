@@ -24,7 +24,7 @@ batched LAPACK call: about the cost of the eigensolves themselves.
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -120,8 +120,9 @@ class _Spectrum:
         self.p, self.lam, self.U = p, lam, U
         self.slope: np.ndarray | None = None
 
-    def smooth(self, family, param: str, values: Mapping[str, float], zero: float = 0.0,
-               tol: float = 1e-7) -> _Spectrum:
+    def smooth(
+        self, family, param: str, values: Mapping[str, float], zero: float = 0.0, tol: float = 1e-7
+    ) -> _Spectrum:
         """Multiple eigenvalues (other than the rigid-body modes' within ``zero`` of 0) get the eigenvector
         basis (and slopes) that continue smoothly."""
         for cluster in _clusters(self.lam, tol):
@@ -161,8 +162,9 @@ class _Spectrum:
             self.slope = self.slope[cols]
 
 
-def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float,
-           zero: float = 0.0) -> tuple[np.ndarray, float]:
+def _match(
+    predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float, zero: float = 0.0
+) -> tuple[np.ndarray, float]:
     """Assignment of ``b``'s eigenpairs to the predicted eigenvalues of ``a``'s branches, and its
     ambiguity: the largest ratio of a branch's assigned cost to its second-best one, over the branches
     not at 0 (within ``zero``) at both ends: rigid-body modes, whose identity is rounding."""
@@ -186,8 +188,17 @@ def _match(predicted: np.ndarray, a: _Spectrum, b: _Spectrum, scale: float,
     return cols, float(np.max(ratio, initial=0.0))
 
 
-def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: ArrayLike, max_depth: int = 12,
-                margin: float = 2.0, progress: bool | None = None, max_rounds: int = 4, rigid: bool = False):
+def sweep_dense(
+    family,
+    param: str,
+    values: Mapping[str, float],
+    p_eval: ArrayLike,
+    max_depth: int = 12,
+    margin: float = 2.0,
+    progress: bool | None = None,
+    max_rounds: int = 4,
+    rigid: bool = False,
+):
     """Matched branches at ``p_eval``: eigenvalues ``(N, m)``, unit eigenvectors ``(N, n, m)``, the EPs on the
     path (each with ``branches``), columns in branch order, the start sorted by ``(Im, Re)``, and None or why
     the sweep stopped early (a model that cannot be evaluated beyond some value: ``N`` is then the values before).
@@ -205,8 +216,11 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: ArrayLi
     wanted = np.asarray(p_eval, dtype=float)
     # identity is decided on at least 200 intervals when fewer than 99 are asked for (their even subdivision)
     parts = int(np.ceil(200 / (len(wanted) - 1))) if 1 < len(wanted) < 100 else 1
-    grid = wanted if parts == 1 else np.r_[
-        (wanted[:-1, None] + np.outer(np.diff(wanted), np.arange(parts) / parts)).ravel(), wanted[-1]]
+    grid = (
+        wanted
+        if parts == 1
+        else np.r_[(wanted[:-1, None] + np.outer(np.diff(wanted), np.arange(parts) / parts)).ravel(), wanted[-1]]
+    )
     for _ in range(max_rounds):
         lam, U, eps, failure = _sweep(family, param, values, grid, max_depth, margin, progress, rigid)
         bad = _unsymmetric(lam, grid[: len(lam)], eps)
@@ -216,8 +230,10 @@ def sweep_dense(family, param: str, values: Mapping[str, float], p_eval: ArrayLi
         grid = np.array(sorted({*grid.tolist(), *extra}, reverse=bool(wanted[-1] < wanted[0])))
     else:
         where = ", ".join(f"({grid[k]:.6g}, {grid[k + 1]:.6g})" for k in bad[:3])
-        failure = failure or (f"identity uncertain between {param} = {where}: the conjugate pairs change without an EP "
-                              "(use a finer wanted, or method='arclength')")
+        failure = failure or (
+            f"identity uncertain between {param} = {where}: the conjugate pairs change without an EP "
+            "(use a finer wanted, or method='arclength')"
+        )
     rows = np.flatnonzero(np.isin(grid[: len(lam)], wanted))
     return lam[rows], U[rows], eps, failure
 
@@ -286,8 +302,9 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
         assert a.slope is not None
         return a.lam + (b.p - a.p) * a.slope
 
-    def advance(prev: _Spectrum | None, a: _Spectrum, b: _Spectrum, depth: int, parent: float,
-                stalls: int = 0) -> _Spectrum:
+    def advance(
+        prev: _Spectrum | None, a: _Spectrum, b: _Spectrum, depth: int, parent: float, stalls: int = 0
+    ) -> _Spectrum:
         if prev is not None:
             predicted = a.lam + (a.lam - prev.lam) * (b.p - a.p) / (a.p - prev.p)
         else:
@@ -297,8 +314,11 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
         # it does not, three levels more unless a branch reaches or leaves an axis (an EP on the path, where
         # identity is a convention): a sharp veering needs a step below its width before the ratio drops
         sharper = ambiguity < 0.8 * parent
-        if ambiguity * margin > 1 and depth < max_depth and (
-                sharper or stalls < 3 and not np.any(on_axes(a.lam) != on_axes(b.lam[cols]))):
+        if (
+            ambiguity * margin > 1
+            and depth < max_depth
+            and (sharper or stalls < 3 and not np.any(on_axes(a.lam) != on_axes(b.lam[cols])))
+        ):
             stalls = 0 if sharper else stalls + 1
             mid = advance(prev, a, spectrum(None, (a.p + b.p) / 2), depth + 1, ambiguity, stalls)
             return advance(a, mid, b, depth + 1, ambiguity, stalls)
@@ -334,8 +354,13 @@ def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: f
             changing = np.flatnonzero(on[axis, k] != on[axis, k + 1])
             for i in changing:
                 side = k if not on[axis, k, i] else k + 1  # where the pair is off the axis: mirror images
-                partners = [int(j) for j in changing if j > i and (int(i), int(j)) not in done
-                            and abs(lam[side, j] - mirror[axis](lam[side, i])) <= 1e3 * band]
+                partners = [
+                    int(j)
+                    for j in changing
+                    if j > i
+                    and (int(i), int(j)) not in done
+                    and abs(lam[side, j] - mirror[axis](lam[side, i])) <= 1e3 * band
+                ]
                 if partners:
                     done.add((int(i), partners[0]))
                     ep = _ep_between(family, param, values, p, lam, U, on, k, int(i), partners[0], found)
@@ -450,11 +475,20 @@ def _bubbles(family, param, values, p, lam, U, on, scale, sample) -> list[Branch
         if np.sign(D_q) == sign[k, c]:
             continue  # no bubble there
         pair = []
-        for (p0, D0, l0), (p1, D1, l1) in (((p[k], D_all[k, c], lam[k, i]), (q, D_q, z.mean())),
-                                           ((q, D_q, z.mean()), (p[k + 1], D_all[k + 1, c], lam[k + 1, i]))):
+        for (p0, D0, _), (p1, D1, _) in (
+            ((p[k], D_all[k, c], lam[k, i]), (q, D_q, z.mean())),
+            ((q, D_q, z.mean()), (p[k + 1], D_all[k + 1, c], lam[k + 1, i])),
+        ):
             w = D0 / (D0 - D1)  # the zero of D, linear in between
-            ep = refine(family, param, values, p0 + w * (p1 - p0), (lam[k, i] + lam[k, j]) / 2 if p0 == p[k] else
-                        z.mean(), None, bracket=(p0, p1))
+            ep = refine(
+                family,
+                param,
+                values,
+                p0 + w * (p1 - p0),
+                (lam[k, i] + lam[k, j]) / 2 if p0 == p[k] else z.mean(),
+                None,
+                bracket=(p0, p1),
+            )
             ep.branches = (i, j)
             pair.append(ep)
         if not all(ep.success for ep in pair) or abs(pair[0].p - pair[1].p) <= 1e-9 * abs(p[k + 1] - p[k]):
@@ -465,6 +499,7 @@ def _bubbles(family, param, values, p, lam, U, on, scale, sample) -> list[Branch
             _rematch(lam, U, on, p, kk, last, param)
         _reverse_order(lam, U, on, k, k + 1, i, j)
     return found
+
 
 def _ep_between(family, param, values, p, lam, U, on, k, i, j, found) -> BranchEP | None:
     """The EP of branches ``i, j`` between ``p[k]`` and ``p[k + 1]``: the zero of the discriminant

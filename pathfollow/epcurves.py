@@ -123,8 +123,10 @@ def _follow(
         dvalues = rate(tt) if callable(rate) else rate
         extra = [k for k in dvalues if dvalues[k] != 0]
         R, Jw, Jp = system.evaluate(x, values, c[0], names + extra)
-        Fx = sp.hstack([Jw, sp.csc_matrix(Jp[:, : len(free)])], format="csc") if sp.issparse(Jw) else np.hstack(
-            [Jw, Jp[:, : len(free)]]
+        Fx = (
+            sp.hstack([Jw, sp.csc_matrix(Jp[:, : len(free)])], format="csc")
+            if sp.issparse(Jw)
+            else np.hstack([Jw, Jp[:, : len(free)]])
         )
         Ft = Jp[:, len(free) :] @ np.array([dvalues[k] for k in extra]) if extra else np.zeros(R.size)
         s = scale(tt)
@@ -144,16 +146,30 @@ def _follow(
         return _left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)[1] < gap_stop
 
     try:
-        run = Continuation(F, X, t0, (lo, hi), jac=jac, settings=settings, callback=reaches_dp, update=renormalise,
-                           direction=direction, weights=_weights(system, len(free)))
+        run = Continuation(
+            F,
+            X,
+            t0,
+            (lo, hi),
+            jac=jac,
+            settings=settings,
+            callback=reaches_dp,
+            update=renormalise,
+            direction=direction,
+            weights=_weights(system, len(free)),
+        )
     except PathfollowError as exc:
         return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
     branch = run.run()
-    points = [_finish(system, x, values_at(x, tt), free, c[0], 0, [], "converged", "") for x, tt in zip(branch.x, branch.p)]
+    points = [
+        _finish(system, x, values_at(x, tt), free, c[0], 0, [], "converged", "") for x, tt in zip(branch.x, branch.p)
+    ]
     if folds is not None:
         for sp_ in branch.special_points:
             if sp_.kind == "fold" and sp_.status == "located":
-                folds.append((float(sp_.p), _finish(system, sp_.x, values_at(sp_.x, sp_.p), free, c[0], 0, [], "converged", "")))
+                folds.append(
+                    (float(sp_.p), _finish(system, sp_.x, values_at(sp_.x, sp_.p), free, c[0], 0, [], "converged", ""))
+                )
     if branch.status == "callback":
         status, message = "dp", "the double eigenvalue becomes semisimple: the EP curve reaches a DP"
     elif branch.status == "completed":
@@ -240,12 +256,20 @@ def track_ep(
         system = JordanSystem(family, len(ep.free) == 1)
         values = {**base, **{k: ep.params[k] for k in ep.free}}
         c = ep.eigenvector / np.vdot(ep.eigenvector, ep.eigenvector)
-        start = _newton(system, values, ep.free, ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue, c, 1e-13, 30)
+        start = _newton(
+            system, values, ep.free, ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue, c, 1e-13, 30
+        )
         if not start.success:
             raise PathfollowError(f"the EP could not be corrected at {param} = {a}: {start.message}")
     width = abs(b - a)
-    settings = ContinuationSettings(ds=width / 50, ds_min=1e-9 * width, ds_max=width / 10, max_steps=2000,
-                                    detect_branch_points=False, progress=False)
+    settings = ContinuationSettings(
+        ds=width / 50,
+        ds_min=1e-9 * width,
+        ds_max=width / 10,
+        max_steps=2000,
+        detect_branch_points=False,
+        progress=False,
+    )
     settings = settings.updated(**changes)
     points, ts, status, message = _follow(
         family, start, lambda t: {**base, param: t}, {param: 1.0}, (a, b), settings, gap_stop
@@ -253,8 +277,14 @@ def track_ep(
     names = family.params
     params = {k: np.array([pt.params[k] for pt in points]) for k in names}
     curve = EPCurve(
-        param, params, np.array([pt.eigenvalue for pt in points]), np.array([pt.residual for pt in points]),
-        np.array([pt.geometric_gap for pt in points]), points, status, message,
+        param,
+        params,
+        np.array([pt.eigenvalue for pt in points]),
+        np.array([pt.residual for pt in points]),
+        np.array([pt.geometric_gap for pt in points]),
+        points,
+        status,
+        message,
     )
     if status == "dp" and len(points) >= 2:  # extrapolate to where the geometric gap vanishes
         g = curve.geometric_gap

@@ -70,7 +70,9 @@ def _dumps(obj, what: str) -> bytes:
         try:
             return cloudpickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
         except Exception as exc2:
-            raise InvalidInputError(f"{what} cannot be pickled, not even by cloudpickle ({exc2}): use executor=None") from exc2
+            raise InvalidInputError(
+                f"{what} cannot be pickled, not even by cloudpickle ({exc2}): use executor=None"
+            ) from exc2
 
 
 def _run_copy(fn, args, kwargs, task) -> tuple[bool, Any]:
@@ -115,9 +117,17 @@ def _describe(own: Mapping[str, Any]) -> str:
     return text if len(text) <= 300 else text[:297] + "..."
 
 
-def run_tasks(fn: Callable, args: Sequence, kwargs: Mapping[str, Any], tasks: Sequence[Mapping[str, Any]], *,
-               executor=None, progress: bool | None = None, desc: str = "survey",
-               inputs: Sequence[Mapping[str, Any]] | None = None) -> list:
+def run_tasks(
+    fn: Callable,
+    args: Sequence,
+    kwargs: Mapping[str, Any],
+    tasks: Sequence[Mapping[str, Any]],
+    *,
+    executor=None,
+    progress: bool | None = None,
+    desc: str = "survey",
+    inputs: Sequence[Mapping[str, Any]] | None = None,
+) -> list:
     """``[fn(*args, **kwargs, **task) for task in tasks]``, on ``executor`` (None: serial, in this process),
     in input order. ``fn`` must be a module-level function (pickled by reference); ``inputs[i]`` is what a
     :class:`SurveyError` reports of task ``i`` (default: the task). The building block of the surveys."""
@@ -130,7 +140,9 @@ def run_tasks(fn: Callable, args: Sequence, kwargs: Mapping[str, Any], tasks: Se
     bar = progress_bar(total=len(tasks), desc=desc, unit="task", progress=progress)
 
     def failure(i: int, name: str, message: str, tb: str, cause: BaseException | None):
-        err = SurveyError(f"task {i} of {len(tasks)} ({_describe(inputs[i])}) failed: {name}: {message}", i, inputs[i], tb)
+        err = SurveyError(
+            f"task {i} of {len(tasks)} ({_describe(inputs[i])}) failed: {name}: {message}", i, inputs[i], tb
+        )
         raise err from cause
 
     try:
@@ -144,21 +156,29 @@ def run_tasks(fn: Callable, args: Sequence, kwargs: Mapping[str, Any], tasks: Se
                 bar.update()
             return out
         if isinstance(executor, ThreadPoolExecutor):  # same process: a copy of everything per task, nothing pickled
-            calls: list[tuple[Any, ...]] = [(_run_copy, fn, copy.deepcopy(tuple(args)), copy.deepcopy(dict(kwargs)),
-                                             copy.deepcopy(task)) for task in tasks]
+            calls: list[tuple[Any, ...]] = [
+                (_run_copy, fn, copy.deepcopy(tuple(args)), copy.deepcopy(dict(kwargs)), copy.deepcopy(task))
+                for task in tasks
+            ]
         else:
             common = _dumps((fn, tuple(args), dict(kwargs)), "the family or the options")
-            if type(executor).__module__.split(".")[0] == "distributed" and callable(getattr(executor, "scatter", None)):
+            if type(executor).__module__.split(".")[0] == "distributed" and callable(
+                getattr(executor, "scatter", None)
+            ):
                 common = executor.scatter(common, broadcast=True)  # the family goes to each worker once, not per task
-            calls = [(_run_task, common, _dumps(task, f"task {i} ({_describe(inputs[i])})")) for i, task in enumerate(tasks)]
+            calls = [
+                (_run_task, common, _dumps(task, f"task {i} ({_describe(inputs[i])})")) for i, task in enumerate(tasks)
+            ]
         futures, done = [], False
         try:
             for call in calls:
                 try:
                     future = submit(*call)
                 except (RuntimeError, TypeError, AttributeError) as exc:  # shut down, or not an executor after all
-                    raise InvalidInputError(f"executor.submit failed ({type(exc).__name__}: {exc}): pass a running "
-                                            "concurrent.futures Executor or dask distributed.Client, or None") from exc
+                    raise InvalidInputError(
+                        f"executor.submit failed ({type(exc).__name__}: {exc}): pass a running "
+                        "concurrent.futures Executor or dask distributed.Client, or None"
+                    ) from exc
                 if not callable(getattr(future, "result", None)):
                     raise InvalidInputError(f"executor.submit returned {future!r:.80}, not a future with .result()")
                 futures.append(future)
@@ -170,7 +190,13 @@ def run_tasks(fn: Callable, args: Sequence, kwargs: Mapping[str, Any], tasks: Se
                     failure(i, type(exc).__qualname__, str(exc), traceback.format_exc(), exc)
                 if not ok:
                     name, message, tb, carried, *local = payload
-                    failure(i, name, message, tb, local[0] if local else pickle.loads(carried) if carried is not None else None)
+                    failure(
+                        i,
+                        name,
+                        message,
+                        tb,
+                        local[0] if local else pickle.loads(carried) if carried is not None else None,
+                    )
                 out.append(pickle.loads(payload) if isinstance(payload, bytes) else payload)
                 bar.update()
             done = True

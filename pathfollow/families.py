@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import inspect
 import warnings
-from typing import Any, Callable, Literal, Mapping, Protocol, Sequence, runtime_checkable
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Literal, Protocol, runtime_checkable
 
 import casadi as ca
 import numpy as np
@@ -78,11 +79,15 @@ class Coefficient:
             try:
                 signature = inspect.signature(value)
             except (TypeError, ValueError) as exc:
-                raise InvalidInputError(f"{label}: cannot read the parameters of {value!r:.80} ({exc}); pass a function "
-                                        "whose arguments name the parameters, e.g. lambda Omega, kappa=0: ...") from exc
+                raise InvalidInputError(
+                    f"{label}: cannot read the parameters of {value!r:.80} ({exc}); pass a function "
+                    "whose arguments name the parameters, e.g. lambda Omega, kappa=0: ..."
+                ) from exc
             odd = [k for k, v in signature.parameters.items() if v.kind in (v.VAR_POSITIONAL, v.VAR_KEYWORD)]
             if odd:
-                raise InvalidInputError(f"{label}: *args / **kwargs ({odd}) cannot name parameters; list each one by name")
+                raise InvalidInputError(
+                    f"{label}: *args / **kwargs ({odd}) cannot name parameters; list each one by name"
+                )
             self.params = tuple(signature.parameters)
             self.defaults = {}
             for k, v in signature.parameters.items():
@@ -203,8 +208,9 @@ class Coefficient:
             except PathfollowError:
                 return None
             series = np.tensordot(q0 ** np.arange(len(B)), B, axes=1)
-            if not np.all(np.isfinite(series)) or not np.allclose(series, direct, rtol=1e-12, atol=1e-12 * (
-                    1 + np.abs(direct).max())):
+            if not np.all(np.isfinite(series)) or not np.allclose(
+                series, direct, rtol=1e-12, atol=1e-12 * (1 + np.abs(direct).max())
+            ):
                 return None
         return B
 
@@ -314,7 +320,9 @@ class PolynomialFamily:
         self.params = tuple(names)
         unknown = set(defaults or {}) - set(self.params)
         if unknown:
-            raise InvalidInputError(f"defaults given for unknown parameter(s) {sorted(unknown)}; parameters are {self.params}")
+            raise InvalidInputError(
+                f"defaults given for unknown parameter(s) {sorted(unknown)}; parameters are {self.params}"
+            )
         self.defaults.update({k: float(v) for k, v in (defaults or {}).items()})
         probe = self.resolve({k: self.defaults.get(k, 0.0) for k in self.params})
         shapes = {c.label: c.value(probe).shape for c in self.coefficients}
@@ -414,7 +422,6 @@ class PolynomialFamily:
         return L, L_lam, self.dparam(param, lam, values)
 
 
-
 class QuadraticFamily(PolynomialFamily):
     """``L(lam; p) = lam^2 M(p) + lam C(p) + K(p)``; ``M, C, K`` arrays or callables of named parameters.
 
@@ -443,10 +450,13 @@ class QuadraticFamily(PolynomialFamily):
         norm = lambda A: abs(A).max() if sp.issparse(A) else np.max(np.abs(A))
         scale = max(norm(A) for A in (K, C, M)) or 1.0
         real = not any(np.iscomplexobj(A.data if sp.issparse(A) else A) for A in (K, C, M))
-        return bool(real and norm(M - M.T) <= tol * scale and norm(K - K.T) <= tol * scale and norm(C + C.T) <= tol * scale)
+        return bool(
+            real and norm(M - M.T) <= tol * scale and norm(K - K.T) <= tol * scale and norm(C + C.T) <= tol * scale
+        )
 
     def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
-        """Krein signature ``sign Im(u^H L_lam(i w) u)`` of an imaginary eigenvalue of a gyroscopic family, else None."""
+        """Krein signature ``sign Im(u^H L_lam(i w) u)`` of an imaginary eigenvalue of a gyroscopic family, else
+        None."""
         if abs(lam.real) > 1e-9 * max(1.0, abs(lam)) or not self.is_gyroscopic(values):
             return None
         return int(np.sign(np.vdot(u, self.dlam(lam, values) @ u).imag)) or None
@@ -502,7 +512,8 @@ class NonlinearFamily:
         self.T, self._dT, self.params = T, dT_dlam, tuple(names[1:])
         self.guesses, self._krein, self._dTp = guesses, krein, dT_dparam
         self.defaults = {
-            k: float(v.default) for k, v in signature.parameters.items()
+            k: float(v.default)
+            for k, v in signature.parameters.items()
             if k in self.params and v.default is not inspect.Parameter.empty
         }
         self.defaults.update({k: float(v) for k, v in (defaults or {}).items()})

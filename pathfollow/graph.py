@@ -20,9 +20,15 @@ __all__ = ["singularity_graph", "add_stability_boundary"]
 
 def _ep_attributes(ep) -> dict[str, Any]:
     return {
-        "kind": "EP", "params": dict(ep.params), "eigenvalue": complex(ep.eigenvalue), "residual": float(ep.residual),
-        "iterations": int(ep.iterations), "geometric_gap": float(ep.geometric_gap), "found_by": ep.found_by,
-        "splitting": {k: complex(v) for k, v in ep.splitting.items()}, "status": ep.status,
+        "kind": "EP",
+        "params": dict(ep.params),
+        "eigenvalue": complex(ep.eigenvalue),
+        "residual": float(ep.residual),
+        "iterations": int(ep.iterations),
+        "geometric_gap": float(ep.geometric_gap),
+        "found_by": ep.found_by,
+        "splitting": {k: complex(v) for k, v in ep.splitting.items()},
+        "status": ep.status,
     }
 
 
@@ -98,18 +104,33 @@ def singularity_graph(
     {'s': 1, 't': 2, 'signature': 'definite'}
     """
     if track is not None and (track[0] in plane or track[0] not in family.params):
-        raise InvalidInputError(f"track must name a parameter of the family outside the plane {tuple(plane)}, got {track[0]!r}")
+        raise InvalidInputError(
+            f"track must name a parameter of the family outside the plane {tuple(plane)}, got {track[0]!r}"
+        )
     if search is None:
         search = find_eps(family, plane, fixed, window, progress=progress, **find_options)
     plane = tuple(search.plane)
-    g = nx.MultiDiGraph(plane=list(plane), fixed=dict(search.fixed), base=dict(search.base), window={k: list(v) for k, v in (window or {}).items()})
+    g = nx.MultiDiGraph(
+        plane=list(plane),
+        fixed=dict(search.fixed),
+        base=dict(search.base),
+        window={k: list(v) for k, v in (window or {}).items()},
+    )
     dp_ids, ep_ids = {}, {}
     for i, dp in enumerate(search.diabolical_points):
         dp_ids[id(dp)] = node = f"DP{i}"
-        g.add_node(node, kind="DP", params=dict(dp.params), eigenvalue=complex(dp.eigenvalue), branches=list(dp.branches),
-                   krein=[0 if k is None else int(k) for k in dp.krein], signature=dp.signature or "", note=dp.note,
-                   status=dp.status,
-                   **dict(labels(dp) if labels else {}))
+        g.add_node(
+            node,
+            kind="DP",
+            params=dict(dp.params),
+            eigenvalue=complex(dp.eigenvalue),
+            branches=list(dp.branches),
+            krein=[0 if k is None else int(k) for k in dp.krein],
+            signature=dp.signature or "",
+            note=dp.note,
+            status=dp.status,
+            **dict(labels(dp) if labels else {}),
+        )
     for j, ep in enumerate([*search, *search.flagged]):
         ep_ids[id(ep)] = node = f"EP{j}"
         g.add_node(node, flagged=ep.parent is None, **_ep_attributes(ep))
@@ -130,9 +151,17 @@ def singularity_graph(
                 key = f"{cut.kind}_{cut.coincide}"
                 if cut.kind == "segment" and (g.has_edge(b, a, key) or g.has_edge(a, b, key)):
                     continue  # the same segment, found from its other end
-                g.add_edge(a, b, key=key, kind="branch_cut" if cut.kind == "segment" else "ray", coincide=cut.coincide,
-                           params={k: np.asarray(v) for k, v in cut.params.items()}, eigenvalues=np.asarray(cut.eigenvalues),
-                           status=cut.status, message=cut.message)
+                g.add_edge(
+                    a,
+                    b,
+                    key=key,
+                    kind="branch_cut" if cut.kind == "segment" else "ray",
+                    coincide=cut.coincide,
+                    params={k: np.asarray(v) for k, v in cut.params.items()},
+                    eigenvalues=np.asarray(cut.eigenvalues),
+                    status=cut.status,
+                    message=cut.message,
+                )
     if track is not None:
         param, end = track
         for ep in eps:
@@ -142,10 +171,20 @@ def singularity_graph(
             # it ends at its parent when it reaches the DP's coordinates
             if curve.status == "dp" and curve.endpoint is not None and ep.parent is not None:
                 gap = max(abs(curve.endpoint[k] - ep.parent.params[k]) for k in curve.endpoint)
-                target = dp_ids[id(ep.parent)] if gap <= 1e-3 * (1 + max(abs(v) for v in curve.endpoint.values())) else a
-            g.add_edge(a, target, key=f"ep_curve_{param}", kind="ep_curve", param=param,
-                       params={k: np.asarray(v) for k, v in curve.params.items()}, eigenvalues=np.asarray(curve.eigenvalue),
-                       status=curve.status, message=curve.message)
+                target = (
+                    dp_ids[id(ep.parent)] if gap <= 1e-3 * (1 + max(abs(v) for v in curve.endpoint.values())) else a
+                )
+            g.add_edge(
+                a,
+                target,
+                key=f"ep_curve_{param}",
+                kind="ep_curve",
+                param=param,
+                params={k: np.asarray(v) for k, v in curve.params.items()},
+                eigenvalues=np.asarray(curve.eigenvalue),
+                status=curve.status,
+                message=curve.message,
+            )
     return add_stability_boundary(g, boundary) if boundary is not None else g
 
 
@@ -197,8 +236,13 @@ def add_stability_boundary(g: nx.MultiDiGraph, boundary, tol: float = 1e-6) -> n
                 node = match[0]
             else:
                 node = f"SB{ci}_{len(stops)}"
-                g.add_node(node, kind=kind, params={k: float(v) for k, v in q.params.items()},
-                           eigenvalue=complex(q.eigenvalue), source="stability_boundary")
+                g.add_node(
+                    node,
+                    kind=kind,
+                    params={k: float(v) for k, v in q.params.items()},
+                    eigenvalue=complex(q.eigenvalue),
+                    source="stability_boundary",
+                )
                 nodes.append((node, g.nodes[node]))
             stops.append((q.index, node))
         for n, a in nodes:  # nodes the curve passes through
@@ -210,7 +254,16 @@ def add_stability_boundary(g: nx.MultiDiGraph, boundary, tol: float = 1e-6) -> n
         pairs = list(zip(stops[:-1], stops[1:])) if len(stops) > 1 else [(stops[0], stops[0])] if stops else []
         for (i, a), (j, b) in pairs:
             rows = slice(None) if a == b and len(stops) == 1 else slice(i, j + 1)
-            g.add_edge(a, b, key=f"stability_boundary_{ci}_{i}", kind="stability_boundary", boundary=curve.kind,
-                       mode=curve.mode, params={k: np.asarray(curve.params[k][rows]) for k in plane},
-                       eigenvalues=np.asarray(curve.eigenvalue[rows]), status=curve.status, message=curve.message)
+            g.add_edge(
+                a,
+                b,
+                key=f"stability_boundary_{ci}_{i}",
+                kind="stability_boundary",
+                boundary=curve.kind,
+                mode=curve.mode,
+                params={k: np.asarray(curve.params[k][rows]) for k in plane},
+                eigenvalues=np.asarray(curve.eigenvalue[rows]),
+                status=curve.status,
+                message=curve.message,
+            )
     return g

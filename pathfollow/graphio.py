@@ -25,7 +25,12 @@ __all__ = ["write_graph", "read_graph"]
 _TAG = "__pf__"
 _PREFIX = "pf-json:"
 _FORMAT = "pathfollow-graph"
-_CLASSES = {(False, False): nx.Graph, (True, False): nx.DiGraph, (False, True): nx.MultiGraph, (True, True): nx.MultiDiGraph}
+_CLASSES = {
+    (False, False): nx.Graph,
+    (True, False): nx.DiGraph,
+    (False, True): nx.MultiGraph,
+    (True, True): nx.MultiDiGraph,
+}
 """The networkx class for ``(directed, multigraph)``."""
 
 
@@ -56,7 +61,9 @@ def _encode(v: Any) -> Any:
         if all(isinstance(k, str) for k in v) and _TAG not in v:
             return {k: _encode(x) for k, x in v.items()}
         return {_TAG: "dict", "items": [[_encode(k), _encode(x)] for k, x in v.items()]}
-    raise InvalidInputError(f"cannot write an attribute of type {type(v).__name__}: use numbers, strings, arrays, lists or dicts")
+    raise InvalidInputError(
+        f"cannot write an attribute of type {type(v).__name__}: use numbers, strings, arrays, lists or dicts"
+    )
 
 
 def _decode(v: Any) -> Any:
@@ -105,7 +112,7 @@ def _to_graphml(v: Any) -> Any:
 
 
 def _from_graphml(v: Any) -> Any:
-    return _decode(json.loads(v[len(_PREFIX):])) if isinstance(v, str) and v.startswith(_PREFIX) else v
+    return _decode(json.loads(v[len(_PREFIX) :])) if isinstance(v, str) and v.startswith(_PREFIX) else v
 
 
 def _suffix(path) -> str:
@@ -133,11 +140,17 @@ def write_graph(g: nx.Graph, path) -> None:
     """
     if _suffix(path) == ".json":
         data = {
-            "format": _FORMAT, "version": 1, "directed": g.is_directed(), "multigraph": g.is_multigraph(),
+            "format": _FORMAT,
+            "version": 1,
+            "directed": g.is_directed(),
+            "multigraph": g.is_multigraph(),
             "graph": _encode(dict(g.graph)),
             "nodes": [[_encode(n), _encode(dict(a))] for n, a in g.nodes(data=True)],
-            "edges": [[_encode(u), _encode(v), _encode(k), _encode(dict(a))] for u, v, k, a in g.edges(keys=True, data=True)]
-            if g.is_multigraph() else [[_encode(u), _encode(v), None, _encode(dict(a))] for u, v, a in g.edges(data=True)],
+            "edges": [
+                [_encode(u), _encode(v), _encode(k), _encode(dict(a))] for u, v, k, a in g.edges(keys=True, data=True)
+            ]
+            if g.is_multigraph()
+            else [[_encode(u), _encode(v), None, _encode(dict(a))] for u, v, a in g.edges(data=True)],
         }
         Path(path).write_text(json.dumps(data, indent=1))
         return
@@ -148,8 +161,12 @@ def write_graph(g: nx.Graph, path) -> None:
         h.add_node(_id(n), **{k: _to_graphml(v) for k, v in a.items()})
     edges = g.edges(keys=True, data=True) if g.is_multigraph() else ((u, v, None, a) for u, v, a in g.edges(data=True))
     for i, (u, v, k, a) in enumerate(edges):
-        h.add_edge(_id(u), _id(v), key=f"e{i}" if k is None else _PREFIX + json.dumps(_encode(k)),
-                   **{key: _to_graphml(x) for key, x in a.items()})
+        h.add_edge(
+            _id(u),
+            _id(v),
+            key=f"e{i}" if k is None else _PREFIX + json.dumps(_encode(k)),
+            **{key: _to_graphml(x) for key, x in a.items()},
+        )
     nx.write_graphml(h, path)
 
 
@@ -186,8 +203,19 @@ def read_graph(path) -> nx.Graph:
         return _read_json(path) if suffix == ".json" else _read_graphml(path)
     except InvalidInputError as exc:
         raise InvalidInputError(f"{str(path)!r} is not a readable pathfollow graph: {exc}") from None
-    except (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError, RecursionError, OSError,
-            SyntaxError, ET.ParseError, nx.NetworkXError) as exc:  # truncated, foreign or hand-edited (np.dtype(",") is a SyntaxError)
+    except (
+        KeyError,
+        IndexError,
+        TypeError,
+        ValueError,
+        AttributeError,
+        OverflowError,
+        RecursionError,
+        OSError,
+        SyntaxError,
+        ET.ParseError,
+        nx.NetworkXError,
+    ) as exc:  # truncated, foreign or hand-edited (np.dtype(",") is a SyntaxError)
         raise InvalidInputError(
             f"{str(path)!r} is not a readable pathfollow graph ({type(exc).__name__}: {str(exc):.200}); "
             "is it complete and written by pathfollow.write_graph?"
@@ -197,7 +225,7 @@ def read_graph(path) -> nx.Graph:
 def _read_json(path) -> nx.Graph:
     data = json.loads(Path(path).read_text())
     if not isinstance(data, dict) or data.get("format") != _FORMAT:
-        raise InvalidInputError(f"no \"format\": {_FORMAT!r} field (not written by write_graph)")
+        raise InvalidInputError(f'no "format": {_FORMAT!r} field (not written by write_graph)')
     for key, kind in (("directed", bool), ("multigraph", bool), ("graph", dict), ("nodes", list), ("edges", list)):
         if not isinstance(data.get(key), kind):
             raise InvalidInputError(f"field {key!r} is missing or not a {kind.__name__}")

@@ -26,14 +26,18 @@ def _bordered_solve(A, q: np.ndarray, p: np.ndarray, rhs: np.ndarray) -> np.ndar
     """A solution ``y`` of ``A y = rhs`` for singular ``A`` (right and left null vectors ``q``, ``p``;
     ``<p, rhs> = 0``), the one with ``<q, y> = 0``: from the bordered system ``[[A, p], [q^H, 0]]``."""
     n = len(q)
-    M = (sp.bmat([[A, p[:, None]], [q.conj()[None, :], None]], format="csc") if sp.issparse(A)
-         else np.block([[A, p[:, None]], [q.conj()[None, :], np.zeros((1, 1))]]))
+    M = (
+        sp.bmat([[A, p[:, None]], [q.conj()[None, :], None]], format="csc")
+        if sp.issparse(A)
+        else np.block([[A, p[:, None]], [q.conj()[None, :], np.zeros((1, 1))]])
+    )
     b = np.r_[rhs, 0.0]
     return Factorization(M).solve(b.astype(np.result_type(M.dtype, b.dtype)))[:n]
 
 
-def first_lyapunov(derivs: Derivatives, x: np.ndarray, P: np.ndarray, omega: float, A, q: np.ndarray,
-                   p: np.ndarray) -> float:
+def first_lyapunov(
+    derivs: Derivatives, x: np.ndarray, P: np.ndarray, omega: float, A, q: np.ndarray, p: np.ndarray
+) -> float:
     """``l1`` at a Hopf point with ``A q = i omega q`` and ``A^T p = -i omega p`` (any scaling: ``q`` is made a
     unit vector and ``<p, q> = 1``). Negative: supercritical (a stable cycle is born); positive: subcritical."""
     q = q / np.linalg.norm(q)
@@ -83,8 +87,9 @@ def _hopf_basis(A, omega: float, q: np.ndarray, p: np.ndarray):
     return q, p, eye
 
 
-def second_lyapunov(derivs: Derivatives, x: np.ndarray, P: np.ndarray, omega: float, A, q: np.ndarray,
-                    p: np.ndarray) -> float:
+def second_lyapunov(
+    derivs: Derivatives, x: np.ndarray, P: np.ndarray, omega: float, A, q: np.ndarray, p: np.ndarray
+) -> float:
     """``l2 = Re c2 / omega`` of the Bautin normal form ``z' = (b1 + i omega) z + c1 z |z|^2 + c2 z |z|^4`` at a
     generalised Hopf point (``l1 = 0``), Kuznetsov (8.23): the fifth-order coefficient ``g32 = 12 c2`` from the
     centre-manifold coefficients ``h_jk`` up to order four. ``q``, ``p`` as for :func:`first_lyapunov`."""
@@ -105,11 +110,27 @@ def second_lyapunov(derivs: Derivatives, x: np.ndarray, P: np.ndarray, omega: fl
     h31 = _solve(2 * iw * eye - A, r31 - 3 * g21 * h20)
     c20 = C(qb, qb, h20)
     b21 = B(h21, qb)
-    r22 = D(q, q, qb, qb) + 4 * C(q, qb, h11) + c20 + c20.conj() + 2 * (b21 + b21.conj()) + 2 * B(h11, h11) + B(h20, h02)
+    r22 = (
+        D(q, q, qb, qb) + 4 * C(q, qb, h11) + c20 + c20.conj() + 2 * (b21 + b21.conj()) + 2 * B(h11, h11) + B(h20, h02)
+    )
     h22 = -_solve(A, r22)
-    r32 = (E(q, q, q, qb, qb) + 6 * D(q, q, qb, h11) + 3 * D(qb, qb, q, h20) + D(q, q, q, h02)
-           + 6 * C(h11, h11, q) + 6 * C(qb, h20, h11) + 6 * C(qb, q, h21) + 3 * C(q, h20, h02) + 3 * C(q, q, h12)
-           + C(qb, qb, h30) + 6 * B(h21, h11) + 3 * B(h22, q) + 3 * B(h20, h12) + 2 * B(h31, qb) + B(h30, h02))
+    r32 = (
+        E(q, q, q, qb, qb)
+        + 6 * D(q, q, qb, h11)
+        + 3 * D(qb, qb, q, h20)
+        + D(q, q, q, h02)
+        + 6 * C(h11, h11, q)
+        + 6 * C(qb, h20, h11)
+        + 6 * C(qb, q, h21)
+        + 3 * C(q, h20, h02)
+        + 3 * C(q, q, h12)
+        + C(qb, qb, h30)
+        + 6 * B(h21, h11)
+        + 3 * B(h22, q)
+        + 3 * B(h20, h12)
+        + 2 * B(h31, qb)
+        + B(h30, h02)
+    )
     return float(np.real(np.vdot(p, r32)) / (12 * omega))
 
 
@@ -134,8 +155,9 @@ def double_hopf_coefficients(derivs: Derivatives, x, P, A, pairs) -> dict[str, f
     return {"p11": float(g2100.real), "p12": float(g1011.real), "p21": float(g1110.real), "p22": float(g0021.real)}
 
 
-def zero_hopf_coefficients(derivs: Derivatives, x, P, A, q0: np.ndarray, p0: np.ndarray, omega: float,
-                           q1: np.ndarray, p1: np.ndarray) -> dict[str, float]:
+def zero_hopf_coefficients(
+    derivs: Derivatives, x, P, A, q0: np.ndarray, p0: np.ndarray, omega: float, q1: np.ndarray, p1: np.ndarray
+) -> dict[str, float]:
     """The quadratic coefficients of the zero-Hopf normal form ``w0' = b w0^2 + c |w1|^2``,
     ``w1' = i omega w1 + d w0 w1`` (Kuznetsov §8.5, before the cubic terms): ``b = <p0, B(q0, q0)> / 2``,
     ``c = <p0, B(q1, conj q1)>``, ``d = <p1, B(q0, q1)>`` (complex: ``Re d`` given, and ``theta = Re d / b``),

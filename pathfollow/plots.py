@@ -34,8 +34,15 @@ def _axes(ax, projection=None):
     return plt.figure(figsize=(6, 5)).add_subplot(projection=projection)
 
 
-def plot_campbell(diagram, part: str = "imag", ax=None, frequencies: str = "positive", marks: bool = True,
-                  colours: Sequence | None = None, **line):
+def plot_campbell(
+    diagram,
+    part: str = "imag",
+    ax=None,
+    frequencies: str = "positive",
+    marks: bool = True,
+    colours: Sequence | None = None,
+    **line,
+):
     """One panel of a Campbell diagram: ``Im lam`` (``part="imag"``) or the decay rates ``Re lam``
     (see :meth:`pathfollow.CampbellDiagram.panel`).
 
@@ -55,8 +62,16 @@ def plot_campbell(diagram, part: str = "imag", ax=None, frequencies: str = "posi
     return diagram.panel(part, _axes(ax), frequencies, marks, colours, **line)
 
 
-def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cuts: Iterable = (), cmap: str = "viridis",
-                  alpha: float = 0.75, sort: bool = True):
+def plot_surfaces(
+    surfaces,
+    part: str = "imag",
+    ax=None,
+    eps: Iterable = (),
+    cuts: Iterable = (),
+    cmap: str = "viridis",
+    alpha: float = 0.75,
+    sort: bool = True,
+):
     """The sheets of :class:`pathfollow.EigenvalueSurfaces` as 3-D surfaces of ``Im lam`` or ``Re lam``
     over the plane, with EPs (``ExceptionalPoint`` or singularity-graph node dicts) as open circles
     and branch cuts (``BranchCut`` or graph edge dicts) as bold lines on the surface.
@@ -73,7 +88,7 @@ def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cut
     >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
     ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> s = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), np.linspace(0.6, 0.74, 8), np.linspace(-0.03, 0.03, 7),
-    ...                            eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
+    ...                                                   eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
     >>> ax = pf.plot_surfaces(s, "imag", eps=eps)      # the coffee filter of Fig. 3, in Im lam
     >>> ax.name
     '3d'
@@ -89,10 +104,15 @@ def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cut
     px, py = surfaces.plane
     for ep in eps:
         params, lam = (ep["params"], ep["eigenvalue"]) if isinstance(ep, dict) else (ep.params, ep.eigenvalue)
-        ax.scatter([params[px]], [params[py]], [f(lam)], s=40, facecolors="white", edgecolors="k", depthshade=False, zorder=10)
+        ax.scatter(
+            [params[px]], [params[py]], [f(lam)], s=40, facecolors="white", edgecolors="k", depthshade=False, zorder=10
+        )
     for cut in cuts:
-        coincide, params, lams = (cut["coincide"], cut["params"], cut["eigenvalues"]) if isinstance(cut, dict) else (
-            cut.coincide, cut.params, cut.eigenvalues)
+        coincide, params, lams = (
+            (cut["coincide"], cut["params"], cut["eigenvalues"])
+            if isinstance(cut, dict)
+            else (cut.coincide, cut.params, cut.eigenvalues)
+        )
         if len(lams):
             ax.plot(params[px], params[py], f(lams[:, 0]), zorder=9, **_CUT_STYLE[coincide])
     ax.set_xlabel(px)
@@ -101,8 +121,9 @@ def plot_surfaces(surfaces, part: str = "imag", ax=None, eps: Iterable = (), cut
     return ax
 
 
-def plot_plane(graph, ax=None, kinds: Sequence[str] = ("branch_cut", "ray", "stability_boundary"), where=None,
-               boundary=None):
+def plot_plane(
+    graph, ax=None, kinds: Sequence[str] = ("branch_cut", "ray", "stability_boundary"), where=None, boundary=None
+):
     """The parameter plane of a singularity graph: DPs (dots), EPs (open circles), the projections
     of the branch cuts (black: imaginary parts coincide, red: real parts) and the stability boundary's
     edges (purple; dashed for divergence). ``where(node_attrs)`` selects the nodes drawn (default all);
@@ -124,12 +145,17 @@ def plot_plane(graph, ax=None, kinds: Sequence[str] = ("branch_cut", "ray", "sta
         plot_stability(boundary, ax)
     px, py = graph.graph["plane"]
     keep = {n for n, a in graph.nodes(data=True) if where is None or where(a)}
-    for u, v, a in graph.edges(data=True):
+    for u, _, a in graph.edges(data=True):
         if a["kind"] not in kinds or u not in keep or not len(a["params"][px]):
             continue
         if a["kind"] == "stability_boundary":
-            ax.plot(a["params"][px], a["params"][py], color="tab:purple", lw=1.4,
-                    ls="--" if a.get("boundary") == "divergence" else "-")
+            ax.plot(
+                a["params"][px],
+                a["params"][py],
+                color="tab:purple",
+                lw=1.4,
+                ls="--" if a.get("boundary") == "divergence" else "-",
+            )
         else:
             ax.plot(a["params"][px], a["params"][py], **{**_CUT_STYLE[a["coincide"]], "lw": 1.8})
     for n in keep:
@@ -174,9 +200,12 @@ def plot_rotor_campbell(diagram, speed: str = "rpm", frequency: str = "Hz", whir
 
     fig = fig or plt.figure(figsize=(7, 7))
     top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (2, 1)})
-    styles: dict[str, dict[str, Any]] = {"forward": dict(color="tab:blue", ls="-"),
-                                         "backward": dict(color="tab:red", ls="--"),
-                                         "mixed": dict(color="grey", ls="-."), "": dict(color="k", ls=":")}
+    styles: dict[str, dict[str, Any]] = {
+        "forward": dict(color="tab:blue", ls="-"),
+        "backward": dict(color="tab:red", ls="--"),
+        "mixed": dict(color="grey", ls="-."),
+        "": dict(color="k", ls=":"),
+    }
     for b in diagram.branches:
         if not np.any(b.eigenvalue.imag > 0):
             continue
@@ -190,11 +219,23 @@ def plot_rotor_campbell(diagram, speed: str = "rpm", frequency: str = "Hz", whir
             bottom.plot(x[a : min(c + 1, len(x))], b.log_decrement[a : min(c + 1, len(x))], lw=1.0, **style)
     lo, hi = min(diagram.span), max(diagram.span)
     for h in harmonics:
-        top.plot(from_rad_per_s([lo, hi], speed), from_rad_per_s(np.array([lo, hi]) * h, frequency), color="k", lw=0.7,
-                 label=f"{h:g}x")
+        top.plot(
+            from_rad_per_s([lo, hi], speed),
+            from_rad_per_s(np.array([lo, hi]) * h, frequency),
+            color="k",
+            lw=0.7,
+            label=f"{h:g}x",
+        )
     for c in diagram.critical_speeds(harmonics):
-        top.plot(from_rad_per_s(c.p, speed), from_rad_per_s(c.eigenvalue.imag, frequency), "o", mfc="white", mec="k",
-                 ms=5, zorder=5)
+        top.plot(
+            from_rad_per_s(c.p, speed),
+            from_rad_per_s(c.eigenvalue.imag, frequency),
+            "o",
+            mfc="white",
+            mec="k",
+            ms=5,
+            zorder=5,
+        )
     top.set_ylim(bottom=0)
     top.set_ylabel(f"frequency ({frequency})")
     bottom.axhline(0, color="grey", lw=0.5)
@@ -203,8 +244,12 @@ def plot_rotor_campbell(diagram, speed: str = "rpm", frequency: str = "Hz", whir
     if whirl is not None:
         from matplotlib.lines import Line2D
 
-        top.legend([Line2D([], [], **styles[k]) for k in ("forward", "backward", "mixed")],
-                   ["forward", "backward", "mixed"], loc="upper left", fontsize=8)
+        top.legend(
+            [Line2D([], [], **styles[k]) for k in ("forward", "backward", "mixed")],
+            ["forward", "backward", "mixed"],
+            loc="upper left",
+            fontsize=8,
+        )
     return fig
 
 
@@ -217,7 +262,8 @@ def plot_stability(boundary, ax=None):
     --------
     >>> import pathfollow as pf
     >>> from problems import rotor6
-    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None, {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
+    >>> sb = pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), None,
+    ...                            {"Omega": (0.8, 1.2), "kappa": (-0.1, 0.1)},
     ...                           grid=(9, 5))
     >>> ax = pf.plot_stability(sb)
     >>> ax.get_xlabel(), ax.get_ylabel()
@@ -228,8 +274,9 @@ def plot_stability(boundary, ax=None):
     ax = _axes(ax)
     xs, ys, counts = boundary.grid
     top = max(int(counts.max()), 1)
-    mesh = ax.pcolormesh(xs, ys, counts, shading="nearest", cmap=plt.get_cmap("Greys", top + 1), vmin=-0.5,
-                         vmax=top + 0.5, alpha=0.45)
+    mesh = ax.pcolormesh(
+        xs, ys, counts, shading="nearest", cmap=plt.get_cmap("Greys", top + 1), vmin=-0.5, vmax=top + 0.5, alpha=0.45
+    )
     plt.colorbar(mesh, ax=ax, ticks=range(top + 1), label="eigenvalues with Re > 0")
     px, py = boundary.plane
     for c in boundary.curves:
@@ -265,8 +312,12 @@ def plot_trajectories(branches, ax=None, points: Iterable = (), colours: Sequenc
     branches = getattr(branches, "branches", branches)
     cmap = plt.get_cmap("tab20")
     for i, b in enumerate(branches):
-        ax.plot(b.eigenvalue.real, b.eigenvalue.imag, color=colours[i] if colours is not None else cmap(i % 20),
-                **{"lw": 1.0, **line})
+        ax.plot(
+            b.eigenvalue.real,
+            b.eigenvalue.imag,
+            color=colours[i] if colours is not None else cmap(i % 20),
+            **{"lw": 1.0, **line},
+        )
     for q in points:
         kind = q["kind"] if isinstance(q, dict) else ("EP" if hasattr(q, "generalized_eigenvector") else "DP")
         lam = q["eigenvalue"] if isinstance(q, dict) else q.eigenvalue

@@ -10,7 +10,8 @@ stderr ask for a bar with ``progress=True``).
 from __future__ import annotations
 
 import sys
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 from tqdm.auto import tqdm
 

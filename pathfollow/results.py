@@ -41,6 +41,7 @@ class Result:
     SUCCESS: ClassVar[tuple[str, ...]] = ("completed",)
     _unsaved: ClassVar[tuple[str, ...]] = ()
     if TYPE_CHECKING:  # read-only here: a field of most subclasses, a property of others (BifurcationCurve, ...)
+
         @property
         def status(self) -> str: ...
 
@@ -88,7 +89,9 @@ def _encode(value: Any, arrays: dict[str, np.ndarray]) -> Any:
         if _TYPES.get(kind) is not type(value):
             raise InvalidInputError(f"cannot save a {kind}: it is not a registered pathfollow record")
         skip = getattr(value, "_unsaved", ())
-        fields = {f.name: _encode(getattr(value, f.name), arrays) for f in dataclasses.fields(value) if f.name not in skip}
+        fields = {
+            f.name: _encode(getattr(value, f.name), arrays) for f in dataclasses.fields(value) if f.name not in skip
+        }
         return {"__record__": kind, "fields": fields}
     if isinstance(value, np.ndarray):
         if value.dtype == object:

@@ -12,7 +12,7 @@ rounding in ``p``. Its first Lyapunov coefficient comes from :func:`~pathfollow.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import scipy.linalg as sla
@@ -24,8 +24,15 @@ from .derivatives import Derivatives
 from .linalg import BORDERED_ORDERING, Factorization
 from .normalforms import first_lyapunov
 
-__all__ = ["critical_eigenvalues", "hopf_sign", "pair_crossing_test", "real_crossing_test",
-           "complex_unstable", "unstable_count", "locate_hopf"]
+__all__ = [
+    "critical_eigenvalues",
+    "hopf_sign",
+    "pair_crossing_test",
+    "real_crossing_test",
+    "complex_unstable",
+    "unstable_count",
+    "locate_hopf",
+]
 
 
 def critical_eigenvalues(A, k: int = 6, shifts: Sequence[complex] = (), zero: bool = True) -> np.ndarray:
@@ -50,8 +57,16 @@ def critical_eigenvalues(A, k: int = 6, shifts: Sequence[complex] = (), zero: bo
                 continue
             inverse = spla.LinearOperator((n, n), matvec=lu.solve, dtype=complex)
             try:
-                found.append(spla.eigs(Ac, k=min(k, n - 2), sigma=s, OPinv=inverse, return_eigenvectors=False,
-                                       v0=np.cos(np.arange(1, n + 1)).astype(complex)))
+                found.append(
+                    spla.eigs(
+                        Ac,
+                        k=min(k, n - 2),
+                        sigma=s,
+                        OPinv=inverse,
+                        return_eigenvectors=False,
+                        v0=np.cos(np.arange(1, n + 1)).astype(complex),
+                    )
+                )
             except (spla.ArpackNoConvergence, RuntimeError):
                 continue
         lam = np.concatenate(found) if found else np.array([], complex)
@@ -89,7 +104,8 @@ def pair_crossing_test(lam: np.ndarray) -> float:
     The sign counts only the unstable pairs, so it serves partial spectra (the few eigenvalues a sparse
     system computes near the axis): a stable eigenvalue entering or leaving the computed set changes
     neither the count nor, unless it is the nearest the axis, the magnitude (the bialternate product's sign,
-    one factor per computed pair and pair of real eigenvalues, flips with the computed set). An unstable pair turning real (an EP off the axis) changes the count with a
+    one factor per computed pair and pair of real eigenvalues, flips with the computed set). An unstable pair turning
+    real (an EP off the axis) changes the count with a
     jump in the magnitude: no point where a pair has ``Re lam = 0`` (callers confirm that), and a real pair
     ``+-r`` (a neutral saddle) changes nothing."""
     _, upper, _ = _classify(lam)

@@ -7,7 +7,8 @@ smoothly; a nonlinear family's from its guesses, refined.
 from __future__ import annotations
 
 import logging
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -24,7 +25,8 @@ log = logging.getLogger(__name__)
 
 
 _DENSE_LIMIT = 200
-"""Companion sizes up to which a sparse model's starting eigenpairs are computed dense (ARPACK cannot return them all)."""
+"""Companion sizes up to which a sparse model's starting eigenpairs are computed dense (ARPACK cannot return them
+all)."""
 
 
 def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bool):
@@ -48,7 +50,9 @@ def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bo
         if f.size > n_modes or (complete and f.size >= n_modes):
             break
         if complete or k is None:
-            raise InvalidInputError(f"the model has only {f.size} oscillating modes at the start; n_modes={n_modes} asks for more")
+            raise InvalidInputError(
+                f"the model has only {f.size} oscillating modes at the start; n_modes={n_modes} asks for more"
+            )
         k = min(2 * k, family.degree * family.n - 2)
     top = f[min(n_modes, f.size) - 1]
     above = f[f > top * (1 + 1e-7)]
@@ -57,7 +61,8 @@ def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bo
 
 
 def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
-    """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest ``shift``."""
+    """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest
+    ``shift``."""
     if not isinstance(family, PolynomialFamily):
         if getattr(family, "guesses", None) is None:
             raise InvalidInputError("this family has no eigenvalue guesses: pass start=[(lam, u), ...] to campbell")
@@ -77,7 +82,9 @@ def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int 
         except RuntimeError as exc:  # "Factor is exactly singular": the shift is an eigenvalue (rigid-body modes at 0)
             if "singular" not in str(exc):
                 raise
-            moved = shift + 1e-8 * max(1.0, abs(shift)) * (1 + 1j) * np.sqrt(_norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300))
+            moved = shift + 1e-8 * max(1.0, abs(shift)) * (1 + 1j) * np.sqrt(
+                _norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300)
+            )
             log.info("the shift %s is an eigenvalue; shifting to %s", shift, moved)
             lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=moved, v0=v0)
     else:
@@ -120,7 +127,8 @@ def _norm1(A) -> float:
 def _refined_guesses(family, values, guesses, tol: float = 1e-10):
     """Eigenpairs of a nonlinear family from approximate eigenvalues (multiple ones repeated).
 
-    Guesses that converge onto an eigenvalue found already are dropped. Each guess is refined by Newton on ``det T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
+    Guesses that converge onto an eigenvalue found already are dropped. Each guess is refined by Newton on ``det
+    T(lam)`` (``det' = det tr(T^-1 T_lam)``), whose
     basins are wide for analytic characteristic functions; eigenvectors span the null space.
     """
     lams: list[complex] = []
@@ -160,8 +168,9 @@ def _companion(mats, sparse: bool):
     Z: Any = None if sparse else np.zeros((n, n))  # (an empty block of sp.bmat, zeros of np.block)
     A_blocks: list[list[Any]] = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
     A_blocks.append([-to(mats[j]) for j in range(d)])
-    B_blocks: list[list[Any]] = [[(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)]
-                                 for i in range(d)]
+    B_blocks: list[list[Any]] = [
+        [(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)] for i in range(d)
+    ]
     if sparse:
         return sp.bmat(A_blocks, format="csr"), sp.bmat(B_blocks, format="csr")
     return np.block(A_blocks), np.block(B_blocks)

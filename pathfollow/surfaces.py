@@ -9,11 +9,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
-from .starts import initial_eigenpairs
 from .eigenbranch import follow_eigenvalue
 from .eigsweep import sweep_dense
 from .errors import InvalidInputError
 from .families import Family, PolynomialFamily
+from .starts import initial_eigenpairs
 
 __all__ = ["EigenvalueSurfaces", "eigenvalue_surfaces"]
 
@@ -36,7 +36,7 @@ class EigenvalueSurfaces:
     >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
     ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> s = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), np.linspace(0.6, 0.74, 8), np.linspace(-0.03, 0.03, 7),
-    ...                            eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
+    ...                                                   eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
     >>> s.plane, s.x.shape, s.y.shape, s.imag.shape == s.eigenvalues.shape
     (('Omega', 'kappa'), (8,), (7,), True)
     """
@@ -113,7 +113,7 @@ def eigenvalue_surfaces(
     >>> eps = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02},
     ...                   {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> s = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), np.linspace(0.6, 0.74, 8), np.linspace(-0.03, 0.03, 7),
-    ...                            eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
+    ...                                                   eps[0].eigenvalue, {"delta": 0.01, "nu": 0.02})
     >>> s.status, s.eigenvalues.shape                  # (kappa, Omega, sheet)
     ('completed', (7, 8, 2))
     >>> bool(np.all(np.abs(s.eigenvalues - eps[0].eigenvalue) < 0.2))
@@ -126,7 +126,9 @@ def eigenvalue_surfaces(
     fixed = {k: float(v) for k, v in (fixed or {}).items() if k not in plane}
     small = isinstance(family, PolynomialFamily) and not family.sparse and family.n * family.degree <= 400
     if method not in ("auto", "arclength", "eig") or (method == "eig" and (not small or pairs is not None)):
-        raise InvalidInputError(f"method must be 'arclength', or 'eig' for a small dense polynomial family (or 'auto'), got {method!r}")
+        raise InvalidInputError(
+            f"method must be 'arclength', or 'eig' for a small dense polynomial family (or 'auto'), got {method!r}"
+        )
     i0, j0 = start
     if not (0 <= i0 < x.size and 0 <= j0 < y.size):
         raise InvalidInputError(f"start must index a grid node, got {start!r} on a {x.size} x {y.size} grid")
@@ -150,17 +152,23 @@ def eigenvalue_surfaces(
         for part in (np.arange(k, grid.size), np.arange(k, -1, -1)):
             if part.size < 2:
                 continue
-            b = follow_eigenvalue(family, param, (grid[part[0]], grid[part[-1]]), lam0, u0, others, p_eval=grid[part], **changes)
+            b = follow_eigenvalue(
+                family, param, (grid[part[0]], grid[part[-1]]), lam0, u0, others, p_eval=grid[part], **changes
+            )
             lams[part[: len(b.p)]], vecs[part[: len(b.p)]] = b.eigenvalue, b.eigenvector
             if b.status != "completed":
                 failures.append(f"{where}: {b.message}")
         return lams, vecs
 
     for s, k in enumerate(order):
-        col, vec = both_ways(plane[1], y, j0, lam[k], U[:, k], {**fixed, plane[0]: x[i0]}, f"sheet {s} along x = {x[i0]:.6g}")
+        col, vec = both_ways(
+            plane[1], y, j0, lam[k], U[:, k], {**fixed, plane[0]: x[i0]}, f"sheet {s} along x = {x[i0]:.6g}"
+        )
         for j in range(y.size):
             if np.isfinite(col[j]):
-                out[j, :, s] = both_ways(plane[0], x, i0, col[j], vec[j], {**fixed, plane[1]: y[j]}, f"sheet {s}, row y = {y[j]:.6g}")[0]
+                out[j, :, s] = both_ways(
+                    plane[0], x, i0, col[j], vec[j], {**fixed, plane[1]: y[j]}, f"sheet {s}, row y = {y[j]:.6g}"
+                )[0]
     status = "completed" if not failures else "failed"
     return EigenvalueSurfaces(tuple(plane), x, y, out, fixed, status, "; ".join(failures))
 

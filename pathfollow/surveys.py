@@ -106,7 +106,9 @@ def _entry(name: str, value, i: int):
 def _tasks(named: Mapping[str, Any], per_task, reserved: Sequence[str]) -> tuple[list[dict], list[dict]]:
     """Per task: the keyword arguments, and what distinguishes it (its ``inputs`` entry)."""
     if per_task is not None and (isinstance(per_task, (Mapping, str)) or not isinstance(per_task, Sequence)):
-        raise InvalidInputError(f"per_task must be a sequence of dicts of keyword arguments (one per task), got {per_task!r:.80}")
+        raise InvalidInputError(
+            f"per_task must be a sequence of dicts of keyword arguments (one per task), got {per_task!r:.80}"
+        )
     n = _broadcast(named, per_task)
     tasks, inputs = [], []
     for i in range(n):
@@ -138,9 +140,17 @@ def _campbell_task(family, param, span, fixed=None, over=None, **options):
     return campbell(family, param, span, {**(fixed or {}), **(over or {})}, **options)
 
 
-def survey_eps(family: Family, plane: tuple[str, str], fixed=None, window=None, *,
-               per_task: Sequence[Mapping] | None = None, executor=None, progress: bool | None = None,
-               **find_options: Any) -> Survey:
+def survey_eps(
+    family: Family,
+    plane: tuple[str, str],
+    fixed=None,
+    window=None,
+    *,
+    per_task: Sequence[Mapping] | None = None,
+    executor=None,
+    progress: bool | None = None,
+    **find_options: Any,
+) -> Survey:
     """:func:`pathfollow.find_eps` over many windows and / or fixed values, on ``executor``.
 
     Parameters
@@ -172,7 +182,8 @@ def survey_eps(family: Family, plane: tuple[str, str], fixed=None, window=None, 
     >>> import pathfollow as pf
     >>> from problems import rotor6
     >>> fixed = [{"delta": 0.01, "nu": 0.02}, {"delta": 0.005, "nu": 0.01}]
-    >>> survey = pf.survey_eps(rotor6.family(), ("Omega", "kappa"), fixed, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    >>> survey = pf.survey_eps(rotor6.family(), ("Omega", "kappa"), fixed,
+    ...                        {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
     >>> [search.status for search in survey], [len(search) for search in survey]
     (['ok', 'ok'], [2, 2])
     >>> survey.inputs[1]
@@ -180,14 +191,32 @@ def survey_eps(family: Family, plane: tuple[str, str], fixed=None, window=None, 
     """
     tasks, inputs = _tasks({"fixed": fixed, "window": window}, per_task, ("family", "plane", "progress"))
     find_options.pop("progress", None)
-    return Survey(run_tasks(_find_eps_task, (family, tuple(plane)), {**find_options, "progress": False}, tasks,
-                             executor=executor, progress=progress, desc="find_eps", inputs=inputs),
-                  inputs)
+    return Survey(
+        run_tasks(
+            _find_eps_task,
+            (family, tuple(plane)),
+            {**find_options, "progress": False},
+            tasks,
+            executor=executor,
+            progress=progress,
+            desc="find_eps",
+            inputs=inputs,
+        ),
+        inputs,
+    )
 
 
-def survey_graphs(family: Family, plane: tuple[str, str], fixed=None, window=None, *,
-                  per_task: Sequence[Mapping] | None = None, executor=None, progress: bool | None = None,
-                  **graph_options: Any) -> Survey:
+def survey_graphs(
+    family: Family,
+    plane: tuple[str, str],
+    fixed=None,
+    window=None,
+    *,
+    per_task: Sequence[Mapping] | None = None,
+    executor=None,
+    progress: bool | None = None,
+    **graph_options: Any,
+) -> Survey:
     """:func:`pathfollow.singularity_graph` over many fixed values and / or windows, on ``executor``.
 
     ``fixed`` and ``window`` are each a mapping (the same for every task) or a sequence of mappings
@@ -201,7 +230,8 @@ def survey_graphs(family: Family, plane: tuple[str, str], fixed=None, window=Non
     >>> import pathfollow as pf
     >>> from problems import rotor6
     >>> fixed = [{"delta": 0.01, "nu": 0.02}, {"delta": 0.005, "nu": 0.01}]
-    >>> graphs = pf.survey_graphs(rotor6.family(), ("Omega", "kappa"), fixed, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)},
+    >>> graphs = pf.survey_graphs(rotor6.family(), ("Omega", "kappa"), fixed, {"Omega": (0.6, 0.7),
+    ...     "frequency": (1.0, 2.0)},
     ...                           cuts=False)
     >>> [sorted(g.nodes) for g in graphs]
     [['DP0', 'EP0', 'EP1'], ['DP0', 'EP0', 'EP1']]
@@ -209,14 +239,35 @@ def survey_graphs(family: Family, plane: tuple[str, str], fixed=None, window=Non
     tasks, inputs = _tasks({"fixed": fixed, "window": window}, per_task, ("family", "plane", "progress"))
     graph_options.pop("progress", None)
     if "search" in graph_options:
-        raise InvalidInputError("search= reuses one find_eps result; in a survey give it per task (per_task=[{'search': ...}])")
-    return Survey(run_tasks(_graph_task, (family, tuple(plane)), {**graph_options, "progress": False}, tasks,
-                             executor=executor, progress=progress, desc="singularity graphs",
-                             inputs=inputs), inputs)
+        raise InvalidInputError(
+            "search= reuses one find_eps result; in a survey give it per task (per_task=[{'search': ...}])"
+        )
+    return Survey(
+        run_tasks(
+            _graph_task,
+            (family, tuple(plane)),
+            {**graph_options, "progress": False},
+            tasks,
+            executor=executor,
+            progress=progress,
+            desc="singularity graphs",
+            inputs=inputs,
+        ),
+        inputs,
+    )
 
 
-def campbell_grid(family: Family, param: str, span: tuple[float, float], over: Mapping[str, Sequence[float]],
-                  fixed=None, *, executor=None, progress: bool | None = None, **campbell_options: Any) -> Survey:
+def campbell_grid(
+    family: Family,
+    param: str,
+    span: tuple[float, float],
+    over: Mapping[str, Sequence[float]],
+    fixed=None,
+    *,
+    executor=None,
+    progress: bool | None = None,
+    **campbell_options: Any,
+) -> Survey:
     """:func:`pathfollow.campbell` over ``param`` in ``span``, once per value of a second parameter, on ``executor``.
 
     Parameters
@@ -253,7 +304,9 @@ def campbell_grid(family: Family, param: str, span: tuple[float, float], over: M
     ([{'kappa': 0.2}, {'kappa': 0.5}], [[2.0, 2.04939], [2.0, 2.12132]])
     """
     if not isinstance(over, Mapping) or not over:
-        raise InvalidInputError(f"over must be a mapping {{name: values}}, e.g. {{'kappa': [0.0, 0.1]}}, got {over!r:.80}")
+        raise InvalidInputError(
+            f"over must be a mapping {{name: values}}, e.g. {{'kappa': [0.0, 0.1]}}, got {over!r:.80}"
+        )
     fixed = dict(fixed or {})
     for name, values in over.items():
         if name not in family.params:
@@ -272,7 +325,16 @@ def campbell_grid(family: Family, param: str, span: tuple[float, float], over: M
         raise InvalidInputError(f"the values in over must be numbers: {exc}") from exc
     inputs = [t["over"] for t in tasks]
     campbell_options.pop("progress", None)
-    return Survey(run_tasks(_campbell_task, (family, param, tuple(span), fixed), {**campbell_options, "progress": False},
-                             tasks, executor=executor, progress=progress, desc="campbell diagrams",
-                             inputs=inputs), inputs)
-
+    return Survey(
+        run_tasks(
+            _campbell_task,
+            (family, param, tuple(span), fixed),
+            {**campbell_options, "progress": False},
+            tasks,
+            executor=executor,
+            progress=progress,
+            desc="campbell diagrams",
+            inputs=inputs,
+        ),
+        inputs,
+    )

@@ -11,8 +11,9 @@ zeros in a parameter plane are the predicted exceptional points.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.optimize as so
@@ -227,8 +228,9 @@ def _real_zeros(G: np.ndarray) -> list[tuple[float, float]]:
     return sorted(out)
 
 
-def unfold(family: Family, params: Mapping[str, float], eigenvalue: complex,
-           names: Sequence[str] | None = None) -> Unfolding:
+def unfold(
+    family: Family, params: Mapping[str, float], eigenvalue: complex, names: Sequence[str] | None = None
+) -> Unfolding:
     """The first-order unfolding of the semisimple double eigenvalue ``eigenvalue`` of ``family`` at ``params``.
 
     Parameters

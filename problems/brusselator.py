@@ -40,8 +40,12 @@ def reaction_diffusion(N: int, d1: float = 0.008, d2: float = 0.004):
     eye = sp.identity(2 * N, format="csr")
     Su, Sv = eye[0::2], eye[1::2]  # u = Su x, v = Sv x; x = Su^T u + Sv^T v
     mats = {"L": L, "Su": Su, "Sv": Sv, "SuT": Su.T.tocsr(), "SvT": Sv.T.tocsr()}
-    traced = {k: ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.tocsc().indptr.tolist(), M.tocsc().indices.tolist()),
-                       M.tocsc().data) for k, M in mats.items()}
+    traced = {
+        k: ca.DM(
+            ca.Sparsity(M.shape[0], M.shape[1], M.tocsc().indptr.tolist(), M.tocsc().indices.tolist()), M.tocsc().data
+        )
+        for k, M in mats.items()
+    }
 
     def F(x, B, A=1.0):
         m = traced if isinstance(x, (ca.SX, ca.MX)) else mats

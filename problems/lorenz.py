@@ -5,7 +5,8 @@ pitchfork ``r = 1`` and lose stability in a Hopf bifurcation where the character
 ``lambda^3 + (sigma + b + 1) lambda^2 + b (r + sigma) lambda + 2 sigma b (r - 1)`` has a pair ``+-i omega``
 (Routh-Hurwitz, ``sigma > b + 1``)::
 
-    r_H = sigma (sigma + b + 3) / (sigma - b - 1),   omega^2 = b (r_H + sigma) = 2 sigma b (sigma + 1) / (sigma - b - 1).
+    r_H = sigma (sigma + b + 3) / (sigma - b - 1),   omega^2 = b (r_H + sigma) = 2 sigma b (sigma + 1) / (sigma - b -
+    1).
 
 :func:`first_lyapunov` is the first Lyapunov coefficient there in closed form (Kuznetsov's formula with
 ``<q, q> = <p, q> = 1``, derived in exact arithmetic over ``Q(sigma, b)[i, omega, X]``; checked against a
@@ -48,8 +49,13 @@ def first_lyapunov(b=BETA, sigma=SIGMA):
     with ``P``, ``Q1``, ``Q2`` the polynomials in ``(b, t)`` below (all coefficients positive)."""
     t = sigma - b - 1
     omega = hopf(b, sigma)[1]
-    P = (9 * t**4 + (18 * b + 56) * t**3 + (20 * b**2 + 116 * b + 124) * t**2
-         + (20 * b**3 + 116 * b**2 + 208 * b + 112) * t + 8 * (b + 1) ** 2 * (b + 2) ** 2)
+    P = (
+        9 * t**4
+        + (18 * b + 56) * t**3
+        + (20 * b**2 + 116 * b + 124) * t**2
+        + (20 * b**3 + 116 * b**2 + 208 * b + 112) * t
+        + 8 * (b + 1) ** 2 * (b + 2) ** 2
+    )
     Q1 = t**3 + (6 * b + 4) * t**2 + (8 * b**2 + 14 * b + 4) * t + 2 * b * (b + 1) * (b + 2)
     Q2 = t**3 + (12 * b + 4) * t**2 + (20 * b**2 + 32 * b + 4) * t + 8 * b * (b + 1) * (b + 2)
     return omega * t**3 * P / (4 * (sigma + 1) * (sigma + b + 1) * ((2 * sigma + 1) * (sigma - 1) + b) * Q1 * Q2)

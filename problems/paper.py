@@ -17,8 +17,21 @@ import pathfollow as pf
 
 from . import rotor6, shaft, string
 
-__all__ = ["FIGURES", "MODELS", "graphs", "mixed_signature_perturbation", "summary_rows",
-           "fig1", "fig2", "fig3", "fig4a", "fig4", "fig5", "fig6", "fig7"]
+__all__ = [
+    "FIGURES",
+    "MODELS",
+    "graphs",
+    "mixed_signature_perturbation",
+    "summary_rows",
+    "fig1",
+    "fig2",
+    "fig3",
+    "fig4a",
+    "fig4",
+    "fig5",
+    "fig6",
+    "fig7",
+]
 
 DEFINITE = (rotor6.UnperturbedBranch(1, 1, 1, 1.0), rotor6.UnperturbedBranch(2, 1, -1, 3.0))
 """The rotor's definite crossing at Omega = 2/3, lambda = 5i/3 (s = 1, t = 2)."""
@@ -26,13 +39,27 @@ MIXED = (rotor6.UnperturbedBranch(1, -1, 1, 1.0), rotor6.UnperturbedBranch(2, 1,
 """The rotor's mixed crossing at Omega = 4/3, lambda = i/3 (a reflected wave meets a backward one)."""
 
 MODELS: dict[str, dict[str, Any]] = {
-    "rotor6": dict(family=rotor6.family, plane=("Omega", "kappa"), fixed={"delta": 0.1, "nu": 0.2},
-                   window={"Omega": (0.0, 2.5), "frequency": (0.0, 10.0)}, labels=rotor6.indices),
-    "shaft": dict(family=shaft.family, plane=("Omega", "kappa"), fixed={"mu1": 0.1, "mu2": 0.2, "beta": 0.2},
-                  window={"Omega": (-3.0, 3.0), "frequency": (0.0, 5.0)},
-                  labels=partial(rotor6.indices, n=1, omega=(2.0,))),  # (e1) is (i1) with n = 1, omega_1 = 2
-    "string": dict(family=string.family, plane=("Omega", "k"), fixed={"d": 0.3, "mu": 0.0},
-                   window={"Omega": (0.0, 0.99), "frequency": (0.0, 4.0)}, labels=string.indices),
+    "rotor6": dict(
+        family=rotor6.family,
+        plane=("Omega", "kappa"),
+        fixed={"delta": 0.1, "nu": 0.2},
+        window={"Omega": (0.0, 2.5), "frequency": (0.0, 10.0)},
+        labels=rotor6.indices,
+    ),
+    "shaft": dict(
+        family=shaft.family,
+        plane=("Omega", "kappa"),
+        fixed={"mu1": 0.1, "mu2": 0.2, "beta": 0.2},
+        window={"Omega": (-3.0, 3.0), "frequency": (0.0, 5.0)},
+        labels=partial(rotor6.indices, n=1, omega=(2.0,)),
+    ),  # (e1) is (i1) with n = 1, omega_1 = 2
+    "string": dict(
+        family=string.family,
+        plane=("Omega", "k"),
+        fixed={"d": 0.3, "mu": 0.0},
+        window={"Omega": (0.0, 0.99), "frequency": (0.0, 4.0)},
+        labels=string.indices,
+    ),
 }
 """Each model's default singularity-graph study: the paper's plane, perturbation and window."""
 
@@ -84,8 +111,9 @@ def fig1(span: tuple[float, float] = (0.0, 3.0), n_eval: int = 301):
     panels[3].set_zlim(0, 10)
     pf.plot_campbell(cds["perturbed"], "imag", panels[4])
     pf.plot_campbell(cds["perturbed"], "real", panels[5])
-    for ax, letter, text in zip(panels, "abcdef", ["unperturbed (i5)", "kappa = 0.2", "kappa = 0.2",
-                                                   "kappa, delta, nu = 0.2, 0.1, 0.2", "", ""]):
+    for ax, letter, text in zip(
+        panels, "abcdef", ["unperturbed (i5)", "kappa = 0.2", "kappa = 0.2", "kappa, delta, nu = 0.2, 0.1, 0.2", "", ""]
+    ):
         _label(ax, letter, text)
         if letter != "d":
             ax.set_xlim(*span)
@@ -102,12 +130,24 @@ def fig2(half: float = 0.1, n: int = 21, kappa_cut: float = 0.06):
     fam = rotor6.family()
     data = {}
     fig, axes = _figure(1, 3, (4.6, 4.2), "3d")
-    for key, (b1, b2), parts, panels in (("definite", DEFINITE, ["imag"], axes[:1]), ("mixed", MIXED, ["imag", "real"], axes[1:])):
+    for key, (b1, b2), parts, panels in (
+        ("definite", DEFINITE, ["imag"], axes[:1]),
+        ("mixed", MIXED, ["imag", "real"], axes[1:]),
+    ):
         Omega0, omega0 = rotor6._node(b1, b2)
         x, y = _grid(Omega0, half, n), np.linspace(-half, half, n)
         S = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), x, y, 1j * omega0, sheets=2)
-        cut = [pf.follow_eigenvalue(fam, "Omega", (x[0], x[-1]), *_pair_at(fam, x[0], kappa_cut, 1j * omega0, s),
-                                    {"kappa": kappa_cut}, p_eval=x) for s in range(2)]
+        cut = [
+            pf.follow_eigenvalue(
+                fam,
+                "Omega",
+                (x[0], x[-1]),
+                *_pair_at(fam, x[0], kappa_cut, 1j * omega0, s),
+                {"kappa": kappa_cut},
+                p_eval=x,
+            )
+            for s in range(2)
+        ]
         data[key] = {"surfaces": S, "section": cut, "crossing": (Omega0, omega0)}
         for part, ax in zip(parts, panels):
             pf.plot_surfaces(S, part, ax, cmap="Greys" if part == "real" else "viridis")
@@ -135,8 +175,14 @@ def _coffee_filter(fam, fixed, b1, b2, half_x, half_y, n, title_im, title_re, ax
     Omega0, omega0 = rotor6.crossing(b1, b2)
     x, y = _grid(Omega0, half_x, n), np.linspace(-half_y, half_y, n)
     window = {"Omega": (x[0], x[-1]), "frequency": (omega0 - 1e-6, omega0 + 1e-6)}
-    g = pf.singularity_graph(fam, ("Omega", "kappa"), fixed, window, cut_window={"Omega": (x[0], x[-1]), "kappa": (y[0], y[-1])},
-                             labels=rotor6.indices)
+    g = pf.singularity_graph(
+        fam,
+        ("Omega", "kappa"),
+        fixed,
+        window,
+        cut_window={"Omega": (x[0], x[-1]), "kappa": (y[0], y[-1])},
+        labels=rotor6.indices,
+    )
     S = pf.eigenvalue_surfaces(fam, ("Omega", "kappa"), x, y, 1j * omega0, fixed, sheets=2)
     eps = [a for _, a in g.nodes(data=True) if a["kind"] == "EP"]
     cuts = [a for *_, a in g.edges(data=True) if a["kind"] in ("branch_cut", "ray")]
@@ -151,7 +197,9 @@ def fig3(fixed=None, n: int = 25):
     (2/3, 5i/3) under ``delta D1 + nu N1`` (default delta = 0.02, nu = 0.04), EPs and cuts marked."""
     fixed = dict(fixed or {"delta": 0.02, "nu": 0.04})
     fig, axes = _figure(1, 2, (5.5, 4.8), "3d")
-    data = _coffee_filter(rotor6.family(), fixed, *DEFINITE, 0.06, 0.08, n, "double coffee filter Im λ", "viaduct Re λ", axes, "ab")
+    data = _coffee_filter(
+        rotor6.family(), fixed, *DEFINITE, 0.06, 0.08, n, "double coffee filter Im λ", "viaduct Re λ", axes, "ab"
+    )
     data["fixed"] = fixed
     return fig, data
 
@@ -161,10 +209,12 @@ def mixed_signature_perturbation(ratio: float):
     """``(K, D, N)``: K1, and D1, N1 with their within-mode blocks scaled by ``ratio`` against the
     blocks coupling modes 1 and 2. At the mixed crossing (4/3, i/3) the signs of (D, N) of eq. (cf2)
     are (+, -) for ratio 0.05, (-, -) for 0.2 and (-, +) for 1 (the paper's matrices)."""
+
     def scaled(A):
         coupling = np.zeros_like(A)
         coupling[0:2, 2:4], coupling[2:4, 0:2] = A[0:2, 2:4], A[2:4, 0:2]
         return ratio * (A - coupling) + coupling
+
     return rotor6.K1, scaled(rotor6.D1), scaled(rotor6.N1)
 
 
@@ -183,8 +233,18 @@ def fig4a(n: int = 21, delta: float = 0.02, nu: float = 0.04):
         K, D, N = mixed_signature_perturbation(ratio)
         fam = rotor6.family(K=K, D=D, N=N)
         signs = rotor6.cf2(*MIXED, delta, nu, K, D, N)[1:]
-        data[letter] = _coffee_filter(fam, {"delta": delta, "nu": nu}, *MIXED, 0.12, 0.12, n, f"{text}: Im λ", "Re λ",
-                                      [axes[col], axes[col + 3]], [letter, letter])
+        data[letter] = _coffee_filter(
+            fam,
+            {"delta": delta, "nu": nu},
+            *MIXED,
+            0.12,
+            0.12,
+            n,
+            f"{text}: Im λ",
+            "Re λ",
+            [axes[col], axes[col + 3]],
+            [letter, letter],
+        )
         data[letter].update(ratio=ratio, D=signs[0], N=signs[1], matrices=(K, D, N))
     return fig, data
 
@@ -195,8 +255,11 @@ def fig4(n: int = 31):
     viaducts ``Re lam`` for (c) beta = 0.2 and (d) mu1 = 0.1, mu2 = 0.2."""
     fam = shaft.family()
     x, y = np.linspace(-3, 3, 2 * n - 1), np.linspace(-1, 1, n)
-    cases = {"b": ({}, "imag", "MacKay cones Im λ"), "c": ({"beta": 0.2}, "real", "beta = 0.2: Re λ"),
-             "d": ({"mu1": 0.1, "mu2": 0.2}, "real", "mu1, mu2 = 0.1, 0.2: Re λ")}
+    cases = {
+        "b": ({}, "imag", "MacKay cones Im λ"),
+        "c": ({"beta": 0.2}, "real", "beta = 0.2: Re λ"),
+        "d": ({"mu1": 0.1, "mu2": 0.2}, "real", "mu1, mu2 = 0.1, 0.2: Re λ"),
+    }
     fig, axes = _figure(1, 3, (4.8, 4.4), "3d")
     data = {}
     for ax, (letter, (fixed, part, text)) in zip(axes, cases.items()):
@@ -210,9 +273,15 @@ def fig4(n: int = 31):
 # ------------------------------------------------------------------------------------------------------------ Fig. 5
 def _string_graph(d: float = 0.3, Omega_max: float = 0.99, cuts: bool = True):
     fam = string.family()
-    return pf.singularity_graph(fam, ("Omega", "k"), {"d": d, "mu": 0.0}, {"Omega": (0.0, Omega_max), "frequency": (0.0, 4.0)},
-                                cuts=cuts, labels=string.indices,
-                                cut_window={"Omega": (-0.05, 1.0), "k": (-1.0, 1.0)})
+    return pf.singularity_graph(
+        fam,
+        ("Omega", "k"),
+        {"d": d, "mu": 0.0},
+        {"Omega": (0.0, Omega_max), "frequency": (0.0, 4.0)},
+        cuts=cuts,
+        labels=string.indices,
+        cut_window={"Omega": (-0.05, 1.0), "k": (-1.0, 1.0)},
+    )
 
 
 def _is_n1(node) -> bool:
@@ -225,8 +294,10 @@ def fig5(d: float = 0.3, graph=None):
     of EPs in the (Omega, k) plane for d = 0.3 (located EPs as open circles, red for n = 1, eq. (s16)
     as crosses); (c) the cuts of ``Im lam`` and (d) of ``Re lam`` of the n = 1 EPs."""
     fam = string.family()
-    cds = [pf.campbell(fam, "Omega", span, p_eval=np.linspace(*span, 100), window=(-0.5, 6.5))
-           for span in ((0.0, 0.99), (1.01, 1.5))]  # the exact problem is singular at the critical speed 1
+    cds = [
+        pf.campbell(fam, "Omega", span, p_eval=np.linspace(*span, 100), window=(-0.5, 6.5))
+        for span in ((0.0, 0.99), (1.01, 1.5))
+    ]  # the exact problem is singular at the critical speed 1
     g = graph if graph is not None else _string_graph(d)
     fig, axes = _figure(1, 4, (4.2, 4.0))
     for cd in cds:
@@ -248,7 +319,7 @@ def fig5(d: float = 0.3, graph=None):
                 s16.append((Omega, k))
                 axes[1].plot(Omega, k, "x", color="0.5", ms=4)
     for ax, part in ((axes[2], "Im"), (axes[3], "Re")):
-        for u, v, a in g.edges(data=True):
+        for u, _, a in g.edges(data=True):
             if a["kind"] in ("branch_cut", "ray") and a["coincide"] == part and u in n1_eps:
                 ax.plot(a["params"]["Omega"], a["params"]["k"], color="k" if part == "Im" else "tab:red", lw=1.8)
         for node in n1_eps:
@@ -258,7 +329,9 @@ def fig5(d: float = 0.3, graph=None):
         ax.set_ylabel("k")
         ax.set_xlim(0, 1)
         ax.set_ylim(-1, 1)
-    for ax, letter, text in zip(axes, "abcd", ["unperturbed (s11)", f"EPs, d = {d}", "cuts of Im λ, n = 1", "cuts of Re λ, n = 1"]):
+    for ax, letter, text in zip(
+        axes, "abcd", ["unperturbed (s11)", f"EPs, d = {d}", "cuts of Im λ, n = 1", "cuts of Re λ, n = 1"]
+    ):
         _label(ax, letter, text)
     return fig, {"campbell": cds, "graph": g, "n1_dps": n1, "n1_eps": sorted(n1_eps), "s16": s16}
 
@@ -277,14 +350,28 @@ def fig6(d: float = 0.3, n: int = 21):
         Omega0, omega0 = node
         x, y = _grid(Omega0, 0.06, n), np.linspace(-0.3, 0.3, n)
         start = (n // 2 + 1, n // 2 + 1)  # next to the DP; the pair continued there from the exact unperturbed one
-        S = pf.eigenvalue_surfaces(fam, ("Omega", "k"), x, y, 1j * omega0, {"d": d}, start=start,
-                                   pairs=_string_pair(fam, 1, 1, m, -1, x[start[0]], y[start[1]], d))
+        S = pf.eigenvalue_surfaces(
+            fam,
+            ("Omega", "k"),
+            x,
+            y,
+            1j * omega0,
+            {"d": d},
+            start=start,
+            pairs=_string_pair(fam, 1, 1, m, -1, x[start[0]], y[start[1]], d),
+        )
         eps = []
         for Omega, k in string.exceptional_points(1, m, 1, d):
-            ep = pf.locate_ep(fam, {"Omega": Omega, "k": k, "lambda": 1j * omega0 - d / (4 * np.pi)}, ("Omega", "k"), {"d": d})
+            ep = pf.locate_ep(
+                fam, {"Omega": Omega, "k": k, "lambda": 1j * omega0 - d / (4 * np.pi)}, ("Omega", "k"), {"d": d}
+            )
             if ep.success:
                 eps.append(ep)
-        cuts = [c for ep in eps for c in pf.branch_cuts(fam, ep, ("Omega", "k"), {"Omega": (x[0], x[-1]), "k": (y[0], y[-1])}, others=eps)]
+        cuts = [
+            c
+            for ep in eps
+            for c in pf.branch_cuts(fam, ep, ("Omega", "k"), {"Omega": (x[0], x[-1]), "k": (y[0], y[-1])}, others=eps)
+        ]
         data[m] = {"surfaces": S, "eps": eps, "cuts": cuts, "crossing": (Omega0, omega0)}
         for part, ax, letter in zip(("imag", "real"), axs, letters):
             pf.plot_surfaces(S, part, ax, eps, cuts, cmap="Greys" if part == "real" else "viridis")
@@ -330,16 +417,25 @@ def fig7(d: float = 0.3, k: float = 0.05, graph=None):
     return fig, {"campbell": cd, "graph": g, "n1_dps": n1, "eps": eps, "s18": s18}
 
 
-FIGURES = {"fig1_campbell": fig1, "fig2_mackay_cones": fig2, "fig3_coffee_filter_viaduct": fig3,
-           "fig4a_mixed_signature": fig4a, "fig4_shaft": fig4, "fig5_string": fig5, "fig6_string_surfaces": fig6,
-           "fig7_complex_plane": fig7}
+FIGURES = {
+    "fig1_campbell": fig1,
+    "fig2_mackay_cones": fig2,
+    "fig3_coffee_filter_viaduct": fig3,
+    "fig4a_mixed_signature": fig4a,
+    "fig4_shaft": fig4,
+    "fig5_string": fig5,
+    "fig6_string_surfaces": fig6,
+    "fig7_complex_plane": fig7,
+}
 
 
 def graphs(progress: bool | None = None) -> dict:
     """One singularity graph per model (:data:`MODELS`)."""
     out = {}
     for name, m in MODELS.items():
-        out[name] = pf.singularity_graph(m["family"](), m["plane"], m["fixed"], m["window"], labels=m["labels"], progress=progress)
+        out[name] = pf.singularity_graph(
+            m["family"](), m["plane"], m["fixed"], m["window"], labels=m["labels"], progress=progress
+        )
     return out
 
 
@@ -350,6 +446,8 @@ def summary_rows(graph, model: str) -> list[str]:
     for node, a in graph.nodes(data=True):
         parent = next((u for u, _ in graph.in_edges(node)), "") if a["kind"] == "EP" else ""
         note = a.get("signature", "") if a["kind"] == "DP" else (parent or ("flagged" if a.get("flagged") else ""))
-        rows.append(f"{model:<8}{node:<7}{a['kind']:<5}{a['params'][px]:>14.8f}{a['params'].get(py, 0.0):>14.8f}"
-                    f"{a['eigenvalue'].real:>14.8f}{a['eigenvalue'].imag:>14.8f}  {note}")
+        rows.append(
+            f"{model:<8}{node:<7}{a['kind']:<5}{a['params'][px]:>14.8f}{a['params'].get(py, 0.0):>14.8f}"
+            f"{a['eigenvalue'].real:>14.8f}{a['eigenvalue'].imag:>14.8f}  {note}"
+        )
     return rows

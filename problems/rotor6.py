@@ -18,9 +18,26 @@ import scipy.linalg as sla
 import pathfollow as pf
 
 __all__ = [
-    "K1", "D1", "N1", "FIG1", "family", "matrices", "UnperturbedBranch", "unperturbed_branches", "crossing",
-    "coefficients", "sensitivity", "c_coefficient", "bubble_boundaries", "cf2", "exceptional_points",
-    "exceptional_points_at_rest", "circulatory_real_parts", "dissipative_eigenvalues", "branch_cut", "indices",
+    "K1",
+    "D1",
+    "N1",
+    "FIG1",
+    "family",
+    "matrices",
+    "UnperturbedBranch",
+    "unperturbed_branches",
+    "crossing",
+    "coefficients",
+    "sensitivity",
+    "c_coefficient",
+    "bubble_boundaries",
+    "cf2",
+    "exceptional_points",
+    "exceptional_points_at_rest",
+    "circulatory_real_parts",
+    "dissipative_eigenvalues",
+    "branch_cut",
+    "indices",
 ]
 
 FIG1 = {"kappa": 0.2, "delta": 0.1, "nu": 0.2}
@@ -28,7 +45,17 @@ FIG1 = {"kappa": 0.2, "delta": 0.1, "nu": 0.2}
 
 K1 = np.zeros((6, 6))
 for (i, j), value in {
-    (1, 1): 1, (1, 2): 2, (1, 3): 1, (1, 4): 2, (2, 2): 1, (2, 3): 3, (2, 4): 4, (3, 3): -3, (4, 4): -2.5, (5, 5): 4, (6, 6): 2,
+    (1, 1): 1,
+    (1, 2): 2,
+    (1, 3): 1,
+    (1, 4): 2,
+    (2, 2): 1,
+    (2, 3): 3,
+    (2, 4): 4,
+    (3, 3): -3,
+    (4, 4): -2.5,
+    (5, 5): 4,
+    (6, 6): 2,
 }.items():
     K1[i - 1, j - 1] = K1[j - 1, i - 1] = value
 
@@ -106,10 +133,12 @@ class UnperturbedBranch:
         return u if self.alpha == self.epsilon else u.conj()
 
     def wave(self, Omega: float) -> str:
-        """"forward", "backward" or "reflected" (a backward wave seen travelling forward)."""
+        """ "forward", "backward" or "reflected" (a backward wave seen travelling forward)."""
         if self.alpha * self.epsilon > 0:
             return "forward"
-        return "reflected" if self.alpha * (self.alpha * self.omega_s + self.epsilon * self.s * Omega) < 0 else "backward"
+        return (
+            "reflected" if self.alpha * (self.alpha * self.omega_s + self.epsilon * self.s * Omega) < 0 else "backward"
+        )
 
 
 def unperturbed_branches(n: int = 3, omega=(1.0, 3.0, 6.0)) -> list[UnperturbedBranch]:
@@ -142,14 +171,21 @@ def indices(dp, n: int = 3, omega=(1.0, 3.0, 6.0), tol: float = 1e-6) -> dict:
     Omega, lam = dp.params["Omega"], complex(dp.eigenvalue)
     branches = unperturbed_branches(n, omega)
     for i, b1 in enumerate(branches):
-        for b2 in branches[i + 1:]:
+        for b2 in branches[i + 1 :]:
             node = crossing(b1, b2)
             if node is not None and abs(node[0] - Omega) <= tol and abs(1j * node[1] - lam) <= tol * max(1.0, abs(lam)):
-                return {"s": b1.s, "t": b2.s, "alpha": b1.alpha, "beta": b2.alpha, "epsilon": b1.epsilon, "sigma": b2.epsilon}
+                return {
+                    "s": b1.s,
+                    "t": b2.s,
+                    "alpha": b1.alpha,
+                    "beta": b2.alpha,
+                    "epsilon": b1.epsilon,
+                    "sigma": b2.epsilon,
+                }
     return {}
 
 
-# ---------------------------------------------------------------------------------------------- the paper's closed forms
+# --------------------------------------------------------------------------------------------- the paper's closed forms
 def _block(A: np.ndarray, s: int, t: int) -> np.ndarray:
     """The 2 x 2 block ``A_st`` of eq. (p6)."""
     return A[2 * s - 2 : 2 * s, 2 * t - 2 : 2 * t]
@@ -165,7 +201,9 @@ def _perturbation(K, D, N, n: int):
     return default(K, K1), default(D, D1), default(N, N1)
 
 
-def coefficients(b1: UnperturbedBranch, b2: UnperturbedBranch, delta=0.0, kappa=0.0, nu=0.0, K=None, D=None, N=None, n=3):
+def coefficients(
+    b1: UnperturbedBranch, b2: UnperturbedBranch, delta=0.0, kappa=0.0, nu=0.0, K=None, D=None, N=None, n=3
+):
     """``(A1, A2, B1, B2)`` of eq. (p13) at the crossing of ``b1`` (s, alpha, epsilon) and ``b2`` (t, beta, sigma)."""
     K, D, N = _perturbation(K, D, N, n)
     s, t, eps, sig = b1.s, b2.s, b1.epsilon, b2.epsilon
@@ -227,10 +265,15 @@ def bubble_boundaries(b1, b2, K=None, n=3) -> tuple[float, float] | None:
         return None
     k = lambda i, j: K[i - 1, j - 1]
     root = 2 * np.sqrt(
-        ((eps * k(2 * s - 1, 2 * t - 1) + sig * k(2 * s, 2 * t)) ** 2 + (eps * k(2 * s - 1, 2 * t) - sig * k(2 * s, 2 * t - 1)) ** 2)
+        (
+            (eps * k(2 * s - 1, 2 * t - 1) + sig * k(2 * s, 2 * t)) ** 2
+            + (eps * k(2 * s - 1, 2 * t) - sig * k(2 * s, 2 * t - 1)) ** 2
+        )
         / (-alpha * beta * ws * wt)
     )
-    base = (k(2 * t - 1, 2 * t - 1) + k(2 * t, 2 * t)) / (beta * wt) - (k(2 * s - 1, 2 * s - 1) + k(2 * s, 2 * s)) / (alpha * ws)
+    base = (k(2 * t - 1, 2 * t - 1) + k(2 * t, 2 * t)) / (beta * wt) - (k(2 * s - 1, 2 * s - 1) + k(2 * s, 2 * s)) / (
+        alpha * ws
+    )
     return tuple(sorted(4 * (s * eps - t * sig) / (base + r) for r in (root, -root)))
 
 
@@ -245,7 +288,9 @@ def cf2(b1, b2, delta=0.0, nu=0.0, K=None, D=None, N=None, n=3) -> tuple[float, 
     mix = alpha * ws * B1.imag - beta * wt * A1.imag
     U = (A2.real * tKJ - B2.real * tKI) / mix
     Dn = U**2 + alpha * beta * ((tKJ / (2 * np.sqrt(ws * wt))) ** 2 + (tKI / (2 * np.sqrt(ws * wt))) ** 2)
-    Nn = (mix / (4 * ws * wt)) ** 2 + alpha * beta * ((A2.real / (2 * np.sqrt(ws * wt))) ** 2 + (B2.real / (2 * np.sqrt(ws * wt))) ** 2)
+    Nn = (mix / (4 * ws * wt)) ** 2 + alpha * beta * (
+        (A2.real / (2 * np.sqrt(ws * wt))) ** 2 + (B2.real / (2 * np.sqrt(ws * wt))) ** 2
+    )
     return float(U), float(Dn), float(Nn)
 
 
@@ -271,7 +316,9 @@ def exceptional_points_at_rest(s: int, delta=0.0, nu=0.0, K=None, D=None, N=None
     eigenvalues of the blocks ``K_ss``, ``D_ss`` (in descending order)."""
     K, D, N = _perturbation(K, D, N, n)
     if delta != 0 and nu != 0:
-        raise pf.InvalidInputError("eq. (cf3) holds for a purely circulatory (delta = 0) or purely dissipative (nu = 0) perturbation")
+        raise pf.InvalidInputError(
+            "eq. (cf3) holds for a purely circulatory (delta = 0) or purely dissipative (nu = 0) perturbation"
+        )
     if delta == 0:
         rho = np.sort(np.linalg.eigvalsh(_block(K, s, s)))[::-1]
         k = 2 * nu * N[2 * s - 2, 2 * s - 1] / (rho[0] - rho[1])

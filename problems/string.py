@@ -20,8 +20,19 @@ import scipy.sparse as sp
 import pathfollow as pf
 
 __all__ = [
-    "characteristic_matrix", "family", "fd_family", "unperturbed_eigenvalue", "crossing", "indices", "eigenfunction",
-    "c_coefficient", "sensitivity", "exceptional_points", "branch_cut", "branch_cut_as_printed", "ep_eigenvalues",
+    "characteristic_matrix",
+    "family",
+    "fd_family",
+    "unperturbed_eigenvalue",
+    "crossing",
+    "indices",
+    "eigenfunction",
+    "c_coefficient",
+    "sensitivity",
+    "exceptional_points",
+    "branch_cut",
+    "branch_cut_as_printed",
+    "ep_eigenvalues",
 ]
 
 
@@ -81,7 +92,7 @@ def indices(dp, n_max: int = 12, tol: float = 1e-6) -> dict:
     modes = [(n, e) for k in range(1, n_max + 1) for n in (k, -k) for e in (1, -1)]
     on = [(n, e) for n, e in modes if abs(unperturbed_eigenvalue(n, e, Omega) - lam) <= tol * max(1.0, abs(lam))]
     for i, (n, e) in enumerate(on):
-        for m, d in on[i + 1:]:
+        for m, d in on[i + 1 :]:
             if crossing(n, e, m, d) is not None:
                 (n, e), (m, d) = sorted([(n, e), (m, d)], key=lambda q: (abs(q[0]), -q[0], -q[1]))
                 return {"n": n, "epsilon": e, "m": m, "delta": d}
@@ -120,8 +131,12 @@ def family(n_max: int = 6) -> pf.NonlinearFamily:
         return np.array(lams)
 
     return pf.NonlinearFamily(
-        characteristic_matrix, _dT, defaults={"Omega": 0.0, "k": 0.0, "d": 0.0, "mu": 0.0}, guesses=guesses,
-        krein=_krein, dT_dparam=_dT_dparam,
+        characteristic_matrix,
+        _dT,
+        defaults={"Omega": 0.0, "k": 0.0, "d": 0.0, "mu": 0.0},
+        guesses=guesses,
+        krein=_krein,
+        dT_dparam=_dT_dparam,
     )
 
 
@@ -160,7 +175,7 @@ def fd_family(n_nodes: int) -> pf.QuadraticFamily:
     )
 
 
-# ---------------------------------------------------------------------------------------------- the paper's closed forms
+# --------------------------------------------------------------------------------------------- the paper's closed forms
 # at the crossings of lam_n^eps and lam_m^delta with delta = -eps (all but Omega_0 = +-1, omega_0 = 0)
 def _node(n: int, m: int, eps: int):
     node = crossing(n, eps, m, -eps)
@@ -219,7 +234,15 @@ def branch_cut(n: int, m: int, eps: int, Omega, d: float, mu: float = 0.0):
 def branch_cut_as_printed(n: int, m: int, eps: int, Omega, d: float, mu: float = 0.0):
     """Eq. (s17) exactly as printed in the paper (kept for comparison; see :func:`branch_cut`)."""
     Omega0, w0 = _node(n, m, eps)
-    return 2 * np.pi * eps * (n + m) * (2 * eps * n * m * mu - d * w0 * (m - n)) / (d * w0 * (m**2 + n**2)) * (Omega - Omega0)
+    return (
+        2
+        * np.pi
+        * eps
+        * (n + m)
+        * (2 * eps * n * m * mu - d * w0 * (m - n))
+        / (d * w0 * (m**2 + n**2))
+        * (Omega - Omega0)
+    )
 
 
 def ep_eigenvalues(n: int, m: int, d: float) -> np.ndarray:

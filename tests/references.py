@@ -45,7 +45,11 @@ def ep_on_line(fam, param, fixed, p0, lam0, h=2e-4):
         pair = z[np.argsort(np.abs(z - lam0))[:2]]
         D.append((pair[0] - pair[1]) ** 2)
         mean.append(pair.sum() / 2)
-    d = np.polyfit(ks, np.real(D), 4) if np.allclose(np.imag(D), 0, atol=1e-12 * np.abs(D).max()) else np.polyfit(ks, D, 4)
+    d = (
+        np.polyfit(ks, np.real(D), 4)
+        if np.allclose(np.imag(D), 0, atol=1e-12 * np.abs(D).max())
+        else np.polyfit(ks, D, 4)
+    )
     roots = np.roots(d)
     k_ep = roots[np.argmin(np.abs(roots))].real
     return p0 + h * k_ep, complex(np.polyval(np.polyfit(ks, mean, 4), k_ep))

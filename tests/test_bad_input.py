@@ -25,8 +25,9 @@ F = lambda x, p: x**2 - p
 
 not_finite = st.sampled_from([math.nan, math.inf, -math.inf])
 complex_numbers = st.complex_numbers(allow_nan=False, allow_infinity=False).filter(lambda z: z.imag != 0)
-non_numbers = st.one_of(st.text(max_size=5), st.none(), st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
-                        st.just(object()))
+non_numbers = st.one_of(
+    st.text(max_size=5), st.none(), st.dictionaries(st.text(max_size=3), st.integers(), max_size=2), st.just(object())
+)
 bad_scalars = st.one_of(complex_numbers, non_numbers, not_finite)
 
 
@@ -101,8 +102,11 @@ def test_quadratic_family_names_a_malformed_coefficient(bad, where):
         pf.QuadraticFamily(*mats)
 
 
-FAMILY = pf.QuadraticFamily(np.eye(2), lambda Omega: Omega * np.array([[0.0, 2.0], [-2.0, 0.0]]),
-                            lambda kappa=0.0: np.diag([1.0, 4.0]) + kappa * np.eye(2))
+FAMILY = pf.QuadraticFamily(
+    np.eye(2),
+    lambda Omega: Omega * np.array([[0.0, 2.0], [-2.0, 0.0]]),
+    lambda kappa=0.0: np.diag([1.0, 4.0]) + kappa * np.eye(2),
+)
 
 
 @FAST
@@ -113,9 +117,19 @@ def test_resolve_names_a_malformed_parameter_value(name, value):
 
 
 @FAST
-@given(st.one_of(st.lists(st.integers(), min_size=1, max_size=3), st.text(min_size=1, max_size=3), st.integers(),
-                 st.dictionaries(st.text(min_size=1, max_size=4).filter(lambda k: k not in FAMILY.params),
-                                 st.floats(), min_size=1, max_size=2)))
+@given(
+    st.one_of(
+        st.lists(st.integers(), min_size=1, max_size=3),
+        st.text(min_size=1, max_size=3),
+        st.integers(),
+        st.dictionaries(
+            st.text(min_size=1, max_size=4).filter(lambda k: k not in FAMILY.params),
+            st.floats(),
+            min_size=1,
+            max_size=2,
+        ),
+    )
+)
 def test_resolve_names_a_malformed_mapping(values):
     with pytest.raises(pf.PathfollowError):
         FAMILY.resolve(values)
@@ -149,7 +163,10 @@ def _written(kind: str, suffix: str) -> bytes:
         return path.read_bytes()
 
 
-WRITTEN = {(k, s): _written(k, s) for k, s in [("branch", ".json"), ("branch", ".npz"), ("graph", ".json"), ("graph", ".graphml")]}
+WRITTEN = {
+    (k, s): _written(k, s)
+    for k, s in [("branch", ".json"), ("branch", ".npz"), ("graph", ".json"), ("graph", ".graphml")]
+}
 READ = {"branch": pf.load_branch, "graph": pf.read_graph}
 
 
@@ -185,8 +202,13 @@ def test_a_file_of_other_content_is_named(file, content):
         _read(*file, content)
 
 
-wrong_json_values = st.one_of(st.none(), st.integers(), st.text(max_size=3), st.lists(st.integers(), max_size=2),
-                              st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
+wrong_json_values = st.one_of(
+    st.none(),
+    st.integers(),
+    st.text(max_size=3),
+    st.lists(st.integers(), max_size=2),
+    st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
+)
 BRANCH_KEYS = ["status", "message", "stats", "special_points", "arrays"]
 GRAPH_KEYS = ["format", "directed", "multigraph", "graph", "nodes", "edges"]
 
@@ -206,7 +228,11 @@ def test_a_branch_json_with_a_missing_or_wrong_field_is_named(key, delete, value
 
 
 @FAST
-@given(st.sampled_from(["p", "x", "tangent", "residual"]), st.sampled_from(["shape", "dtype", "values", None]), wrong_json_values)
+@given(
+    st.sampled_from(["p", "x", "tangent", "residual"]),
+    st.sampled_from(["shape", "dtype", "values", None]),
+    wrong_json_values,
+)
 def test_a_branch_json_with_a_malformed_array_is_named(array, key, value):
     meta = json.loads(WRITTEN["branch", ".json"])
     if key is None:
@@ -283,14 +309,17 @@ def test_campbell_names_a_malformed_p_eval_on_every_method(p_eval, method):
         pf.campbell(_shaft(), "Omega", (0.0, 1.0), p_eval=p_eval, method=method)
 
 
-@pytest.mark.parametrize("method, options, match", [
-    ("eig", {"bogus": 1}, "takes no option"),
-    ("eig", {"max_steps": 10}, "takes no option"),
-    ("arclength", {"max_halvings": 3}, "takes no option"),
-    ("track", {"max_segments": 3}, "takes no option"),
-    ("eig", {"k": 2}, "window="),
-    ("nope", {}, "method must be"),
-])
+@pytest.mark.parametrize(
+    "method, options, match",
+    [
+        ("eig", {"bogus": 1}, "takes no option"),
+        ("eig", {"max_steps": 10}, "takes no option"),
+        ("arclength", {"max_halvings": 3}, "takes no option"),
+        ("track", {"max_segments": 3}, "takes no option"),
+        ("eig", {"k": 2}, "window="),
+        ("nope", {}, "method must be"),
+    ],
+)
 def test_campbell_refuses_options_its_method_does_not_take(method, options, match):
     with pytest.raises(pf.InvalidInputError, match=match):
         pf.campbell(_shaft(), "Omega", (0.0, 1.0), p_eval=[0.0, 1.0], method=method, **options)

@@ -10,8 +10,10 @@ from problems import rotor6, string
 def string_ep_pair(n, m, d, mu=0.0):
     fam = string.family()
     _, w0 = string.crossing(n, 1, m, -1)
-    eps = [pf.locate_ep(fam, {"Omega": O, "k": k, "lambda": 1j * w0}, ("Omega", "k"), {"d": d, "mu": mu})
-           for O, k in string.exceptional_points(n, m, 1, d, mu)]
+    eps = [
+        pf.locate_ep(fam, {"Omega": O, "k": k, "lambda": 1j * w0}, ("Omega", "k"), {"d": d, "mu": mu})
+        for O, k in string.exceptional_points(n, m, 1, d, mu)
+    ]
     assert all(ep.success for ep in eps)
     return fam, eps
 
@@ -65,8 +67,10 @@ def test_rotor_segment_lies_near_the_line_im_c_zero():
     fam = rotor6.family()
     fixed = {"delta": 0.002, "nu": 0.004}
     Omega0, omega0 = rotor6.crossing(b1, b2)
-    eps = [pf.locate_ep(fam, {"Omega": O, "kappa": k, "lambda": 1j * omega0}, ("Omega", "kappa"), fixed)
-           for O, k in rotor6.exceptional_points(b1, b2, **fixed)]
+    eps = [
+        pf.locate_ep(fam, {"Omega": O, "kappa": k, "lambda": 1j * omega0}, ("Omega", "kappa"), fixed)
+        for O, k in rotor6.exceptional_points(b1, b2, **fixed)
+    ]
     window = {"Omega": (Omega0 - 0.02, Omega0 + 0.02), "kappa": (-0.01, 0.01)}
     cuts = pf.branch_cuts(fam, eps[0], window=window, others=eps)
     segment = next(c for c in cuts if c.kind == "segment")
@@ -98,7 +102,9 @@ def test_surfaces_are_continued_sheets_of_eigenvalues_close_to_s14():
         reference = [tracked]
         for xf in fine[1:]:
             pair = string.sensitivity(n, m, 1, xf, y[j], d)
-            if abs(pair[0] - tracked[0]) + abs(pair[1] - tracked[1]) > abs(pair[1] - tracked[0]) + abs(pair[0] - tracked[1]):
+            if abs(pair[0] - tracked[0]) + abs(pair[1] - tracked[1]) > abs(pair[1] - tracked[0]) + abs(
+                pair[0] - tracked[1]
+            ):
                 pair = pair[::-1]
             tracked = pair
             reference.append(pair)

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
+from references import fine_tracks
 from scipy.optimize import linear_sum_assignment
 
 import pathfollow as pf
 from problems import rotor6
-from references import fine_tracks
 
 
 def test_fig1_branches_follow_the_reference_without_jumps():
@@ -21,7 +21,8 @@ def test_fig1_branches_follow_the_reference_without_jumps():
         assert np.array_equal(br.p, p_eval) and br.status == "completed"
     ref = reference[::20]
     for k in range(len(p_eval)):
-        # at every speed our twelve eigenvalues are exactly the twelve eigenvalues (a permutation: no branch on another's)
+        # at every speed our twelve eigenvalues are exactly the twelve eigenvalues (a permutation: no branch on
+        # another's)
         distance = np.abs(ours[k][:, None] - ref[k][None, :])
         rows, cols = linear_sum_assignment(distance)
         assert distance[rows, cols].max() <= 1e-8
@@ -31,7 +32,9 @@ def test_fig1_branches_follow_the_reference_without_jumps():
         changes = [k for k in range(1, len(track)) if track[k] != track[k - 1]]
         ep_ps = [ep.p for ep in br.exceptional_points]
         for k in changes:
-            assert any(p_eval[k - 1] - 1e-9 <= q <= p_eval[k] + 1e-9 for q in ep_ps), f"branch {i} jumped near Omega = {p_eval[k]}"
+            assert any(p_eval[k - 1] - 1e-9 <= q <= p_eval[k] + 1e-9 for q in ep_ps), (
+                f"branch {i} jumped near Omega = {p_eval[k]}"
+            )
 
 
 @pytest.mark.parametrize("m", [161, 102, 101, 77, 21])

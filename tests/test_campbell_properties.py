@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 from hypothesis import given, settings
-from scipy.optimize import linear_sum_assignment
 from hypothesis import strategies as st
+from scipy.optimize import linear_sum_assignment
 
 import pathfollow as pf
 
@@ -39,7 +39,9 @@ def test_random_gyroscopic_branches(method, seed, n, perturbed):
     # identity: at every speed the branches are all the eigenvalues, once each
     for k, p in enumerate(p_eval):
         K, C, M = fam.matrices({"Omega": p})
-        reference = sla.eigvals(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
+        reference = sla.eigvals(
+            np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+        )
         ours = np.array([br.eigenvalue[k] for br in cd.branches])
         assert _matched_distance(ours, reference) <= 1e-8
         assert _matched_distance(ours, ours.conj()) <= 1e-8  # a real family: closed under conjugation
@@ -79,7 +81,9 @@ def test_bad_input_is_named():
         pf.QuadraticFamily(np.eye(2), np.zeros((2, 3)), np.eye(2))
     with pytest.raises(pf.InvalidInputError, match="mismatched"):
         pf.QuadraticFamily(np.eye(2), np.zeros((3, 3)), np.eye(2))
-    fam = pf.QuadraticFamily(np.eye(2), lambda Omega: Omega * np.array([[0, -1], [1, 0.0]]), lambda Omega, g: g * np.eye(2))
+    fam = pf.QuadraticFamily(
+        np.eye(2), lambda Omega: Omega * np.array([[0, -1], [1, 0.0]]), lambda Omega, g: g * np.eye(2)
+    )
     assert fam.params == ("Omega", "g")
     with pytest.raises(pf.InvalidInputError, match="'g' has no default"):
         pf.campbell(fam, "Omega", (0, 1))
@@ -123,8 +127,11 @@ def test_critical_speeds_of_the_unperturbed_rotor():
     found = sorted({round(c.p, 9) for c in cd.critical_speeds(harmonics=(1,))})
     # i (alpha w_s + eps s Omega) = i Omega  =>  Omega = alpha w_s / (1 - eps s), for eps s != 1
     expected = sorted(
-        {round(b.alpha * b.omega_s / (1 - b.epsilon * b.s), 9) for b in rotor6.unperturbed_branches()
-         if b.epsilon * b.s != 1 and 0 <= b.alpha * b.omega_s / (1 - b.epsilon * b.s) <= 8}
+        {
+            round(b.alpha * b.omega_s / (1 - b.epsilon * b.s), 9)
+            for b in rotor6.unperturbed_branches()
+            if b.epsilon * b.s != 1 and 0 <= b.alpha * b.omega_s / (1 - b.epsilon * b.s) <= 8
+        }
     )
     assert found == expected
 

@@ -4,10 +4,10 @@ import itertools
 
 import numpy as np
 import pytest
+from references import ep_on_line
 
 import pathfollow as pf
 from problems import rotor6
-from references import ep_on_line
 
 UNPERTURBED = rotor6.unperturbed_branches()
 
@@ -45,7 +45,8 @@ def test_every_crossing_of_p5_is_located_with_its_signature(mesh):
 
 
 def test_stiffness_bubbles_converge_to_c5_at_first_order():
-    # the mixed-signature crossing of s = 1 forward (eps = +1) with the reflected wave of s = 1 is at Omega = 1, lam = 0;
+    # the mixed-signature crossing of s = 1 forward (eps = +1) with the reflected wave of s = 1 is at Omega = 1, lam
+    # = 0;
     # with kappa K1 a divergence bubble opens; its ends approach eq. (c5) with an error O(kappa^2)
     fam = rotor6.family()
     b_fwd = next(b for b in UNPERTURBED if (b.s, b.alpha, b.epsilon) == (1, 1, -1))
@@ -55,14 +56,20 @@ def test_stiffness_bubbles_converge_to_c5_at_first_order():
     K = rotor6.K1
     k = lambda i, j: K[i - 1, j - 1]
     root = 2 * np.sqrt(
-        ((eps * k(2 * s - 1, 2 * t - 1) + sig * k(2 * s, 2 * t)) ** 2 + (eps * k(2 * s - 1, 2 * t) - sig * k(2 * s, 2 * t - 1)) ** 2)
+        (
+            (eps * k(2 * s - 1, 2 * t - 1) + sig * k(2 * s, 2 * t)) ** 2
+            + (eps * k(2 * s - 1, 2 * t) - sig * k(2 * s, 2 * t - 1)) ** 2
+        )
         / (-alpha * beta * ws * wt)
     )
-    base = (k(2 * t - 1, 2 * t - 1) + k(2 * t, 2 * t)) / (beta * wt) - (k(2 * s - 1, 2 * s - 1) + k(2 * s, 2 * s)) / (alpha * ws)
+    base = (k(2 * t - 1, 2 * t - 1) + k(2 * t, 2 * t)) / (beta * wt) - (k(2 * s - 1, 2 * s - 1) + k(2 * s, 2 * s)) / (
+        alpha * ws
+    )
     errors = []
     kappas = np.array([0.04, 0.02, 0.01])
     for kappa in kappas:
-        # (c5): kappa = 4 (s eps - t sig)(Omega - Omega0) / (base +- root)  =>  Omega = Omega0 + kappa (base +- root) / (4 (s eps - t sig))
+        # (c5): kappa = 4 (s eps - t sig)(Omega - Omega0) / (base +- root)  =>  Omega = Omega0 + kappa (base +- root)
+        # / (4 (s eps - t sig))
         predicted = sorted(Omega0 + kappa * (base + r) / (4 * (s * eps - t * sig)) for r in (root, -root))
         cd = pf.campbell(fam, "Omega", (Omega0 - 0.3, Omega0 + 0.3), fixed={"kappa": kappa}, window=(-0.9, 0.9))
         ends = sorted(e.p for e in cd.stability_events if e.kind == "divergence")

@@ -46,7 +46,7 @@ def test_unperturbed_dps_are_the_roots_of_the_dispersion_relation():
     modes = [n for m in range(2, 6) for n in (m, -m)]
     expected = []
     for n, m in itertools.combinations(modes, 2):
-        g = lambda q: frequency(n, q) - frequency(m, q)
+        g = lambda q, n=n, m=m: frequency(n, q) - frequency(m, q)
         if g(1e-12) * g(0.5) < 0:
             Omega = so.brentq(g, 1e-12, 0.5, xtol=1e-15)
             expected.append((Omega, frequency(n, Omega)))
@@ -63,7 +63,11 @@ def test_unperturbed_dps_are_the_roots_of_the_dispersion_relation():
 def damped():
     fam = string.fd_family(N)
     options = dict(fixed={"d": 0.1, "k": 0.5}, k=6, shift=3.5j, p_eval=P_EVAL, method="track")
-    return fam, pf.campbell(fam, "Omega", (0.0, 0.5), **options), pf.campbell(dense_copy(fam), "Omega", (0.0, 0.5), **options)
+    return (
+        fam,
+        pf.campbell(fam, "Omega", (0.0, 0.5), **options),
+        pf.campbell(dense_copy(fam), "Omega", (0.0, 0.5), **options),
+    )
 
 
 def test_damped_string_crossings_are_the_dense_ones(damped):
@@ -93,9 +97,18 @@ def test_damped_string_crossings_are_where_dense_eig_says(damped):
         n = fam.n
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
         lam = sla.eigvals(A)
-        near = [lam[np.argmin(np.abs(lam - np.interp(q, sparse.branches[i].p, sparse.branches[i].eigenvalue.imag) * 1j
-                                     - np.interp(q, sparse.branches[i].p, sparse.branches[i].eigenvalue.real)))]
-                for i in c.branches]
+        near = [
+            lam[
+                np.argmin(
+                    np.abs(
+                        lam
+                        - np.interp(q, sparse.branches[i].p, sparse.branches[i].eigenvalue.imag) * 1j
+                        - np.interp(q, sparse.branches[i].p, sparse.branches[i].eigenvalue.real)
+                    )
+                )
+            ]
+            for i in c.branches
+        ]
         return near[0] - near[1]
 
     located = [c for c in sparse.crossings if c.kind in ("decay_rate", "frequency")]

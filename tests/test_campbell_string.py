@@ -46,9 +46,9 @@ def test_exact_eigenvalues_solve_the_boundary_problem():
     cd = pf.campbell(string.family(2), "Omega", (0.3, 0.4), fixed={"k": 0.5, "d": 0.3, "mu": 0.2})
     for br in cd.branches:
         lam, v = br.eigenvalue[0], br.eigenvector[0]
-        u = lambda phi: string.eigenfunction(lam, 0.3, v, phi)
+        u = lambda phi, lam=lam, v=v: string.eigenfunction(lam, 0.3, v, phi)
         r1, r2 = lam / 0.7, -lam / 1.3
-        du = lambda phi: v[0] * r1 * np.exp(r1 * phi) + v[1] * r2 * np.exp(r2 * phi)
+        du = lambda phi, v=v, r1=r1, r2=r2: v[0] * r1 * np.exp(r1 * phi) + v[1] * r2 * np.exp(r2 * phi)
         a = 1 - 0.3**2
         assert abs(u(0) - u(2 * np.pi)) <= 1e-9 * np.abs(v).max()
         jump = du(0) - du(2 * np.pi) - ((lam * values["d"] + values["k"]) * u(0) + values["mu"] * du(0)) / a
@@ -57,7 +57,9 @@ def test_exact_eigenvalues_solve_the_boundary_problem():
 
 def test_finite_differences_converge_at_second_order():
     values = {"Omega": 0.3, "k": 0.5, "d": 0.3, "mu": 0.2}
-    exact = pf.campbell(string.family(2), "Omega", (0.3, 0.31), fixed={"k": 0.5, "d": 0.3, "mu": 0.2}, window=(0.5, 1.5))
+    exact = pf.campbell(
+        string.family(2), "Omega", (0.3, 0.31), fixed={"k": 0.5, "d": 0.3, "mu": 0.2}, window=(0.5, 1.5)
+    )
     targets = [br.eigenvalue[0] for br in exact.branches]
     assert len(targets) >= 2
     sizes = np.array([100, 200, 400, 800])

@@ -4,9 +4,9 @@ import subprocess
 import sys
 
 import pytest
+from references import companion_eigenvalues
 
 from pathfollow.cli import main
-from references import companion_eigenvalues
 from problems.bratu import FOLD_1D
 
 
@@ -36,14 +36,17 @@ def test_every_command_has_help(command):
     assert out.returncode == 0 and "usage" in out.stdout
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["campbell", "rotor7", "--out", "x.png"], "unknown model 'rotor7'"),
-    (["eps", "shaft", "--set", "foo=1"], "unknown parameter 'foo'"),
-    (["eps", "shaft", "--set", "kappa=1"], "spans the plane"),
-    (["graph", "string", "--set", "d=abc", "-o", "g.json"], "needs a number"),
-    (["campbell", "shaft", "--span", "0:x", "--out", "x.png"], "A:B"),
-    (["graph", "shaft", "-o", "g.txt"], ".graphml or .json"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["campbell", "rotor7", "--out", "x.png"], "unknown model 'rotor7'"),
+        (["eps", "shaft", "--set", "foo=1"], "unknown parameter 'foo'"),
+        (["eps", "shaft", "--set", "kappa=1"], "spans the plane"),
+        (["graph", "string", "--set", "d=abc", "-o", "g.json"], "needs a number"),
+        (["campbell", "shaft", "--span", "0:x", "--out", "x.png"], "A:B"),
+        (["graph", "shaft", "-o", "g.txt"], ".graphml or .json"),
+    ],
+)
 def test_bad_model_or_parameter_exits_2_with_a_clear_message(capsys, argv, message):
     assert main(argv) == 2
     assert message in capsys.readouterr().err
@@ -56,7 +59,24 @@ def test_campbell_csv_is_the_diagram_exactly(tmp_path, capsys):
     from problems import shaft
 
     path = tmp_path / "cd.csv"
-    assert main(["campbell", "shaft", "--set", "kappa=0.1", "--span", "0:3", "--points", "31", "--out", str(path), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "campbell",
+                "shaft",
+                "--set",
+                "kappa=0.1",
+                "--span",
+                "0:3",
+                "--points",
+                "31",
+                "--out",
+                str(path),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     cd = pf.CampbellDiagram.load(path)
     direct = pf.campbell(shaft.family(), "Omega", (0, 3), {"kappa": 0.1}, p_eval=np.linspace(0, 3, 31))
     assert [np.array_equal(a.eigenvalue, b.eigenvalue) for a, b in zip(cd.branches, direct.branches)] == [True] * 4
@@ -112,7 +132,8 @@ def test_demo_out_of_steps_exits_1_and_names_the_failure(capsys):
 
 
 def test_demo_on_a_fine_mesh_reports_the_fold(capsys):
-    # n = 2000: max|F| cannot reach 1e-10 (rounding in A u ~ eps 4 (n + 1)^2 |u| ~ 1e-8); the floor-relative test converges
+    # n = 2000: max|F| cannot reach 1e-10 (rounding in A u ~ eps 4 (n + 1)^2 |u| ~ 1e-8); the floor-relative test
+    # converges
     assert main(["demo", "--n", "2000", "--quiet"]) == 0
     out = capsys.readouterr().out
     fold_line = next(line for line in out.splitlines() if line.startswith("fold "))
@@ -167,23 +188,26 @@ def test_graph_failures_name_failed_eps_dps_and_cuts():
     assert any("DP0" in f and "Newton failed" in f for f in failures)
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["campbell", "shaft", "--points", "0", "--out", "x.csv"], "--points"),
-    (["campbell", "shaft", "--points", "-5", "--out", "x.csv"], "--points"),
-    (["campbell", "shaft", "--set", "Omega=1", "--out", "x.csv"], "swept parameter"),
-    (["campbell", "shaft", "--span", "3:0", "--out", "x.csv"], "A < B"),
-    (["campbell", "shaft", "--out", "no/such/dir/x.csv"], "does not exist"),
-    (["graph", "shaft", "-o", "no/such/dir/g.json"], "does not exist"),
-    (["demo", "--save", "no/such/dir/b.json"], "does not exist"),
-    (["demo", "--save", "b.txt"], ".npz or .json"),
-    (["demo", "-o", "no/such/dir/b.png"], "does not exist"),
-    (["demo", "--model", "lorenz", "-o", "f.jpg"], ".png"),
-    (["demo", "--model", "catalytic", "--save", "no/such/dir/b.json"], "does not exist"),
-    (["demo", "--model", "lorenz", "--n", "50"], "Bratu demo only"),
-    (["demo", "--model", "brusselator", "--max-steps", "0"], "--max-steps"),
-    (["reproduce", "--out", "no/such/dir"], "does not exist"),
-    (["eps", "shaft", "--window", "0:inf"], "finite"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["campbell", "shaft", "--points", "0", "--out", "x.csv"], "--points"),
+        (["campbell", "shaft", "--points", "-5", "--out", "x.csv"], "--points"),
+        (["campbell", "shaft", "--set", "Omega=1", "--out", "x.csv"], "swept parameter"),
+        (["campbell", "shaft", "--span", "3:0", "--out", "x.csv"], "A < B"),
+        (["campbell", "shaft", "--out", "no/such/dir/x.csv"], "does not exist"),
+        (["graph", "shaft", "-o", "no/such/dir/g.json"], "does not exist"),
+        (["demo", "--save", "no/such/dir/b.json"], "does not exist"),
+        (["demo", "--save", "b.txt"], ".npz or .json"),
+        (["demo", "-o", "no/such/dir/b.png"], "does not exist"),
+        (["demo", "--model", "lorenz", "-o", "f.jpg"], ".png"),
+        (["demo", "--model", "catalytic", "--save", "no/such/dir/b.json"], "does not exist"),
+        (["demo", "--model", "lorenz", "--n", "50"], "Bratu demo only"),
+        (["demo", "--model", "brusselator", "--max-steps", "0"], "--max-steps"),
+        (["reproduce", "--out", "no/such/dir"], "does not exist"),
+        (["eps", "shaft", "--window", "0:inf"], "finite"),
+    ],
+)
 def test_bad_input_is_refused_before_any_work(capsys, monkeypatch, tmp_path, argv, message):
     import importlib
 
@@ -211,8 +235,6 @@ def test_an_extreme_perturbation_fails_per_dp_with_exit_1(capsys):
     code = main(["eps", "rotor6", "--set", "delta=1e6", "--quiet"])
     err = capsys.readouterr().err
     assert code == 1 and "Traceback" not in err and "not_found" in err
-
-
 
 
 # ------------------------------------------------------------------ pathfollow demo --model: Hopf points and curves
@@ -317,16 +339,21 @@ def test_rotor_command_in_engineering_units(tmp_path, capsys):
     line = next(x for x in printed.splitlines() if "critical speed 1x" in x)
     assert abs(float(line.split(":")[1].split()[0]) - critical) <= 1e-4 * critical
     assert f"{np.sort(lam.imag[lam.imag > 0])[0] / (2 * np.pi):.6g}" in printed
-    assert main(["rotor", "friswell-5.9.1", "--modes", "2", "--points", "11", "--out", str(tmp_path / "c.png"),
-                 "--quiet"]) == 0
+    assert (
+        main(["rotor", "friswell-5.9.1", "--modes", "2", "--points", "11", "--out", str(tmp_path / "c.png"), "--quiet"])
+        == 0
+    )
     assert "backward" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["rotor", "nowhere.npz", "--out", "c.png"], "neither a textbook rotor"),
-    (["rotor", "friswell-5.9.1", "--modes", "0", "--out", "c.png"], "--modes"),
-    (["rotor", "friswell-5.9.1", "--harmonics", "1,x", "--out", "c.png"], "--harmonics"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["rotor", "nowhere.npz", "--out", "c.png"], "neither a textbook rotor"),
+        (["rotor", "friswell-5.9.1", "--modes", "0", "--out", "c.png"], "--modes"),
+        (["rotor", "friswell-5.9.1", "--harmonics", "1,x", "--out", "c.png"], "--harmonics"),
+    ],
+)
 def test_rotor_command_refuses_bad_input(capsys, argv, message):
     assert main(argv) == 2
     assert message in capsys.readouterr().err

@@ -10,8 +10,25 @@ import pytest
 
 from pathfollow.cli import main
 
-SHAFT = ["boundary", "shaft", "--plane", "Omega,beta", "--set", "kappa=0", "--set", "mu1=0.2", "--set", "mu2=0.2",
-         "--range", "Omega=0:4", "--range", "beta=-1:1", "--grid", "21,21", "--quiet"]
+SHAFT = [
+    "boundary",
+    "shaft",
+    "--plane",
+    "Omega,beta",
+    "--set",
+    "kappa=0",
+    "--set",
+    "mu1=0.2",
+    "--set",
+    "mu2=0.2",
+    "--range",
+    "Omega=0:4",
+    "--range",
+    "beta=-1:1",
+    "--grid",
+    "21,21",
+    "--quiet",
+]
 
 
 def test_boundary_json_holds_the_closed_form_lines(tmp_path, capsys):
@@ -30,15 +47,18 @@ def test_boundary_png(tmp_path):
     assert main([*SHAFT, "-o", str(out)]) == 0 and out.stat().st_size > 1000
 
 
-@pytest.mark.parametrize("extra, message", [
-    (["--plane", "Omega,Omega"], "two different parameters"),
-    (["--plane", "Omega,beta", "--set", "beta=1"], "--range NAME=A:B"),
-    (["--plane", "Omega,beta"], "--range beta=A:B"),
-    (["--plane", "Omega,beta", "--range", "beta=1:0"], "increasing"),
-    (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "a,b"], "NX,NY"),
-    (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "5"], "NX,NY"),  # was an internal IndexError
-    (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "5,5,5"], "NX,NY"),  # was run on 5 x 5
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--plane", "Omega,Omega"], "two different parameters"),
+        (["--plane", "Omega,beta", "--set", "beta=1"], "--range NAME=A:B"),
+        (["--plane", "Omega,beta"], "--range beta=A:B"),
+        (["--plane", "Omega,beta", "--range", "beta=1:0"], "increasing"),
+        (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "a,b"], "NX,NY"),
+        (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "5"], "NX,NY"),  # was an internal IndexError
+        (["--plane", "Omega,beta", "--range", "beta=-1:1", "--grid", "5,5,5"], "NX,NY"),  # was run on 5 x 5
+    ],
+)
 def test_boundary_usage_errors(tmp_path, capsys, extra, message):
     assert main(["boundary", "shaft", *extra, "-o", str(tmp_path / "b.json")]) == 2
     assert message in capsys.readouterr().err

@@ -28,8 +28,9 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import pathfollow as pf
 from problems import brusselator
@@ -99,7 +100,11 @@ def test_zero_hopf_on_both_curves():
 
     def F(x, p, q):
         u, y1, y2 = x[0], x[1], x[2]
-        return [p + u**2 + 0.7 * (y1**2 + y2**2), (q + theta * u) * y1 - omega * y2, omega * y1 + (q + theta * u) * y2 - y1**2 * y2]
+        return [
+            p + u**2 + 0.7 * (y1**2 + y2**2),
+            (q + theta * u) * y1 - omega * y2,
+            omega * y1 + (q + theta * u) * y2 - y1**2 * y2,
+        ]
 
     br = pf.continuation(lambda x, p: F(x, p, -1.0), [-1.0, 0, 0], -1.0, (-2, 1), ds=0.05, stability=True)
     fc = pf.track_fold(F, br.points("fold")[0], (-1, 1), q0=-1.0, ds=0.05)
@@ -118,8 +123,12 @@ def test_double_hopf():
 
     def F(x, p, q):
         r1, r2 = x[0] ** 2 + x[1] ** 2, x[2] ** 2 + x[3] ** 2
-        return [p * x[0] - x[1] - r1 * x[0] + x[2] ** 2, x[0] + p * x[1] - r1 * x[1],
-                q * x[2] - w2 * x[3] - r2 * x[2], w2 * x[2] + q * x[3] - r2 * x[3] + x[0] * x[1]]
+        return [
+            p * x[0] - x[1] - r1 * x[0] + x[2] ** 2,
+            x[0] + p * x[1] - r1 * x[1],
+            q * x[2] - w2 * x[3] - r2 * x[2],
+            w2 * x[2] + q * x[3] - r2 * x[3] + x[0] * x[1],
+        ]
 
     br = pf.continuation(lambda x, p: F(x, p, -0.5), [0, 0, 0, 0], -0.5, (-0.5, 0.5), ds=0.05, stability=True)
     hc = pf.track_hopf(F, br.points("hopf")[0], (-1, 1), q0=-0.5, ds=0.05)
@@ -135,12 +144,18 @@ def test_double_hopf_coefficients_of_the_normal_form():
     def F(x, p, q):
         r1, r2 = x[0] ** 2 + x[1] ** 2, x[2] ** 2 + x[3] ** 2
         a, b = s11 * r1 + s12 * r2, s21 * r1 + s22 * r2
-        return [p * x[0] - x[1] + a * x[0], x[0] + p * x[1] + a * x[1], q * x[2] - w2 * x[3] + b * x[2],
-                w2 * x[2] + q * x[3] + b * x[3]]
+        return [
+            p * x[0] - x[1] + a * x[0],
+            x[0] + p * x[1] + a * x[1],
+            q * x[2] - w2 * x[3] + b * x[2],
+            w2 * x[2] + q * x[3] + b * x[3],
+        ]
 
     br = pf.continuation(lambda x, p: F(x, p, -0.5), [0, 0, 0, 0], -0.5, (-0.5, 0.5), ds=0.05, stability=True)
     (dh,) = pf.track_hopf(F, br.points("hopf")[0], (-1, 1), q0=-0.5, ds=0.05).points("double_hopf")
-    assert np.allclose([dh.data[k] for k in ("p11", "p12", "p21", "p22")], [2 * s11, 2 * s12, 2 * s21, 2 * s22], atol=1e-9)
+    assert np.allclose(
+        [dh.data[k] for k in ("p11", "p12", "p21", "p22")], [2 * s11, 2 * s12, 2 * s21, 2 * s22], atol=1e-9
+    )
 
 
 @settings(max_examples=6, deadline=None)
@@ -177,8 +192,17 @@ def catalytic(X, q2, k):
 @pytest.fixture(scope="module")
 def catalytic_branch():
     x0 = [0.0163575430401565, 0.523971184590407, 0.328336623121026]
-    return pf.continuation(lambda X, q2: catalytic(X, q2, 0.4), x0, 1.0515, (0.9, 1.2), stability=True, ds=0.001,
-                           ds_max=0.005, direction=-1, max_steps=3000)
+    return pf.continuation(
+        lambda X, q2: catalytic(X, q2, 0.4),
+        x0,
+        1.0515,
+        (0.9, 1.2),
+        stability=True,
+        ds=0.001,
+        ds_max=0.005,
+        direction=-1,
+        max_steps=3000,
+    )
 
 
 def test_catalytic_oscillator_equilibria_match_matcont(catalytic_branch):
@@ -193,28 +217,38 @@ def test_catalytic_oscillator_equilibria_match_matcont(catalytic_branch):
 
 def test_catalytic_oscillator_codimension_two_points(catalytic_branch):
     fold = catalytic_branch.points("fold")[-1]
-    curves = [pf.track_fold(catalytic, fold, (0.0, 2.0), q0=0.4, ds=0.005, ds_max=0.02, max_steps=2000, direction=d)
-              for d in (1, -1)]
+    curves = [
+        pf.track_fold(catalytic, fold, (0.0, 2.0), q0=0.4, ds=0.005, ds_max=0.02, max_steps=2000, direction=d)
+        for d in (1, -1)
+    ]
     found = [c for fc in curves for c in fc.special_points]
     (cp,) = [c for c in found if c.kind == "cusp"]
     assert abs(cp.p - 1.00640832967832) <= 1e-8 and abs(cp.q - 0.355991273208677) <= 1e-8
     assert abs(cp.data["c"] - 0.362788656889451) <= 1e-8  # MatCont: 0.3627908
     bts = sorted((c for c in found if c.kind == "bogdanov_takens"), key=lambda c: c.p)
-    published = [(1.16119870882174, 0.722339072522229, 0.0482256452, 1.9376325696),
-                 (1.41762763760065, 0.971397573485313, 0.0837844414, 2.1362799251)]  # MatCont: a, b up to sign
+    published = [
+        (1.16119870882174, 0.722339072522229, 0.0482256452, 1.9376325696),
+        (1.41762763760065, 0.971397573485313, 0.0837844414, 2.1362799251),
+    ]  # MatCont: a, b up to sign
     assert len(bts) == 2
     for c, (p, q, a, b) in zip(bts, published):
         assert abs(c.p - p) <= 1e-8 and abs(c.q - q) <= 1e-8
         assert abs(c.data["a"] - a) <= 1e-8 and abs(c.data["b"] - b) <= 1e-8
     x0 = [0.0163575430401565, 0.523971184590407, 0.328336623121026]
-    (hopf,) = pf.continuation(lambda X, q2: catalytic(X, q2, 0.4), x0, 1.0515, (1.0515, 1.06), stability=True,
-                              ds=0.001, ds_max=0.005).points("hopf")  # H1 of the manual
+    (hopf,) = pf.continuation(
+        lambda X, q2: catalytic(X, q2, 0.4), x0, 1.0515, (1.0515, 1.06), stability=True, ds=0.001, ds_max=0.005
+    ).points("hopf")  # H1 of the manual
     assert abs(hopf.p - 1.05155746245773) <= 1e-9
     hc = pf.track_hopf(catalytic, hopf, (0.0, 2.0), q0=0.4, ds=0.005, ds_max=0.02, max_steps=2000, direction=-1)
     gh = sorted(hc.points("bautin"), key=lambda c: c.p)
     assert len(gh) == 2
-    for c, (p, q, w2) in zip(gh, [(0.891318980774319, 0.232487354203037, 0.0033241496642681),
-                                  (0.924255015218579, 0.305879267477929, 0.00351230600903791)]):
+    for c, (p, q, w2) in zip(
+        gh,
+        [
+            (0.891318980774319, 0.232487354203037, 0.0033241496642681),
+            (0.924255015218579, 0.305879267477929, 0.00351230600903791),
+        ],
+    ):
         assert abs(c.p - p) <= 1e-8 and abs(c.q - q) <= 1e-8 and abs(c.data["frequency"] ** 2 - w2) <= 1e-9
     # MatCont prints omega * l2: -776.8956 and -240.1240 at its (tolerance-located) points
     for c, published in zip(gh, (-776.8956, -240.1240)):
@@ -296,7 +330,8 @@ def test_catalytic_hopf_curve_from_a_bt_point_and_to_one_with_large_steps(cataly
     assert [c.kind for c in hc.special_points] == ["bautin", "bautin", "bogdanov_takens"]
     assert abs(hc.special_points[-1].q - 0.971397573485313) <= 1e-8 and hc.status == "stopped"
     x0 = [0.0163575430401565, 0.523971184590407, 0.328336623121026]
-    (h1,) = pf.continuation(lambda X, q2: catalytic(X, q2, 0.4), x0, 1.0515, (1.0515, 1.06), stability=True,
-                            ds=0.001, ds_max=0.005).points("hopf")
+    (h1,) = pf.continuation(
+        lambda X, q2: catalytic(X, q2, 0.4), x0, 1.0515, (1.0515, 1.06), stability=True, ds=0.001, ds_max=0.005
+    ).points("hopf")
     to_bt1 = pf.track_hopf(catalytic, h1, (0.0, 2.0), q0=0.4, ds=0.005, ds_max=0.02, max_steps=2000)
     assert to_bt1.status == "stopped" and abs(to_bt1.points("bogdanov_takens")[0].q - bt1.q) <= 1e-8

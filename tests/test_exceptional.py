@@ -16,11 +16,14 @@ def slope(amplitudes, errors):
 def companion_eigenvalues(fam, values):
     K, C, M = fam.matrices(values)
     n = K.shape[0]
-    return np.linalg.eigvals(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
+    return np.linalg.eigvals(
+        np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    )
 
 
 def assert_is_ep(fam, ep):
-    """Independent check: the companion matrix has two eigenvalues within sqrt(eps) of ep.eigenvalue, one eigenvector."""
+    """Independent check: the companion matrix has two eigenvalues within sqrt(eps) of ep.eigenvalue, one
+    eigenvector."""
     assert ep.success and ep.defective and ep.residual <= 1e-10
     z = companion_eigenvalues(fam, ep.params)
     near = np.sort(np.abs(z - ep.eigenvalue))
@@ -40,7 +43,9 @@ def test_rotor_eps_converge_to_cf1_in_few_newton_iterations(k1, k2):
         paper = rotor6.exceptional_points(b1, b2, delta=t, nu=2 * t)
         lam0 = 1j * rotor6.crossing(b1, b2)[1]
         for Omega, kappa in paper:
-            ep = pf.locate_ep(fam, {"Omega": Omega, "kappa": kappa, "lambda": lam0}, ("Omega", "kappa"), {"delta": t, "nu": 2 * t})
+            ep = pf.locate_ep(
+                fam, {"Omega": Omega, "kappa": kappa, "lambda": lam0}, ("Omega", "kappa"), {"delta": t, "nu": 2 * t}
+            )
             assert_is_ep(fam, ep)
             assert ep.iterations <= 8
             errors.append(abs(ep.params["Omega"] - Omega) + abs(ep.params["kappa"] - kappa))
@@ -50,7 +55,9 @@ def test_rotor_eps_converge_to_cf1_in_few_newton_iterations(k1, k2):
 
 def test_newton_converges_quadratically():
     fam = rotor6.family()
-    ep = pf.locate_ep(fam, {"Omega": 0.67, "kappa": 0.016, "lambda": 1.67j}, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02})
+    ep = pf.locate_ep(
+        fam, {"Omega": 0.67, "kappa": 0.016, "lambda": 1.67j}, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}
+    )
     h = np.array(ep.residual_history)
     assert ep.success and h[-1] <= 1e-13
     k = np.flatnonzero((h[:-1] < 1e-3) & (h[1:] > 1e-14))  # iterations in the quadratic regime
@@ -65,7 +72,9 @@ def test_shaft_eps_converge_to_cf3(kind):
     for a in amplitudes:
         if kind == "circulatory":  # beta N with N = [[0, 1], [-1, 0]]: n_12 = 1; K_11 = diag(0, 1)
             fixed = {"beta": a}
-            paper = rotor6.exceptional_points_at_rest(1, nu=a, K=np.diag([0.0, 1.0]), N=np.array([[0, 1.0], [-1, 0]]), n=1)
+            paper = rotor6.exceptional_points_at_rest(
+                1, nu=a, K=np.diag([0.0, 1.0]), N=np.array([[0, 1.0], [-1, 0]]), n=1
+            )
         else:  # D = diag(mu1, mu2), delta = 1
             fixed = {"mu1": a, "mu2": 2 * a}
             paper = rotor6.exceptional_points_at_rest(1, delta=1.0, D=np.diag([a, 2 * a]), n=1)
@@ -113,7 +122,9 @@ def test_real_eps_of_fig1_rotor_on_the_speed_line():
 
 def test_splitting_coefficient_predicts_the_square_root_law():
     fam = rotor6.family()
-    ep = pf.locate_ep(fam, {"Omega": 0.67, "kappa": 0.016, "lambda": 1.67j}, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02})
+    ep = pf.locate_ep(
+        fam, {"Omega": 0.67, "kappa": 0.016, "lambda": 1.67j}, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}
+    )
     steps = np.array([1e-5, 1e-6, 1e-7])
     errors = []
     for h in steps:
@@ -146,7 +157,9 @@ def test_casadi_and_assembled_jacobians_agree():
     opaque = pf.QuadraticFamily(  # float() conversions defeat tracing: the assembled Jacobian is used
         np.eye(6),
         lambda Omega=0.0, delta=0.0: 2 * float(Omega) * G + float(delta) * rotor6.D1,
-        lambda Omega=0.0, kappa=0.0, nu=0.0: P + float(Omega) ** 2 * (G @ G) + float(kappa) * rotor6.K1 + float(nu) * rotor6.N1,
+        lambda Omega=0.0, kappa=0.0, nu=0.0: (
+            P + float(Omega) ** 2 * (G @ G) + float(kappa) * rotor6.K1 + float(nu) * rotor6.N1
+        ),
     )
     guess = {"Omega": 0.67, "kappa": 0.016, "lambda": 1.67j}
     a = pf.locate_ep(traced, guess, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02})
@@ -174,18 +187,27 @@ def test_sparse_string_eps_converge_to_the_exact_ones():
 def test_find_eps_rotor_attributes_every_ep_to_its_dp():
     fam = rotor6.family()
     t = 0.002
-    res = pf.find_eps(fam, ("Omega", "kappa"), {"delta": t, "nu": 2 * t}, {"Omega": (0.0, 2.0), "frequency": (0.0, 8.0)})
+    res = pf.find_eps(
+        fam, ("Omega", "kappa"), {"delta": t, "nu": 2 * t}, {"Omega": (0.0, 2.0), "frequency": (0.0, 8.0)}
+    )
     for dp in res.diabolical_points:
         assert dp.eps or dp.note, "a DP that produces no EP says why"
-    for (k1, k2) in [((1, 1, 1), (2, 1, -1)), ((1, 1, 1), (1, 1, -1))]:
+    for k1, k2 in [((1, 1, 1), (2, 1, -1)), ((1, 1, 1), (1, 1, -1))]:
         b1, b2 = BRANCHES[k1], BRANCHES[k2]
         Omega0, omega0 = rotor6.crossing(b1, b2)
-        dp = next(d for d in res.diabolical_points if abs(d.params["Omega"] - Omega0) < 1e-8 and abs(d.eigenvalue - 1j * omega0) < 1e-8)
+        dp = next(
+            d
+            for d in res.diabolical_points
+            if abs(d.params["Omega"] - Omega0) < 1e-8 and abs(d.eigenvalue - 1j * omega0) < 1e-8
+        )
         assert len(dp.eps) == 2 and all(ep.parent is dp for ep in dp.eps)
-        for ep, (Omega, kappa) in zip(sorted(dp.eps, key=lambda e: e.params["Omega"]), sorted(rotor6.exceptional_points(b1, b2, t, 2 * t))):
+        for ep, (Omega, kappa) in zip(
+            sorted(dp.eps, key=lambda e: e.params["Omega"]), sorted(rotor6.exceptional_points(b1, b2, t, 2 * t))
+        ):
             assert_is_ep(fam, ep)
             assert abs(ep.params["Omega"] - Omega) + abs(ep.params["kappa"] - kappa) <= 50 * t**2
-    # crossings with a vanishing coupling block (K_23 = 0) and the real double eigenvalues at critical speeds produce none
+    # crossings with a vanishing coupling block (K_23 = 0) and the real double eigenvalues at critical speeds produce
+    # none
     vanishing = next(d for d in res.diabolical_points if abs(d.params["Omega"] - 0.6) < 1e-8)
     assert not vanishing.eps and "coupling" in vanishing.note
     critical = [d for d in res.diabolical_points if abs(d.eigenvalue) < 1e-8]
@@ -217,12 +239,22 @@ def test_track_ep_string_damping_to_zero_reaches_the_parent_dp():
     ep = pf.locate_ep(fam, {"Omega": Omega, "k": k, "lambda": 1j * omega0}, ("Omega", "k"), {"d": 0.3})
     curve = pf.track_ep(fam, ep, "d", (0.3, 0.0))
     assert curve.status == "dp" and curve.endpoint is not None
-    assert abs(curve.endpoint["d"]) <= 1e-4 and abs(curve.endpoint["Omega"] - Omega0) <= 1e-4 and abs(curve.endpoint["k"]) <= 1e-4
+    assert (
+        abs(curve.endpoint["d"]) <= 1e-4
+        and abs(curve.endpoint["Omega"] - Omega0) <= 1e-4
+        and abs(curve.endpoint["k"]) <= 1e-4
+    )
     assert np.all(curve.residual <= 1e-10) and np.all(np.diff(curve.params["d"]) < 0)
     # along the curve the EP follows (s16) with an O(d^2) error
     d = curve.params["d"]
     pick = [int(np.argmin(np.abs(d - v))) for v in (0.08, 0.04, 0.02)]
-    errors = [min(abs(curve.params["Omega"][i] - a) + abs(curve.params["k"][i] - b) for a, b in string.exceptional_points(n, m, 1, d[i])) for i in pick]
+    errors = [
+        min(
+            abs(curve.params["Omega"][i] - a) + abs(curve.params["k"][i] - b)
+            for a, b in string.exceptional_points(n, m, 1, d[i])
+        )
+        for i in pick
+    ]
     assert slope(d[pick], errors) == pytest.approx(2.0, abs=0.2)
 
 
@@ -241,7 +273,9 @@ def test_track_ep_bad_input():
 def test_find_eps_continues_from_the_dp_when_newton_from_the_prediction_fails():
     # the doublet 3i of the Fig. 1 rotor: the first-order EPs lie at kappa ~ +-10.9, far from the true ones
     fam = rotor6.family()
-    res = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.1, "nu": 0.2}, {"Omega": (-0.01, 0.01), "frequency": (2.9, 3.1)})
+    res = pf.find_eps(
+        fam, ("Omega", "kappa"), {"delta": 0.1, "nu": 0.2}, {"Omega": (-0.01, 0.01), "frequency": (2.9, 3.1)}
+    )
     (dp,) = res.diabolical_points
     assert all(abs(p["kappa"]) > 10 for p in dp.predictions)
     assert len(dp.eps) == 2 and all(ep.found_by == "homotopy" and ep.parent is dp for ep in dp.eps)

@@ -63,5 +63,10 @@ def test_predicted_eps_of_random_rotors_are_located_and_defective(seed, n, s):
         z = exact_near(fam, ep.params, ep.eigenvalue)
         assert np.max(np.abs(z - ep.eigenvalue)) <= 1e-6
         # the EP of a real family comes with its conjugate
-        conj = pf.locate_ep(fam, {**{k: ep.params[k] for k in ("Omega", "kappa")}, "lambda": np.conj(ep.eigenvalue)}, ("Omega", "kappa"), fixed)
+        conj = pf.locate_ep(
+            fam,
+            {**{k: ep.params[k] for k in ("Omega", "kappa")}, "lambda": np.conj(ep.eigenvalue)},
+            ("Omega", "kappa"),
+            fixed,
+        )
         assert conj.success and abs(conj.eigenvalue - np.conj(ep.eigenvalue)) <= 1e-10

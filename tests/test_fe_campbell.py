@@ -14,12 +14,11 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
+from references import companion_eigenvalues, fine_tracks
 from scipy.optimize import brentq
 
 import pathfollow as pf
 from problems import fe_rotor
-
-from references import companion_eigenvalues, fine_tracks
 
 
 @pytest.fixture(scope="module")
@@ -159,7 +158,9 @@ def test_a_torsional_mode_beside_a_lateral_doublet_at_rest_is_crossed(method):
     lam = companion_eigenvalues(fam, {"Omega": end})
     assert np.allclose(np.sort([b.frequency[-1] for b in cd.branches]), np.sort(lam.imag[lam.imag > 0])[:10], rtol=1e-8)
     M, C, K = rotor.matrices()
-    forward = lambda Omega: np.sort((z := companion_eigenvalues(pf.QuadraticFamily(M, C + Omega * rotor.G, K), {})).imag[z.imag > 0])[5]
+    forward = lambda Omega: np.sort(
+        (z := companion_eigenvalues(pf.QuadraticFamily(M, C + Omega * rotor.G, K), {})).imag[z.imag > 0]
+    )[5]
     crossing = brentq(lambda Omega: forward(Omega) - omega_t, 0.0, 1.0, xtol=1e-14)
     found = [c for c in cd.crossings if c.p > 0 and abs(c.eigenvalue.imag - omega_t) <= 1e-6 * omega_t]
     assert len(found) == 1 and abs(found[0].p - crossing) <= 1e-9

@@ -86,10 +86,14 @@ def assert_printed(computed, printed, what):
 # ---------------------------------------------------------------------------------------------- published frequencies
 PUBLISHED_RAD_S = {
     # example: (rotor, {rev/min: printed frequencies in rad/s})
-    "5.9.1": (fr.friswell_5_9_1, {0: "86.66 86.66 274.31 274.31 716.78 716.78",
-                                  4000: "85.39 87.80 251.78 294.71 600.18 827.08"}),
-    "5.9.2": (fr.friswell_5_9_2, {0: "82.65 86.66 254.52 274.31 679.49 716.79",
-                                  4000: "82.33 86.86 239.64 287.25 583.49 806.89"}),
+    "5.9.1": (
+        fr.friswell_5_9_1,
+        {0: "86.66 86.66 274.31 274.31 716.78 716.78", 4000: "85.39 87.80 251.78 294.71 600.18 827.08"},
+    ),
+    "5.9.2": (
+        fr.friswell_5_9_2,
+        {0: "82.65 86.66 254.52 274.31 679.49 716.79", 4000: "82.33 86.86 239.64 287.25 583.49 806.89"},
+    ),
 }
 
 
@@ -111,10 +115,13 @@ def test_cross_coupled_5_9_4_hz_at_rest():
     assert_printed(lam.imag / HZ, "11.66 14.80 33.97 49.19 97.97 126.61".split(), "Example 5.9.4 at 0 rev/min (Hz)")
 
 
-@pytest.mark.parametrize("speed, natural, damped", [
-    (0, "13.91 13.91 48.18 48.18 137.06 137.06", "13.89 13.89 46.54 46.54 103.22 103.22"),
-    (4000, "13.70 14.09 43.61 52.18 122.37 149.81", "13.68 14.07 41.98 50.65 104.25 105.66"),
-])
+@pytest.mark.parametrize(
+    "speed, natural, damped",
+    [
+        (0, "13.91 13.91 48.18 48.18 137.06 137.06", "13.89 13.89 46.54 46.54 103.22 103.22"),
+        (4000, "13.70 14.09 43.61 52.18 122.37 149.81", "13.68 14.07 41.98 50.65 104.25 105.66"),
+    ],
+)
 def test_damped_bearings_5_9_5_hz(speed, natural, damped):
     lam = upper(companion(fr.friswell_5_9_5(), Omega=speed * 2 * np.pi / 60))
     assert np.all(lam.real < 0)
@@ -122,12 +129,15 @@ def test_damped_bearings_5_9_5_hz(speed, natural, damped):
     assert_printed(lam.imag / HZ, damped.split(), f"Example 5.9.5 at {speed} rev/min, Im lam (Hz)")
 
 
-@pytest.mark.parametrize("Omega, ross", [
-    (0.0, [82.65303734, 86.65811435, 254.52047828, 274.31285391, 679.48903239]),
-    (150.0, [82.60929602, 86.68625235, 251.70037114, 276.87787937, 652.85679897]),
-    (300.0, [82.48132723, 86.76734307, 245.49092844, 282.33294699, 614.05536277]),
-    (2000.0, [77.37957042, 88.98733511566752]),
-])
+@pytest.mark.parametrize(
+    "Omega, ross",
+    [
+        (0.0, [82.65303734, 86.65811435, 254.52047828, 274.31285391, 679.48903239]),
+        (150.0, [82.60929602, 86.68625235, 251.70037114, 276.87787937, 652.85679897]),
+        (300.0, [82.48132723, 86.76734307, 245.49092844, 282.33294699, 614.05536277]),
+        (2000.0, [77.37957042, 88.98733511566752]),
+    ],
+)
 def test_eight_digits_of_an_independent_implementation(Omega, ross):
     # ROSS's Timoshenko element (Cowper's shear coefficient) is the same formulation: it agrees to its printed digits
     lam = upper(companion(fr.friswell_5_9_2(), Omega=Omega), len(ross))
@@ -156,7 +166,7 @@ def test_mesh_refinement_converges_from_above():
     assert np.all(np.abs(at_speed[0] - at_speed[1]) <= 1e-3 * at_speed[1])
 
 
-# ---------------------------------------------------------------------------------------------- pathfollow's Campbell diagram
+# ---------------------------------------------------------------------------------------- pathfollow's Campbell diagram
 @pytest.mark.parametrize("make", [fr.friswell_5_9_1, fr.friswell_5_9_2, fr.friswell_5_9_3, fr.friswell_5_9_5])
 def test_campbell_eig_reproduces_the_span_ends(make):
     rotor = make()
@@ -178,8 +188,11 @@ def test_campbell_default_method_on_the_sparse_family():
     cd = pf.campbell(fam, "Omega", (0.0, OMEGA_4000), p_eval=np.linspace(0, OMEGA_4000, 9), k=12, shift=300j)
     assert cd.success
     end = np.array([br.eigenvalue[-1] for br in cd.branches])
-    assert_printed(np.sort(end.imag[end.imag > 0])[:6], "85.39 87.80 251.78 294.71 600.18 827.08".split(),
-                   "sparse Campbell diagram at 4000 rev/min")
+    assert_printed(
+        np.sort(end.imag[end.imag > 0])[:6],
+        "85.39 87.80 251.78 294.71 600.18 827.08".split(),
+        "sparse Campbell diagram at 4000 rev/min",
+    )
 
 
 def test_internal_damping_destabilises_at_the_forward_critical_speeds():
@@ -193,8 +206,14 @@ def test_internal_damping_destabilises_at_the_forward_critical_speeds():
     M, _, K = (A.toarray() for A in fr.friswell_5_9_1().matrices())
     w2, U = sla.eig(K, M - 1j * rotor.G.toarray())
     x, y = rotor.dof(4, "x"), rotor.dof(4, "y")
-    forward = [np.sqrt(w.real) for w, u in zip(w2, U.T) if abs(w.imag) < 1e-8 * abs(w) and w.real > 0
-               and abs(u[y] + 1j * u[x]) < 1e-6 * abs(u[x]) and np.sqrt(w.real) < 350.0]
+    forward = [
+        np.sqrt(w.real)
+        for w, u in zip(w2, U.T)
+        if abs(w.imag) < 1e-8 * abs(w)
+        and w.real > 0
+        and abs(u[y] + 1j * u[x]) < 1e-6 * abs(u[x])
+        and np.sqrt(w.real) < 350.0
+    ]
     assert len(onsets) == 2 and np.allclose(onsets, sorted(forward), rtol=1e-9)
     assert 86 < onsets[0] < 88  # just above the first forward natural frequency at rest, 86.66 rad/s
     for p in onsets:
@@ -203,8 +222,11 @@ def test_internal_damping_destabilises_at_the_forward_critical_speeds():
 
 # ---------------------------------------------------------------------------------------------- the parameters
 def test_asym_scales_kyy():
-    assert np.allclose(np.sort_complex(companion(fr.friswell_5_9_1(), asym=0.8)),
-                       np.sort_complex(companion(fr.friswell_5_9_2())), atol=1e-8)
+    assert np.allclose(
+        np.sort_complex(companion(fr.friswell_5_9_1(), asym=0.8)),
+        np.sort_complex(companion(fr.friswell_5_9_2())),
+        atol=1e-8,
+    )
     fam, fam2 = fr.friswell_5_9_1().family(), fr.friswell_5_9_2().family()
     K = fam.matrices(fam.resolve({"asym": 0.8, "Omega": 100.0}))[0]
     K2 = fam2.matrices(fam2.resolve({"Omega": 100.0}))[0]
@@ -237,11 +259,12 @@ def test_family_parameters_and_exact_derivatives():
     assert rotor.family(defaults={"Omega": 10.0}).defaults["Omega"] == 10.0
 
 
-# ---------------------------------------------------------------------------------------------- structure of the matrices
+# -------------------------------------------------------------------------------------------- structure of the matrices
 def test_symmetry_positivity_and_skew_symmetry():
     rotor = fr.textbook_rotor(1e6, 0.8e6, cxx=3e3, material=dataclasses.replace(fr.STEEL, eta=1e-4))
-    M, K, G, Kc, Ci, C = (A.toarray() for A in (rotor.M, rotor.K + rotor.K_yy, rotor.G, rotor.K_c, rotor.C_internal,
-                                                 rotor.C))
+    M, K, G, Kc, Ci, C = (
+        A.toarray() for A in (rotor.M, rotor.K + rotor.K_yy, rotor.G, rotor.K_c, rotor.C_internal, rotor.C)
+    )
     norm = lambda A: np.abs(A).max()
     assert norm(M - M.T) <= 1e-14 * norm(M) and norm(K - K.T) <= 1e-14 * norm(K)
     assert norm(Ci - Ci.T) <= 1e-14 * norm(Ci) and norm(C - C.T) == 0
@@ -262,11 +285,13 @@ def test_element_options_shear_and_rotary_inertia():
     assert np.isclose(fr.ShaftElement(0.25, 0.05, 1e-9).kappa, element.kappa, rtol=1e-12)
     assert np.isclose(element.phi, 12 * 211e9 * element.inertia / (element.kappa * 81.2e9 * element.area * 0.25**2))
     assert fr.ShaftElement(0.25, 0.05, shear=None).phi == 0.0
+
     def lowest(**options):
         shaft = fr.uniform_shaft(1.5, 6, 0.05, **options)
         disks = [fr.Disk.from_geometry(2, 0.28, 0.05, 0.07), fr.Disk.from_geometry(4, 0.35, 0.05, 0.07)]
         rotor = fr.rotor(shaft, disks, [fr.Bearing(0, 1e6), fr.Bearing(6, 1e6)])
         return upper(companion(rotor, Omega=0.0)).imag
+
     timoshenko, euler, no_rotary = lowest(), lowest(shear=None), lowest(rotary_inertia=False)
     assert np.all(euler > timoshenko) and np.all(no_rotary > timoshenko)
     assert fr.rotor(fr.uniform_shaft(1.5, 6, 0.05, gyroscopic=False)).G.nnz == 0
@@ -274,8 +299,10 @@ def test_element_options_shear_and_rotary_inertia():
 
 def test_rigid_body_modes_mass_and_polar_inertia():
     # a free shaft: the four rigid motions (x, y translations, two tilts) are exactly the null space of K
-    rotor = fr.rotor(fr.uniform_shaft(1.5, 6, 0.05), [fr.Disk.from_geometry(2, 0.28, 0.05, 0.07),
-                                                      fr.Disk.from_geometry(4, 0.35, 0.05, 0.07)])
+    rotor = fr.rotor(
+        fr.uniform_shaft(1.5, 6, 0.05),
+        [fr.Disk.from_geometry(2, 0.28, 0.05, 0.07), fr.Disk.from_geometry(4, 0.35, 0.05, 0.07)],
+    )
     z, n = rotor.positions, rotor.ndof
     tx, ty, ta, tb = (np.zeros(n) for _ in range(4))
     tx[0::4] = 1
@@ -297,8 +324,11 @@ def test_sparse_assembly_is_linear_in_the_elements():
     sizes = [6, 60, 600, 6000]
     nnz = {}
     for n in sizes:
-        rotor = fr.rotor(fr.uniform_shaft(1.5, n, 0.05), [fr.Disk.from_geometry(n // 3, 0.28, 0.05, 0.07)],
-                         [fr.Bearing(0, 1e6, kxy=1e5, cxx=1e3), fr.Bearing(n, 1e6)])
+        rotor = fr.rotor(
+            fr.uniform_shaft(1.5, n, 0.05),
+            [fr.Disk.from_geometry(n // 3, 0.28, 0.05, 0.07)],
+            [fr.Bearing(0, 1e6, kxy=1e5, cxx=1e3), fr.Bearing(n, 1e6)],
+        )
         mats = (rotor.M, rotor.K, rotor.K_yy, rotor.K_cross, rotor.C, rotor.G)
         assert all(isinstance(A, sp.csr_matrix) and A.shape == (4 * (n + 1),) * 2 for A in mats)
         nnz[n] = np.array([A.nnz for A in mats])
@@ -333,40 +363,47 @@ def test_si_and_millimetre_tonne_units_agree():
 
 
 # ---------------------------------------------------------------------------------------------- bad input
-@pytest.mark.parametrize("build, message", [
-    (lambda: fr.ShaftElement(-0.25, 0.05), r"length L \(m\) must be > 0, got -0.25"),
-    (lambda: fr.ShaftElement(0.0, 0.05), r"length L \(m\) must be > 0"),
-    (lambda: fr.ShaftElement(0.25, 0.0), r"outer diameter od \(m\) must be > 0"),
-    (lambda: fr.ShaftElement(0.25, 0.05, 0.06), r"inner diameter id = 0.06 m must be smaller than its outer"),
-    (lambda: fr.ShaftElement(0.25, 0.05, -0.01), r"inner diameter id \(m\) must be >= 0"),
-    (lambda: fr.ShaftElement(float("nan"), 0.05), r"length L \(m\) must be finite"),
-    (lambda: fr.ShaftElement("1", 0.05), r"length L \(m\) must be a real number"),
-    (lambda: fr.ShaftElement(0.25, 0.05, shear="timoshenko"),
-     r"shear must be a shear coefficient \(a number\), 'cowper' or None"),
-    (lambda: fr.ShaftElement(0.25, 0.05, material="steel"), r"material must be a fe_rotor.Material"),
-    (lambda: fr.Material(E=-211e9, G=81.2e9, rho=7810), r"Material.E must be > 0"),
-    (lambda: fr.Material(E=211e9, G=81.2e9, rho=0), r"Material.rho must be > 0"),
-    (lambda: fr.Material(E=211e9, G=81.2e9, rho=7810, eta=-1e-4), r"internal damping, s\) must be >= 0"),
-    (lambda: fr.Disk(2, -1.0, 0.1, 0.1), r"Disk mass m \(kg\) must be >= 0"),
-    (lambda: fr.Disk(1.5, 1.0, 0.1, 0.1), r"Disk node must be a node number"),
-    (lambda: fr.Disk(-1, 1.0, 0.1, 0.1), r"Disk node must be a node number \(an integer >= 0\), got -1"),
-    (lambda: fr.Disk.from_geometry(2, 0.05, 0.28, 0.07), r"Disk inner diameter id = 0.28 m must be smaller"),
-    (lambda: fr.Disk.from_geometry(2, 0.28, 0.05, -0.07), r"Disk thickness width \(m\) must be > 0"),
-    (lambda: fr.Bearing(0, -1e6), r"Bearing kxx \(N/m\) must be >= 0"),
-    (lambda: fr.Bearing(0, 1e6, cyy=-5.0), r"Bearing cyy \(N s/m\) must be >= 0"),
-    (lambda: fr.Bearing(0, 1e6, kxy=float("inf")), r"Bearing kxy \(N/m\) must be finite"),
-    (lambda: fr.rotor([]), r"a rotor needs at least one shaft element"),
-    (lambda: fr.rotor([fr.ShaftElement(0.25, 0.05)], [fr.Disk(2, 1.0, 0.1, 0.1)]),
-     r"disk 0 is at node 2, but the shaft's nodes are 0..1 \(1 elements\)"),
-    (lambda: fr.rotor([fr.ShaftElement(0.25, 0.05)], [], [fr.Bearing(5, 1e6)]), r"bearing 0 is at node 5"),
-    (lambda: fr.rotor([0.25]), r"shaft_elements\[0\] must be a fe_rotor.ShaftElement"),
-    (lambda: fr.uniform_shaft(-1.5, 6, 0.05), r"shaft length \(m\) must be > 0"),
-    (lambda: fr.uniform_shaft(1.5, 0, 0.05), r"n_elements must be a positive integer"),
-    (lambda: fr.friswell_5_9_1(5), r"n_elements must be a positive multiple of 3"),
-    (lambda: fr.friswell_5_9_1().dof(7, "x"), r"node 7 is not on the rotor \(nodes 0..6\)"),
-    (lambda: fr.friswell_5_9_1().dof(0, "z"), r"which must be one of"),
-    (lambda: fr.friswell_5_9_1().family(defaults={"speed": 1.0}), r"unknown parameter"),
-])
+@pytest.mark.parametrize(
+    "build, message",
+    [
+        (lambda: fr.ShaftElement(-0.25, 0.05), r"length L \(m\) must be > 0, got -0.25"),
+        (lambda: fr.ShaftElement(0.0, 0.05), r"length L \(m\) must be > 0"),
+        (lambda: fr.ShaftElement(0.25, 0.0), r"outer diameter od \(m\) must be > 0"),
+        (lambda: fr.ShaftElement(0.25, 0.05, 0.06), r"inner diameter id = 0.06 m must be smaller than its outer"),
+        (lambda: fr.ShaftElement(0.25, 0.05, -0.01), r"inner diameter id \(m\) must be >= 0"),
+        (lambda: fr.ShaftElement(float("nan"), 0.05), r"length L \(m\) must be finite"),
+        (lambda: fr.ShaftElement("1", 0.05), r"length L \(m\) must be a real number"),
+        (
+            lambda: fr.ShaftElement(0.25, 0.05, shear="timoshenko"),
+            r"shear must be a shear coefficient \(a number\), 'cowper' or None",
+        ),
+        (lambda: fr.ShaftElement(0.25, 0.05, material="steel"), r"material must be a fe_rotor.Material"),
+        (lambda: fr.Material(E=-211e9, G=81.2e9, rho=7810), r"Material.E must be > 0"),
+        (lambda: fr.Material(E=211e9, G=81.2e9, rho=0), r"Material.rho must be > 0"),
+        (lambda: fr.Material(E=211e9, G=81.2e9, rho=7810, eta=-1e-4), r"internal damping, s\) must be >= 0"),
+        (lambda: fr.Disk(2, -1.0, 0.1, 0.1), r"Disk mass m \(kg\) must be >= 0"),
+        (lambda: fr.Disk(1.5, 1.0, 0.1, 0.1), r"Disk node must be a node number"),
+        (lambda: fr.Disk(-1, 1.0, 0.1, 0.1), r"Disk node must be a node number \(an integer >= 0\), got -1"),
+        (lambda: fr.Disk.from_geometry(2, 0.05, 0.28, 0.07), r"Disk inner diameter id = 0.28 m must be smaller"),
+        (lambda: fr.Disk.from_geometry(2, 0.28, 0.05, -0.07), r"Disk thickness width \(m\) must be > 0"),
+        (lambda: fr.Bearing(0, -1e6), r"Bearing kxx \(N/m\) must be >= 0"),
+        (lambda: fr.Bearing(0, 1e6, cyy=-5.0), r"Bearing cyy \(N s/m\) must be >= 0"),
+        (lambda: fr.Bearing(0, 1e6, kxy=float("inf")), r"Bearing kxy \(N/m\) must be finite"),
+        (lambda: fr.rotor([]), r"a rotor needs at least one shaft element"),
+        (
+            lambda: fr.rotor([fr.ShaftElement(0.25, 0.05)], [fr.Disk(2, 1.0, 0.1, 0.1)]),
+            r"disk 0 is at node 2, but the shaft's nodes are 0..1 \(1 elements\)",
+        ),
+        (lambda: fr.rotor([fr.ShaftElement(0.25, 0.05)], [], [fr.Bearing(5, 1e6)]), r"bearing 0 is at node 5"),
+        (lambda: fr.rotor([0.25]), r"shaft_elements\[0\] must be a fe_rotor.ShaftElement"),
+        (lambda: fr.uniform_shaft(-1.5, 6, 0.05), r"shaft length \(m\) must be > 0"),
+        (lambda: fr.uniform_shaft(1.5, 0, 0.05), r"n_elements must be a positive integer"),
+        (lambda: fr.friswell_5_9_1(5), r"n_elements must be a positive multiple of 3"),
+        (lambda: fr.friswell_5_9_1().dof(7, "x"), r"node 7 is not on the rotor \(nodes 0..6\)"),
+        (lambda: fr.friswell_5_9_1().dof(0, "z"), r"which must be one of"),
+        (lambda: fr.friswell_5_9_1().family(defaults={"speed": 1.0}), r"unknown parameter"),
+    ],
+)
 def test_bad_input_raises_invalid_input_error(build, message):
     with pytest.raises(pf.InvalidInputError, match=message):
         build()

@@ -30,7 +30,9 @@ BRANCHES = {(b.s, b.alpha, b.epsilon): b for b in rotor6.unperturbed_branches()}
 def companion_eigenvalues(fam, values):
     K, C, M = fam.matrices(fam.resolve(values))
     n = K.shape[0]
-    return np.linalg.eigvals(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
+    return np.linalg.eigvals(
+        np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    )
 
 
 def pair(fam, values, lam):
@@ -99,8 +101,10 @@ def test_rotor_critical_speed_real_eps_on_the_base_line(fixed):
         assert ep.params["kappa"] == 0
         # brute force along the base line: the pair near the EP is real on one side, a conjugate pair on the other
         h = 1e-6
-        real = [np.all(np.abs(pair(fam, {**fixed, "Omega": ep.params["Omega"] + s * h}, ep.eigenvalue).imag) < 1e-12)
-                for s in (-1, 1)]
+        real = [
+            np.all(np.abs(pair(fam, {**fixed, "Omega": ep.params["Omega"] + s * h}, ep.eigenvalue).imag) < 1e-12)
+            for s in (-1, 1)
+        ]
         assert real[0] != real[1]
     record = next(r for r in res.summary() if r["kind"] == "real")
     assert record["status"] == "ok" and record["eps"] == 2
@@ -111,7 +115,9 @@ def test_rotor_critical_speed_with_damping_alone_stays_a_dp():
     fam = rotor6.family()
     s = np.linalg.svd(fam.matrix(0.0, fam.resolve({"Omega": 1.0, "delta": 0.1})), compute_uv=False)
     assert s[-2] <= 1e-12 * s[0]
-    res = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 0.1}, {"Omega": (0.9, 1.1), "frequency": (-0.5, 0.5)}, progress=False)
+    res = pf.find_eps(
+        fam, ("Omega", "kappa"), {"delta": 0.1}, {"Omega": (0.9, 1.1), "frequency": (-0.5, 0.5)}, progress=False
+    )
     (dp,) = res.diabolical_points
     assert dp.kind == "real" and dp.status == "no_ep_predicted" and not dp.eps
     assert "does not split" in dp.note and res.status == "ok"
@@ -122,7 +128,9 @@ def test_real_dp_closed_form_circle(a, b):
     fam = real_family()
     res = pf.find_eps(fam, ("x", "y"), {"a": a, "b": b}, {"x": (-0.5, 0.5), "frequency": (-0.5, 0.5)}, progress=False)
     (dp,) = res.diabolical_points
-    assert dp.kind == "real" and dp.status == "ok" and abs(dp.params["x"]) <= 1e-12 and dp.eigenvalue == pytest.approx(0)
+    assert (
+        dp.kind == "real" and dp.status == "ok" and abs(dp.params["x"]) <= 1e-12 and dp.eigenvalue == pytest.approx(0)
+    )
     if abs(b) < a:  # the circle crosses the base line y = 0 at x = +-sqrt(a^2 - b^2)
         expected = [(-np.sqrt(a * a - b * b), 0.0, "newton"), (np.sqrt(a * a - b * b), 0.0, "newton")]
     else:  # it turns back before it: the point of the circle nearest the line, (0, -b + a sign b)
@@ -140,8 +148,9 @@ def test_real_dp_closed_form_circle(a, b):
 def test_complex_family_eps_closed_form(w0):
     fam = complex_family(w0)
     c1, c2 = 0.05, 0.02
-    res = pf.find_eps(fam, ("x", "y"), {"c1": c1, "c2": c2}, {"x": (-0.5, 0.5), "frequency": (w0 - 0.5, w0 + 0.5)},
-                      progress=False)
+    res = pf.find_eps(
+        fam, ("x", "y"), {"c1": c1, "c2": c2}, {"x": (-0.5, 0.5), "frequency": (w0 - 0.5, w0 + 0.5)}, progress=False
+    )
     assert pf.jordan.JordanSystem(fam, False).backend == "assembled"  # complex coefficients: not traced
     (dp,) = res.diabolical_points
     assert dp.kind == "complex" and dp.status == "ok" and dp.eigenvalue == pytest.approx(1j * w0, abs=1e-9)
@@ -161,20 +170,28 @@ def test_dp_on_the_window_edge_is_found_and_unfolded(where):
     b1, b2 = BRANCHES[(1, 1, 1)], BRANCHES[(2, 1, -1)]
     Omega0, omega0 = rotor6.crossing(b1, b2)
     span = (0.5, Omega0) if where == "end" else (Omega0, 0.8)
-    res = pf.find_eps(fam, ("Omega", "kappa"), {"delta": t, "nu": 2 * t}, {"Omega": span, "frequency": (1.0, 2.0)},
-                      progress=False)
+    res = pf.find_eps(
+        fam, ("Omega", "kappa"), {"delta": t, "nu": 2 * t}, {"Omega": span, "frequency": (1.0, 2.0)}, progress=False
+    )
     (dp,) = res.diabolical_points
     assert abs(dp.params["Omega"] - Omega0) <= 1e-9 and abs(dp.eigenvalue - 1j * omega0) <= 1e-9
     assert dp.status == "ok" and len(dp.eps) == 2
-    for ep, (O, k) in zip(sorted(dp.eps, key=lambda e: e.params["Omega"]), sorted(rotor6.exceptional_points(b1, b2, t, 2 * t))):
+    for ep, (O, k) in zip(
+        sorted(dp.eps, key=lambda e: e.params["Omega"]), sorted(rotor6.exceptional_points(b1, b2, t, 2 * t))
+    ):
         assert abs(ep.params["Omega"] - O) + abs(ep.params["kappa"] - k) <= 50 * t**2
 
 
 def test_doublets_at_rest_on_the_window_edge():
     fam = rotor6.family()
     t = 0.002
-    res = pf.find_eps(fam, ("Omega", "kappa"), {"delta": t, "nu": 2 * t}, {"Omega": (0.0, 0.1), "frequency": (0.5, 7.0)},
-                      progress=False)
+    res = pf.find_eps(
+        fam,
+        ("Omega", "kappa"),
+        {"delta": t, "nu": 2 * t},
+        {"Omega": (0.0, 0.1), "frequency": (0.5, 7.0)},
+        progress=False,
+    )
     at_rest = sorted(dp.eigenvalue.imag for dp in res.diabolical_points if abs(dp.params["Omega"]) <= 1e-12)
     assert at_rest == pytest.approx([1.0, 3.0, 6.0], abs=1e-9)  # the doublets i omega_s of (i5) at Omega = 0
     dp = next(d for d in res.diabolical_points if abs(d.eigenvalue - 1j) <= 1e-9)
@@ -189,8 +206,13 @@ def test_doublets_at_rest_on_the_window_edge():
 # ------------------------------------------------------------------------------------------------ failures, progress
 def test_huge_damping_ends_with_per_dp_notes_not_a_crash():
     fam = rotor6.family()
-    res = pf.find_eps(fam, ("Omega", "kappa"), {"delta": 1e6, "nu": 0.2}, {"Omega": (0.0, 2.5), "frequency": (0.0, 10.0)},
-                      progress=False)
+    res = pf.find_eps(
+        fam,
+        ("Omega", "kappa"),
+        {"delta": 1e6, "nu": 0.2},
+        {"Omega": (0.0, 2.5), "frequency": (0.0, 10.0)},
+        progress=False,
+    )
     assert res.diabolical_points and res.status == "incomplete" and not res.success and "failed at" in res.message
     for dp in res.diabolical_points:
         assert dp.status in pf.epsearch.DP_STATUSES

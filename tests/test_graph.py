@@ -14,7 +14,13 @@ from problems import rotor6, string
 def same(a, b) -> bool:
     """Deep equality with arrays compared by value, dtype and shape, and types kept."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b, equal_nan=a.dtype.kind in "fc")
+        return (
+            isinstance(a, np.ndarray)
+            and isinstance(b, np.ndarray)
+            and a.dtype == b.dtype
+            and a.shape == b.shape
+            and np.array_equal(a, b, equal_nan=a.dtype.kind in "fc")
+        )
     if isinstance(a, dict):
         return isinstance(b, dict) and a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
     if isinstance(a, (list, tuple)):
@@ -24,7 +30,9 @@ def same(a, b) -> bool:
 
 def same_graph(g, h) -> bool:
     return (
-        type(g) is type(h) and same(dict(g.graph), dict(h.graph)) and list(g.nodes) == list(h.nodes)
+        type(g) is type(h)
+        and same(dict(g.graph), dict(h.graph))
+        and list(g.nodes) == list(h.nodes)
         and all(same(dict(g.nodes[n]), dict(h.nodes[n])) for n in g.nodes)
         and sorted(map(repr, g.edges(keys=True))) == sorted(map(repr, h.edges(keys=True)))
         and all(same(dict(a), dict(h.edges[u, v, k])) for u, v, k, a in g.edges(keys=True, data=True))
@@ -35,8 +43,13 @@ def same_graph(g, h) -> bool:
 def rotor_graph():
     fam = rotor6.family()
     fixed = {"delta": 0.01, "nu": 0.02}
-    return fam, fixed, pf.singularity_graph(fam, ("Omega", "kappa"), fixed, {"Omega": (0, 0.7), "frequency": (0, 2)},
-                                           labels=rotor6.indices)
+    return (
+        fam,
+        fixed,
+        pf.singularity_graph(
+            fam, ("Omega", "kappa"), fixed, {"Omega": (0, 0.7), "frequency": (0, 2)}, labels=rotor6.indices
+        ),
+    )
 
 
 def test_rotor_graph_links_each_dp_to_its_cf1_eps_and_their_cuts(rotor_graph):
@@ -79,8 +92,15 @@ def test_graph_files_round_trip_exactly(rotor_graph, tmp_path, suffix):
 
 def test_string_graph_tracks_ep_curves_back_to_their_parent_dps(tmp_path):
     fam = string.family()
-    g = pf.singularity_graph(fam, ("Omega", "k"), {"d": 0.1}, {"Omega": (0.3, 0.4), "frequency": (1, 2)}, cuts=False,
-                             track=("d", 0.0), labels=string.indices)
+    g = pf.singularity_graph(
+        fam,
+        ("Omega", "k"),
+        {"d": 0.1},
+        {"Omega": (0.3, 0.4), "frequency": (1, 2)},
+        cuts=False,
+        track=("d", 0.0),
+        labels=string.indices,
+    )
     (dp,) = [n for n, a in g.nodes(data=True) if a["kind"] == "DP"]
     assert {k: g.nodes[dp][k] for k in ("n", "epsilon", "m", "delta")} == {"n": 1, "epsilon": 1, "m": 2, "delta": -1}
     curves = [(u, v, a) for u, v, a in g.edges(data=True) if a["kind"] == "ep_curve"]
@@ -92,11 +112,22 @@ def test_string_graph_tracks_ep_curves_back_to_their_parent_dps(tmp_path):
 
 
 values = st.recursive(
-    st.none() | st.booleans() | st.integers(-2**62, 2**62) | st.floats(allow_nan=False) | st.text(max_size=8)
+    st.none()
+    | st.booleans()
+    | st.integers(-(2**62), 2**62)
+    | st.floats(allow_nan=False)
+    | st.text(max_size=8)
     | st.complex_numbers(allow_nan=False)
-    | hnp.arrays(st.sampled_from([np.float64, np.complex128, np.int64, np.bool_]), hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=3)),
-    lambda inner: st.lists(inner, max_size=3) | st.tuples(inner, inner) | st.dictionaries(st.text(max_size=5), inner, max_size=3)
-    | st.dictionaries(st.integers(), inner, max_size=2),
+    | hnp.arrays(
+        st.sampled_from([np.float64, np.complex128, np.int64, np.bool_]),
+        hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=3),
+    ),
+    lambda inner: (
+        st.lists(inner, max_size=3)
+        | st.tuples(inner, inner)
+        | st.dictionaries(st.text(max_size=5), inner, max_size=3)
+        | st.dictionaries(st.integers(), inner, max_size=2)
+    ),
     max_leaves=8,
 )
 

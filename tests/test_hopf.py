@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import pathfollow as pf
 from problems import brusselator
@@ -23,8 +24,9 @@ from problems import brusselator
 
 @pytest.mark.parametrize("A", [1.0, 2.0])
 def test_brusselator_hopf_at_closed_form(A):
-    br = pf.continuation(lambda x, B: brusselator.ode(x, B, A), [A, 1.0 / A], 1.0, (1.0, 2 + A**2), stability=True,
-                         ds=0.05)
+    br = pf.continuation(
+        lambda x, B: brusselator.ode(x, B, A), [A, 1.0 / A], 1.0, (1.0, 2 + A**2), stability=True, ds=0.05
+    )
     (h,) = br.points("hopf")
     assert h.status == "located"
     assert abs(h.p - (1 + A**2)) <= 1e-10
@@ -91,8 +93,9 @@ def test_hopf_points_survive_save_and_load(tmp_path):
 def test_stop_at_hopf_needs_stability():
     with pytest.raises(pf.InvalidInputError, match="stability=True"):
         pf.continuation(lambda x, B: brusselator.ode(x, B), [1.0, 1.0], 1.0, (1.0, 3.0), stop_at="hopf")
-    br = pf.continuation(lambda x, B: brusselator.ode(x, B), [1.0, 1.0], 1.0, (1.0, 3.0), stop_at="hopf",
-                         stability=True, ds=0.05)
+    br = pf.continuation(
+        lambda x, B: brusselator.ode(x, B), [1.0, 1.0], 1.0, (1.0, 3.0), stop_at="hopf", stability=True, ds=0.05
+    )
     assert br.status == "stopped" and abs(br.p[-1] - 2) <= 1e-10
 
 
@@ -101,8 +104,9 @@ def test_brusselator_first_lyapunov_coefficient(A):
     """``l1 = -(A^2 + 2) / (2 A (2 A^2 + 1))``: sympy from Kuznetsov's formula, and checked independently by
     the amplitude of the stable cycle at ``B = B_H + eps`` (shooting with solve_ivp, extrapolated to eps = 0:
     -0.4999999996 at A = 1, -0.1666666660 at A = 2), ``|z|^2 = -alpha / (omega l1)``."""
-    br = pf.continuation(lambda x, B: brusselator.ode(x, B, A), [A, 1.0 / A], 1.0, (1.0, 2 + A**2), stability=True,
-                         ds=0.05)
+    br = pf.continuation(
+        lambda x, B: brusselator.ode(x, B, A), [A, 1.0 / A], 1.0, (1.0, 2 + A**2), stability=True, ds=0.05
+    )
     assert abs(br.points("hopf")[0].lyapunov + (A**2 + 2) / (2 * A * (2 * A**2 + 1))) <= 1e-10
 
 

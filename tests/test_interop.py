@@ -57,8 +57,10 @@ def model(name):
         rotor = fr.friswell_5_9_5()
     else:  # anisotropic, cross-coupled and damped bearings, internal damping: non-symmetric K, circulatory Kc
         import dataclasses
-        rotor = fr.textbook_rotor(1e6, 0.8e6, cxx=3e3, kxy=2e5, kyx=-1e5,
-                                  material=dataclasses.replace(fr.STEEL, eta=1e-4))
+
+        rotor = fr.textbook_rotor(
+            1e6, 0.8e6, cxx=3e3, kxy=2e5, kyx=-1e5, material=dataclasses.replace(fr.STEEL, eta=1e-4)
+        )
     mats = {"M": rotor.M, "K": rotor.K + rotor.K_yy, "C": rotor.C + rotor.C_internal, "G": rotor.G}
     if rotor.K_c.nnz:
         mats["Kc"] = rotor.K_c
@@ -95,12 +97,16 @@ def test_rotor_family_campbell_matches_the_fe_rotor_family():
     rotor, mats = model("5.9.5")
     p = np.linspace(0.0, OMEGA_4000, 5)
     ours = pf.campbell(rotor.family(sparse=False), "Omega", (0.0, OMEGA_4000), p_eval=p)
-    loaded = pf.campbell(rotor_family(**{k: A.toarray() for k, A in mats.items()}), "Omega", (0.0, OMEGA_4000),
-                         p_eval=p)
+    loaded = pf.campbell(
+        rotor_family(**{k: A.toarray() for k, A in mats.items()}), "Omega", (0.0, OMEGA_4000), p_eval=p
+    )
     assert ours.success and loaded.success and len(ours.branches) == len(loaded.branches) == 2 * rotor.ndof
     for k in range(len(p)):
-        assert_same_spectrum(np.array([br.eigenvalue[k] for br in loaded.branches]),
-                             np.array([br.eigenvalue[k] for br in ours.branches]), rtol=1e-10)
+        assert_same_spectrum(
+            np.array([br.eigenvalue[k] for br in loaded.branches]),
+            np.array([br.eigenvalue[k] for br in ours.branches]),
+            rtol=1e-10,
+        )
 
 
 def test_rotor_family_optional_parts_and_damping_scale():
@@ -111,8 +117,10 @@ def test_rotor_family_optional_parts_and_damping_scale():
     scaled = rotor_family(**mats, scale_damping=True, defaults={"Omega": 50.0})
     assert scaled.params == ("Omega", "damping") and scaled.defaults == {"Omega": 50.0, "damping": 1.0}
     for damping in (0.0, 0.5, 2.0):
-        assert_same_spectrum(family_eigenvalues(scaled, Omega=200.0, damping=damping),
-                             companion(*rotor.matrices(Omega=200.0, damping=damping)))
+        assert_same_spectrum(
+            family_eigenvalues(scaled, Omega=200.0, damping=damping),
+            companion(*rotor.matrices(Omega=200.0, damping=damping)),
+        )
     gyroscopic = rotor_family(**model("5.9.1")[1])
     assert gyroscopic.is_gyroscopic({"Omega": 300.0})
     labelled = rotor_family(**mats, dofs=[f"{d}_{i}" for i in range(rotor.n_nodes) for d in fr.DOF])
@@ -167,9 +175,15 @@ def write_npy_npz_dir(tmp_path, mats):  # numpy.save (dense) and scipy.sparse.sa
     return tmp_path
 
 
-WRITERS = {"npz": (write_npz, False), "mtx-dir": (write_mtx_dir, True), "mtx-dense-map": (write_mtx_dense_mapping, False),
-           "mat-sparse": (write_mat_sparse, True), "mat-dense": (write_mat_dense, False),
-           "mat-struct": (write_mat_struct, False), "npy-npz-dir": (write_npy_npz_dir, True)}
+WRITERS = {
+    "npz": (write_npz, False),
+    "mtx-dir": (write_mtx_dir, True),
+    "mtx-dense-map": (write_mtx_dense_mapping, False),
+    "mat-sparse": (write_mat_sparse, True),
+    "mat-dense": (write_mat_dense, False),
+    "mat-struct": (write_mat_struct, False),
+    "npy-npz-dir": (write_npy_npz_dir, True),
+}
 
 
 @pytest.mark.parametrize("fmt", list(WRITERS))
@@ -199,8 +213,9 @@ def test_save_rotor_round_trip(tmp_path):
 def test_keys_case_and_extra_variables(tmp_path):
     rotor, mats = model("5.9.5")
     path = tmp_path / "model.mat"
-    scipy.io.savemat(str(path), {"Mass": mats["M"], "Stiff": mats["K"], "c": mats["C"], "g": mats["G"],
-                                 "nodes": np.arange(7.0)})
+    scipy.io.savemat(
+        str(path), {"Mass": mats["M"], "Stiff": mats["K"], "c": mats["C"], "g": mats["G"], "nodes": np.arange(7.0)}
+    )
     with pytest.raises(pf.InvalidInputError, match=r"has no M and no K"):
         load_rotor(path)
     with pytest.raises(pf.InvalidInputError, match=r"\['nodes'\], which is not one of the matrices"):
@@ -237,12 +252,14 @@ def bad_file_cases():
                 else:
                     scipy.io.mmwrite(str(p / name), mats["M"])
             return p
+
         return make
 
     def written(name, content, result=None):
         def make(p):
             (p / name).write_bytes(content)
             return result(p) if result else p / name
+
         return make
 
     def sparse_single(p):
@@ -253,14 +270,30 @@ def bad_file_cases():
         (npz(M=M), {}, r"has no K \(stiffness\); it has \['M'\]"),
         (npz(M=M, K=K, Kx=K), {}, r"has \['Kx'\], which is not one of the matrices"),
         (npz(M=M, K=K, kc=K, KC=K), {}, r"has \['kc', 'KC'\], which differ only in case; map one of them"),
-        (npz(M=M, K=K, k=K), {}, r"has \['k'\], which is not one of the matrices .*\(keys=\{'C': 'k'\} reads C from 'k'\)"),
+        (
+            npz(M=M, K=K, k=K),
+            {},
+            r"has \['k'\], which is not one of the matrices .*\(keys=\{'C': 'k'\} reads C from 'k'\)",
+        ),
         (npz(M=M, K=K), {"keys": {"C": "Damp"}}, r"keys maps 'C' to 'Damp', but .* has no 'Damp'"),
         (npz(M=M, K=K), {"keys": {"D": "Damp"}}, r"keys maps unknown matrices \['D'\]"),
-        (npz(M=M, K=K[:-1, :-1]), {}, r"the matrices must all have the shape of M \(28, 28\); got M \(28, 28\), K \(27, 27\)"),
-        (npz(M=M, K=K[:, :-1]), {}, r"K \(the stiffness matrix\) must be a non-empty square matrix, got shape \(28, 27\)"),
+        (
+            npz(M=M, K=K[:-1, :-1]),
+            {},
+            r"the matrices must all have the shape of M \(28, 28\); got M \(28, 28\), K \(27, 27\)",
+        ),
+        (
+            npz(M=M, K=K[:, :-1]),
+            {},
+            r"K \(the stiffness matrix\) must be a non-empty square matrix, got shape \(28, 27\)",
+        ),
         (npz(M=M, K=K, G=np.eye(28)), {}, r"G \(the gyroscopic matrix\) is not skew-symmetric"),
         (npz(M=M + np.triu(M, 1), K=K), {}, r"M \(the mass matrix\) is not symmetric: max \|M - M\^T\|"),
-        (npz(M=M, K=np.where(np.eye(28) > 0, np.nan, K)), {}, r"K \(the stiffness matrix\) has a non-finite entry \(nan\) at row 0"),
+        (
+            npz(M=M, K=np.where(np.eye(28) > 0, np.nan, K)),
+            {},
+            r"K \(the stiffness matrix\) has a non-finite entry \(nan\) at row 0",
+        ),
         (npz(M=M.astype(complex) + 1j * np.eye(28), K=K), {}, r"M \(the mass matrix\) has complex entries"),
         (npz(M=np.array(["a"]), K=K), {}, r"M \(the mass matrix\) must hold real numbers, got entries of dtype <U1"),
         (npz(M=M, K=K), {"extra": "warn"}, r"extra must be 'error' or 'ignore'"),
@@ -280,10 +313,16 @@ def bad_file_cases():
         (lambda p: {"M": p / "M.mtx", "K": p / "K.mtx", "Q": p / "Q.mtx"}, {}, r"the mapping has keys \['Q'\]"),
         (lambda p: {"M": M, "K": K}, {}, r"the mapping's 'M' must be a file path"),
         (lambda p: {"M": p / "M.mtx", "K": p / "K.mtx"}, {}, r"M: no file .*M.mtx"),
-        (written("M.txt", b"1", lambda p: {"M": p / "M.txt", "K": p / "M.txt"}), {},
-         r"M: .*M.txt is not a matrix file this reader knows"),
-        (written("M.mtx", b"garbage", lambda p: {"M": p / "M.mtx", "K": p / "M.mtx"}), {},
-         r"M: cannot read .*M.mtx as a .mtx file"),
+        (
+            written("M.txt", b"1", lambda p: {"M": p / "M.txt", "K": p / "M.txt"}),
+            {},
+            r"M: .*M.txt is not a matrix file this reader knows",
+        ),
+        (
+            written("M.mtx", b"garbage", lambda p: {"M": p / "M.mtx", "K": p / "M.mtx"}),
+            {},
+            r"M: cannot read .*M.mtx as a .mtx file",
+        ),
         (lambda p: 42, {}, r"source must be a path \(a .npz, a .mat, a directory of .mtx files\) or a mapping"),
     ]
 
@@ -295,20 +334,38 @@ def test_bad_files_raise_invalid_input_error(tmp_path, make, options, message):
         load_rotor(source, **options)
 
 
-@pytest.mark.parametrize("build, message", [
-    (lambda M, K: rotor_family(M, lambda Omega: K), r"K \(the stiffness matrix\) must be a constant matrix, got the callable"),
-    (lambda M, K: rotor_family(M, K, C=np.zeros((3, 3))), r"must all have the shape of M \(28, 28\); got M \(28, 28\), K \(28, 28\), C \(3, 3\)"),
-    (lambda M, K: rotor_family(M, K, symmetric="M"), r"symmetric must be a sequence of matrix names"),
-    (lambda M, K: rotor_family(M, K, skew_symmetric=("H",)), r"skew_symmetric names unknown matrices \['H'\]"),
-    (lambda M, K: rotor_family(M, K, tol=-1.0), r"tol must be a finite number >= 0"),
-    (lambda M, K: rotor_family(M, K + np.triu(K, 1)), r"K \(the stiffness matrix\) is not symmetric: .*leave 'K' out of symmetric="),
-    (lambda M, K: rotor_family(M, K, dofs=["x"]), r"dofs must name each of the 28 degrees of freedom"),
-    (lambda M, K: rotor_family(M, K, defaults={"speed": 1.0}), r"unknown parameter"),
-    (lambda M, K: rotor_family(M, K, C=np.where(M > 1, np.inf, M)), r"C \(the damping matrix\) has a non-finite entry"),
-    (lambda M, K: rotor_family(M, K, C=sp.csr_matrix(np.where(M > 1, np.inf, M))), r"C \(the damping matrix\) has a non-finite entry \(inf\) at row 0, column 0"),
-    (lambda M, K: rotor_family(np.zeros((0, 0)), K), r"M \(the mass matrix\) must be a non-empty square matrix"),
-    (lambda M, K: rotor_family(M, [[1, 2], [3]]), r"K \(the stiffness matrix\) must be a numeric 2-D array"),
-])
+@pytest.mark.parametrize(
+    "build, message",
+    [
+        (
+            lambda M, K: rotor_family(M, lambda Omega: K),
+            r"K \(the stiffness matrix\) must be a constant matrix, got the callable",
+        ),
+        (
+            lambda M, K: rotor_family(M, K, C=np.zeros((3, 3))),
+            r"must all have the shape of M \(28, 28\); got M \(28, 28\), K \(28, 28\), C \(3, 3\)",
+        ),
+        (lambda M, K: rotor_family(M, K, symmetric="M"), r"symmetric must be a sequence of matrix names"),
+        (lambda M, K: rotor_family(M, K, skew_symmetric=("H",)), r"skew_symmetric names unknown matrices \['H'\]"),
+        (lambda M, K: rotor_family(M, K, tol=-1.0), r"tol must be a finite number >= 0"),
+        (
+            lambda M, K: rotor_family(M, K + np.triu(K, 1)),
+            r"K \(the stiffness matrix\) is not symmetric: .*leave 'K' out of symmetric=",
+        ),
+        (lambda M, K: rotor_family(M, K, dofs=["x"]), r"dofs must name each of the 28 degrees of freedom"),
+        (lambda M, K: rotor_family(M, K, defaults={"speed": 1.0}), r"unknown parameter"),
+        (
+            lambda M, K: rotor_family(M, K, C=np.where(M > 1, np.inf, M)),
+            r"C \(the damping matrix\) has a non-finite entry",
+        ),
+        (
+            lambda M, K: rotor_family(M, K, C=sp.csr_matrix(np.where(M > 1, np.inf, M))),
+            r"C \(the damping matrix\) has a non-finite entry \(inf\) at row 0, column 0",
+        ),
+        (lambda M, K: rotor_family(np.zeros((0, 0)), K), r"M \(the mass matrix\) must be a non-empty square matrix"),
+        (lambda M, K: rotor_family(M, [[1, 2], [3]]), r"K \(the stiffness matrix\) must be a numeric 2-D array"),
+    ],
+)
 def test_bad_matrices_raise_invalid_input_error(build, message):
     _, mats = model("5.9.5")
     with pytest.raises(pf.InvalidInputError, match=message):
@@ -333,25 +390,49 @@ def rs():
 def ross_rotor(rs, bearings):
     """ROSS's rotor_example geometry (six 0.25 m elements of a 50 mm steel shaft, two 280 mm disks at nodes 2
     and 4) on the given bearings at nodes 0 and 6."""
-    shaft = [rs.ShaftElement(0.25, idl=0.0, odl=0.05, material=rs.materials.steel, shear_effects=True,
-                             rotary_inertia=True, gyroscopic=True) for _ in range(6)]
-    disks = [rs.DiskElement.from_geometry(n=n, material=rs.materials.steel, width=0.07, i_d=0.05, o_d=0.28)
-             for n in (2, 4)]
+    shaft = [
+        rs.ShaftElement(
+            0.25,
+            idl=0.0,
+            odl=0.05,
+            material=rs.materials.steel,
+            shear_effects=True,
+            rotary_inertia=True,
+            gyroscopic=True,
+        )
+        for _ in range(6)
+    ]
+    disks = [
+        rs.DiskElement.from_geometry(n=n, material=rs.materials.steel, width=0.07, i_d=0.05, o_d=0.28) for n in (2, 4)
+    ]
     return rs.Rotor(shaft, disks, bearings)
 
 
 def speed_dependent_bearings(rs):
     """Damped anisotropic bearings whose coefficients ROSS interpolates over a frequency table (a cubic spline)."""
     f = np.linspace(0.0, 500.0, 6)
-    return [rs.BearingElement(n, kxx=1e6 * (1 + (f / 500) ** 2), kyy=0.8e6 * (1 + f / 500), kxy=1e5 * f / 500,
-                              cxx=400 + 2 * f, cyy=300 + f, frequency=f) for n in (0, 6)]
+    return [
+        rs.BearingElement(
+            n,
+            kxx=1e6 * (1 + (f / 500) ** 2),
+            kyy=0.8e6 * (1 + f / 500),
+            kxy=1e5 * f / 500,
+            cxx=400 + 2 * f,
+            cyy=300 + f,
+            frequency=f,
+        )
+        for n in (0, 6)
+    ]
 
 
 def test_ross_dof_order_and_matrices(rs):
     from pathfollow.interop.ross import ROSS_DOF, dof_labels, from_ross
+
     rotor = ross_rotor(rs, speed_dependent_bearings(rs))
     labels = dof_labels(rotor)
-    assert labels[:7] == ("x_0", "y_0", "z_0", "alpha_0", "beta_0", "theta_0", "x_1") and len(labels) == rotor.ndof == 42
+    assert (
+        labels[:7] == ("x_0", "y_0", "z_0", "alpha_0", "beta_0", "theta_0", "x_1") and len(labels) == rotor.ndof == 42
+    )
     assert ROSS_DOF == tuple(label.split("_")[0] for label in labels[:6])
     family = from_ross(rotor)
     assert family.params == ("Omega",) and family.dofs == labels and not family.sparse
@@ -364,7 +445,9 @@ def test_ross_dof_order_and_matrices(rs):
     # the Omega derivative by central differences of ROSS's spline: G + dC/dOmega in lam, dK/dOmega
     lam, h = 1.0 + 300j, 1e-3
     d = family.dparam("Omega", lam, {"Omega": 200.0})
-    want = (lam * (rotor.C(200 + h) - rotor.C(200 - h)) + rotor.K(200 + h) - rotor.K(200 - h)) / (2 * h) + lam * rotor.G()
+    want = (lam * (rotor.C(200 + h) - rotor.C(200 - h)) + rotor.K(200 + h) - rotor.K(200 - h)) / (
+        2 * h
+    ) + lam * rotor.G()
     assert np.allclose(d, want, rtol=0, atol=1e-6 * np.abs(want).max())
     sparse = from_ross(rotor, sparse=True, dofs=LATERAL)
     assert sparse.sparse and sparse.n == 28 and sparse.dofs[:5] == ("x_0", "y_0", "alpha_0", "beta_0", "x_1")
@@ -389,6 +472,7 @@ def pathfollow_campbell(family, speeds, **options):
 @pytest.mark.parametrize("bearings", ["constant", "speed-dependent"])
 def test_campbell_matches_ross_run_campbell(rs, bearings):
     from pathfollow.interop.ross import from_ross
+
     if bearings == "constant":
         rotor = rs.rotor_example()  # ROSS's own example: 1 MN/m x 0.8 MN/m, undamped
     else:
@@ -412,6 +496,7 @@ def test_campbell_matches_ross_run_campbell(rs, bearings):
 
 def test_ross_full_model_spectrum_contains_the_torsional_and_axial_modes(rs):
     from pathfollow.interop.ross import from_ross
+
     rotor = rs.rotor_example()
     full, lateral = from_ross(rotor), from_ross(rotor, dofs=LATERAL)
     lam_full = family_eigenvalues(full, Omega=300.0)
@@ -431,10 +516,13 @@ def test_ross_friswell_5_9_1_is_the_fe_rotor(rs):
     # the textbook rotor built in ROSS: its lateral matrices are problems.fe_rotor's, entry by entry, in the same
     # DOF order (x, y, alpha, beta) and signs
     from pathfollow.interop.ross import from_ross
+
     steel = rs.Material(name="Friswell_steel", rho=7810.0, E=211e9, G_s=81.2e9)
     shaft = [rs.ShaftElement(0.25, idl=0.0, odl=0.05, material=steel) for _ in range(6)]
-    disks = [rs.DiskElement.from_geometry(n=2, material=steel, width=0.07, i_d=0.05, o_d=0.28),
-             rs.DiskElement.from_geometry(n=4, material=steel, width=0.07, i_d=0.05, o_d=0.35)]
+    disks = [
+        rs.DiskElement.from_geometry(n=2, material=steel, width=0.07, i_d=0.05, o_d=0.28),
+        rs.DiskElement.from_geometry(n=4, material=steel, width=0.07, i_d=0.05, o_d=0.35),
+    ]
     rotor = rs.Rotor(shaft, disks, [rs.BearingElement(n, kxx=1e6, cxx=0.0) for n in (0, 6)])
     ross_family, ours = from_ross(rotor, dofs=LATERAL), fr.friswell_5_9_1()
     for Omega in (0.0, OMEGA_4000):
@@ -447,6 +535,7 @@ def test_ross_friswell_5_9_1_is_the_fe_rotor(rs):
 
 def test_from_ross_bad_input(rs):
     from pathfollow.interop.ross import from_ross
+
     rotor = rs.rotor_example()
     with pytest.raises(pf.InvalidInputError, match=r"from_ross needs a ross.Rotor .*got dict"):
         from_ross({})

@@ -6,8 +6,15 @@ import scipy.sparse.linalg as spla
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pathfollow.linalg import (Factorization, KeptFactorization, KrylovSolve, LowRankUpdate, bordered,
-                               factor_bordered, null_vector)
+from pathfollow.linalg import (
+    Factorization,
+    KeptFactorization,
+    KrylovSolve,
+    LowRankUpdate,
+    bordered,
+    factor_bordered,
+    null_vector,
+)
 
 
 @settings(max_examples=40, deadline=None)
@@ -52,8 +59,9 @@ def test_low_rank_update_solves_and_determinant(n, seed, sparse):
     if np.linalg.cond(K) > 1e8 or np.linalg.cond(B.toarray() if sparse else B) > 1e8:
         return
     lu = Factorization(B)
-    solver = LowRankUpdate(lu.solve, lu.sign, lu.logabsdet, W, Z, lambda z: K @ z, float(np.abs(K).sum(axis=1).max()),
-                           lambda: K)
+    solver = LowRankUpdate(
+        lu.solve, lu.sign, lu.logabsdet, W, Z, lambda z: K @ z, float(np.abs(K).sum(axis=1).max()), lambda: K
+    )
     rhs = rng.standard_normal(n)
     assert solver.sign == sign and abs(solver.logabsdet - logdet) <= 1e-8 * (1 + abs(logdet))
     assert np.allclose(solver.solve(rhs), np.linalg.solve(K, rhs), rtol=1e-9, atol=1e-11) and solver.n_lu == 0
@@ -63,8 +71,10 @@ def test_krylov_solve_with_a_kept_lu_of_a_nearby_matrix():
     """GMRES preconditioned with the LU of a nearby matrix: a few iterations, no new LU; a far one: refactored."""
     rng = np.random.default_rng(3)
     n = 300
-    K0 = (sp.diags([np.ones(n - 1), -2.5 * np.ones(n), np.ones(n - 1)], [-1, 0, 1]) + sp.random(
-        n, n, density=0.01, random_state=rng)).tocsc()
+    K0 = (
+        sp.diags([np.ones(n - 1), -2.5 * np.ones(n), np.ones(n - 1)], [-1, 0, 1])
+        + sp.random(n, n, density=0.01, random_state=rng)
+    ).tocsc()
     kept = KeptFactorization()
     kept.refactor(K0)
     rhs = rng.standard_normal(n)

@@ -64,7 +64,7 @@ def test_the_csv_reads_back_exactly(diagram, csv_file):
 
 def test_a_csv_in_the_earlier_layout_still_loads(diagram, tmp_path, csv_file):
     lines = csv_file.read_text().splitlines()
-    meta = lines[1][len("# pathfollow-campbell "):]
+    meta = lines[1][len("# pathfollow-campbell ") :]
     (tmp_path / "old.csv").write_text("\n".join([f"# {meta}", lines[0], *lines[2:]]) + "\n")
     back = pf.CampbellDiagram.load(tmp_path / "old.csv")
     assert all(np.array_equal(a.eigenvalue, b.eigenvalue) for a, b in zip(diagram.branches, back.branches))
@@ -88,7 +88,9 @@ def test_an_unknown_kind_lists_the_kinds_present_and_known():
     event = pf.Event(lambda x, p: x[0] - 0.5, name="half")
     br = pf.continuation(lambda x, p: x**2 - p, [0.1], 0.01, (0.0, 1.0), ds=0.05, events=[event])
     assert len(br.points("half")) == 1 and br.points("branch_point") == [] and br.points("fold") == []
-    with pytest.raises(pf.InvalidInputError, match=r"'folds'.*present: \['half'\].*'fold', 'branch_point', 'hopf', 'half'"):
+    with pytest.raises(
+        pf.InvalidInputError, match=r"'folds'.*present: \['half'\].*'fold', 'branch_point', 'hopf', 'half'"
+    ):
         br.points("folds")
 
 

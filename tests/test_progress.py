@@ -51,8 +51,9 @@ def _stderr_on_a_terminal(argv: list[str]) -> str:
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 100, 0, 0))  # a new pty is 0 columns wide
     env = dict(os.environ)
-    proc = subprocess.Popen([sys.executable, "-m", "pathfollow.cli", *argv], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=slave, env=env)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pathfollow.cli", *argv], cwd=ROOT, stdout=subprocess.PIPE, stderr=slave, env=env
+    )
     os.close(slave)
     chunks = []
     while True:
@@ -75,6 +76,11 @@ def test_the_command_draws_a_bar_on_a_terminal_and_none_with_quiet():
 
 
 def test_the_command_draws_no_bar_into_a_pipe():
-    out = subprocess.run([sys.executable, "-m", "pathfollow.cli", "demo", "--n", "300"], cwd=ROOT,
-                         capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-m", "pathfollow.cli", "demo", "--n", "300"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert out.returncode == 0 and out.stderr == ""

@@ -12,9 +12,7 @@ def _orthogonal(rng, m):
     return q * np.sign(np.diag(r))
 
 
-problems = st.tuples(
-    st.integers(1, 6), st.floats(-2, 2), st.integers(0, 2**32 - 1), st.sampled_from(["casadi", "fd"])
-)
+problems = st.tuples(st.integers(1, 6), st.floats(-2, 2), st.integers(0, 2**32 - 1), st.sampled_from(["casadi", "fd"]))
 
 
 def _embedded(first, m, seed, how):

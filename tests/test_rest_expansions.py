@@ -38,7 +38,12 @@ def Omega_ep(delta):
 
 def test_cf5_avoided_crossing_of_real_parts_at_rest():
     errors = [
-        np.max(abs(np.sort(exact(0.0, 0.5 * kappa_ep(t), nu=t).real) - np.sort(rotor6.circulatory_real_parts(1, 0.0, 0.5 * kappa_ep(t), t))))
+        np.max(
+            abs(
+                np.sort(exact(0.0, 0.5 * kappa_ep(t), nu=t).real)
+                - np.sort(rotor6.circulatory_real_parts(1, 0.0, 0.5 * kappa_ep(t), t))
+            )
+        )
         for t in AMPLITUDES
     ]
     assert slope(AMPLITUDES, errors) >= 1.85
@@ -61,11 +66,15 @@ def test_cf4_cf7_cf8_slopes_along_the_branch_cuts():
     errors = {"cf4": [], "cf7": [], "cf8": []}
     for t in AMPLITUDES:
         k = 2 * kappa_ep(t)
-        errors["cf4"].append(np.max(abs(np.sort(exact(h, k, nu=t).real) - np.sort(rotor6.circulatory_real_parts(1, h, k, t)))) / h)
+        errors["cf4"].append(
+            np.max(abs(np.sort(exact(h, k, nu=t).real) - np.sort(rotor6.circulatory_real_parts(1, h, k, t)))) / h
+        )
         for name, ratio, key, part in (("cf7", 2.0, np.imag, np.real), ("cf8", 0.5, np.real, np.imag)):
             Omega = ratio * Omega_ep(t)
             d_exact = [part(z[np.argsort(key(z))]) for z in (exact(Omega, h, delta=t), exact(Omega, delta=t))]
-            d_paper = [part(z[np.argsort(key(z))]) for z in (rotor6.dissipative_eigenvalues(1, Omega, x, t) for x in (h, 0.0))]
+            d_paper = [
+                part(z[np.argsort(key(z))]) for z in (rotor6.dissipative_eigenvalues(1, Omega, x, t) for x in (h, 0.0))
+            ]
             errors[name].append(np.max(abs((d_exact[0] - d_exact[1]) - (d_paper[0] - d_paper[1]))) / h)
     for name, e in errors.items():
         assert slope(AMPLITUDES, e) >= 0.85, name
@@ -83,13 +92,18 @@ def test_cf3_locations_and_cf6_cf9_square_root_touching_at_the_eps():
         assert slope(hs, re) == pytest.approx(0.5, abs=0.01)
         errors6.append(abs(re[0] - rotor6.circulatory_real_parts(1, hs[0], kappa_ep(t), t)[0]) / np.sqrt(hs[0]))
 
-        ep = pf.locate_ep(fam, {"Omega": Omega_ep(t), "kappa": 0.0, "lambda": 1j - t / 2}, ("Omega", "kappa"), {"delta": t})
+        ep = pf.locate_ep(
+            fam, {"Omega": Omega_ep(t), "kappa": 0.0, "lambda": 1j - t / 2}, ("Omega", "kappa"), {"delta": t}
+        )
         assert ep.success
-        errors3[-1] += abs(ep.params["Omega"] - rotor6.exceptional_points_at_rest(1, delta=t)[0][0]) + abs(ep.params["kappa"])
+        errors3[-1] += abs(ep.params["Omega"] - rotor6.exceptional_points_at_rest(1, delta=t)[0][0]) + abs(
+            ep.params["kappa"]
+        )
         split = exact(ep.params["Omega"], ep.params["kappa"] + hs[0], delta=t) - ep.eigenvalue
-        paper = rotor6.dissipative_eigenvalues(1, Omega_ep(t), hs[0], t) - rotor6.dissipative_eigenvalues(1, Omega_ep(t), 0.0, t)
+        paper = rotor6.dissipative_eigenvalues(1, Omega_ep(t), hs[0], t) - rotor6.dissipative_eigenvalues(
+            1, Omega_ep(t), 0.0, t
+        )
         errors9.append(np.min([np.max(abs(split - p)) for p in (paper, paper[::-1])]) / np.sqrt(hs[0]))
     assert slope(AMPLITUDES, errors3) >= 1.85
     assert slope(AMPLITUDES, errors6) >= 0.85
     assert slope(AMPLITUDES, errors9) >= 0.85
-

@@ -21,17 +21,27 @@ def same(a, b) -> bool:
     if dataclasses.is_dataclass(a):
         skip = getattr(a, "_unsaved", ())
         return type(a) is type(b) and all(
-            same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a) if f.name not in skip)
+            same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a) if f.name not in skip
+        )
     if isinstance(a, np.ndarray):
-        return isinstance(b, np.ndarray) and a.dtype == b.dtype and a.shape == b.shape and (
-            all(same(x, y) for x, y in zip(a.ravel(), b.ravel())) if a.dtype == object else
-            np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
+        return (
+            isinstance(b, np.ndarray)
+            and a.dtype == b.dtype
+            and a.shape == b.shape
+            and (
+                all(same(x, y) for x, y in zip(a.ravel(), b.ravel()))
+                if a.dtype == object
+                else np.array_equal(a, b, equal_nan=a.dtype.kind in "fc")
+            )
+        )
     if isinstance(a, (list, tuple)):
         return type(a) is type(b) and len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
     if isinstance(a, dict):
         return isinstance(b, dict) and a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
     if isinstance(a, (float, complex, np.number)) and not isinstance(a, (bool, np.bool_)):  # (numpy scalars load
-        return isinstance(b, (float, complex, np.number)) and (a == b or bool(np.isnan(a) and np.isnan(b)))  # as floats)
+        return isinstance(b, (float, complex, np.number)) and (
+            a == b or bool(np.isnan(a) and np.isnan(b))
+        )  # as floats)
     return type(a) is type(b) and a == b
 
 
@@ -43,15 +53,25 @@ def results():
     cd = pf.campbell(rotor6.family(), "Omega", (0.0, 8.0), fixed=rotor6.FIG1, p_eval=np.linspace(0, 8, 101))
     branch = next(b for b in cd.branches if b.exceptional_points)
     rfam = rotor6.family()
-    eps = pf.find_eps(rfam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)})
+    eps = pf.find_eps(
+        rfam, ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}, {"Omega": (0.6, 0.7), "frequency": (1.0, 2.0)}
+    )
     cut = pf.branch_cuts(rfam, eps[0], window={"Omega": (0.6, 0.75), "kappa": (-0.05, 0.05)}, others=eps)[0]
     fold = pf.continuation(lambda x, p: np.array([x[0] ** 2 - p]), np.array([1.0]), 1.0, (1.0, -1.0), progress=False)
-    return {"ExceptionalPoint": ep, "EPCurve": curve, "EigenBranch": branch, "BranchEP": branch.exceptional_points[0],
-            "BranchCut": cut, "Branch": fold, "EP found by find_eps": eps[0]}
+    return {
+        "ExceptionalPoint": ep,
+        "EPCurve": curve,
+        "EigenBranch": branch,
+        "BranchEP": branch.exceptional_points[0],
+        "BranchCut": cut,
+        "Branch": fold,
+        "EP found by find_eps": eps[0],
+    }
 
 
-@pytest.mark.parametrize("name", ["ExceptionalPoint", "EPCurve", "EigenBranch", "BranchEP", "BranchCut", "Branch",
-                                  "EP found by find_eps"])
+@pytest.mark.parametrize(
+    "name", ["ExceptionalPoint", "EPCurve", "EigenBranch", "BranchEP", "BranchCut", "Branch", "EP found by find_eps"]
+)
 def test_save_and_load_are_exact(results, name, tmp_path):
     result = results[name]
     assert isinstance(result, Result) and isinstance(result.status, str) and isinstance(result.message, str)

@@ -38,7 +38,9 @@ def rigid_rotor(c: float = 0.0) -> pf.QuadraticFamily:
 def companion_eigenvalues(fam, Omega):
     K, C, M = fam.matrices({"Omega": Omega})
     n = len(M)
-    return np.linalg.eigvals(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
+    return np.linalg.eigvals(
+        np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    )
 
 
 @pytest.mark.parametrize("method", ["auto", "arclength"])
@@ -102,8 +104,9 @@ def test_rigid_body_modes_are_left_out_and_a_singular_shift_moved():
     L = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tolil()
     L[0, 0] = L[-1, -1] = 1
     K = 1e4 * sp.csr_matrix(L)
-    fam = pf.QuadraticFamily(sp.identity(n, format="csr"), lambda Omega=0.0: sp.csr_matrix((n, n)),
-                             lambda Omega=0.0: K * (1 + 0.01 * Omega))
+    fam = pf.QuadraticFamily(
+        sp.identity(n, format="csr"), lambda Omega=0.0: sp.csr_matrix((n, n)), lambda Omega=0.0: K * (1 + 0.01 * Omega)
+    )
     exact = lambda j, Omega: np.sqrt(1e4 * (1 + 0.01 * Omega) * (2 - 2 * np.cos(j * np.pi / n)))
     for options in ({"k": 6, "shift": 0.0}, {"n_modes": 3}):  # (shift 0 is the rigid-body eigenvalue itself)
         cd = pf.campbell(fam, "Omega", (0.0, 1.0), p_eval=np.linspace(0, 1, 11), **options)

@@ -31,8 +31,18 @@ def _run(f_scale: float, x_scale: float, n: int = N):
     # the arclength norm measured in the unscaled units, so that the steps are the same
     theta = 0.5
     weights = np.r_[np.full(n, 2 * theta / n / x_scale**2), 2 * (1 - theta)]
-    run = pf.Continuation(F, problem.x0, 0.0, (0.0, 4.0), jac=jac, events=[u_max], ds=0.1, ds_max=0.5,
-                          progress=False, weights=weights if x_scale != 1 else None)
+    run = pf.Continuation(
+        F,
+        problem.x0,
+        0.0,
+        (0.0, 4.0),
+        jac=jac,
+        events=[u_max],
+        ds=0.1,
+        ds_max=0.5,
+        progress=False,
+        weights=weights if x_scale != 1 else None,
+    )
     return run.run()
 
 

@@ -29,8 +29,9 @@ from problems import rotor6, shaft
 
 def test_shaft_flutter_lines_and_their_ep():
     mu = 0.2
-    sb = pf.stability_boundary(shaft.family(), ("Omega", "beta"), {"mu1": mu, "mu2": mu},
-                               {"Omega": (0, 4), "beta": (-1, 1)}, grid=(21, 21))
+    sb = pf.stability_boundary(
+        shaft.family(), ("Omega", "beta"), {"mu1": mu, "mu2": mu}, {"Omega": (0, 4), "beta": (-1, 1)}, grid=(21, 21)
+    )
     assert sb.success and {c.kind for c in sb.curves} == {"flutter"}
     on_lines = {"upper": [], "lower": []}
     for c in sb.curves:
@@ -46,11 +47,14 @@ def test_shaft_flutter_lines_and_their_ep():
 
 
 def test_undamped_shaft_divergence_curves():
-    sb = pf.stability_boundary(shaft.family(), ("Omega", "kappa"), None, {"Omega": (0, 4), "kappa": (-1, 1)},
-                               grid=(21, 21))
+    sb = pf.stability_boundary(
+        shaft.family(), ("Omega", "kappa"), None, {"Omega": (0, 4), "kappa": (-1, 1)}, grid=(21, 21)
+    )
     assert sb.success and [c.kind for c in sb.curves] == ["divergence", "divergence"]
-    errors = sorted(min(np.max(np.abs(c.params["Omega"] - 2)), np.max(np.abs(c.params["Omega"] ** 2 - 4 - c.params["kappa"])))
-                    for c in sb.curves)
+    errors = sorted(
+        min(np.max(np.abs(c.params["Omega"] - 2)), np.max(np.abs(c.params["Omega"] ** 2 - 4 - c.params["kappa"])))
+        for c in sb.curves
+    )
     assert errors[-1] <= 1e-10
     crossings = [q for c in sb.curves for q in c.points("intersection")]
     assert crossings and all(abs(q.params["Omega"] - 2) <= 1e-3 and abs(q.params["kappa"]) <= 1e-3 for q in crossings)
@@ -103,11 +107,16 @@ def test_rotor_boundary_crosses_every_edge_where_the_count_changes():
 
 def test_krein_collision_boundary_leaves_the_dp_along_the_lines_c5():
     fam = rotor6.family()
-    sb = pf.stability_boundary(fam, ("Omega", "kappa"), {"delta": 0.0, "nu": 0.0}, {"Omega": (3, 5), "kappa": (-0.3, 0.3)},
-                               grid=(21, 13))
+    sb = pf.stability_boundary(
+        fam, ("Omega", "kappa"), {"delta": 0.0, "nu": 0.0}, {"Omega": (3, 5), "kappa": (-0.3, 0.3)}, grid=(21, 13)
+    )
     assert sb.success, sb.message
-    b1, b2 = next((a, b) for i, a in enumerate(rotor6.unperturbed_branches()) for b in rotor6.unperturbed_branches()[i + 1:]
-                  if rotor6.crossing(a, b) and abs(rotor6.crossing(a, b)[0] - 4) < 1e-12 and rotor6.crossing(a, b)[1] > 0)
+    b1, b2 = next(
+        (a, b)
+        for i, a in enumerate(rotor6.unperturbed_branches())
+        for b in rotor6.unperturbed_branches()[i + 1 :]
+        if rotor6.crossing(a, b) and abs(rotor6.crossing(a, b)[0] - 4) < 1e-12 and rotor6.crossing(a, b)[1] > 0
+    )
     slopes = rotor6.bubble_boundaries(b1, b2)
     flutter = [c for c in sb.curves if c.kind == "flutter" and c.mode == "exceptional"]
     assert len(flutter) == 4 and all(c.points("diabolical_point") for c in flutter)
@@ -129,8 +138,9 @@ def test_boundary_edges_in_the_singularity_graph(tmp_path):
     import networkx as nx
 
     mu = 0.2
-    sb = pf.stability_boundary(shaft.family(), ("Omega", "beta"), {"mu1": mu, "mu2": mu},
-                               {"Omega": (0, 4), "beta": (-1, 1)}, grid=(21, 21))
+    sb = pf.stability_boundary(
+        shaft.family(), ("Omega", "beta"), {"mu1": mu, "mu2": mu}, {"Omega": (0, 4), "beta": (-1, 1)}, grid=(21, 21)
+    )
     g = pf.add_stability_boundary(nx.MultiDiGraph(plane=["Omega", "beta"]), sb)
     eps = [n for n, a in g.nodes(data=True) if a["kind"] == "EP"]
     assert len(eps) == 1 and abs(g.nodes[eps[0]]["params"]["Omega"] - 2) <= 1e-9  # both flutter pieces meet there
@@ -146,8 +156,9 @@ def test_boundary_edges_in_the_singularity_graph(tmp_path):
 def test_plot_plane_shades_the_unstable_regions():
     import networkx as nx
 
-    sb = pf.stability_boundary(shaft.family(), ("Omega", "beta"), {"mu1": 0.2, "mu2": 0.2},
-                               {"Omega": (0, 4), "beta": (-1, 1)}, grid=(11, 11))
+    sb = pf.stability_boundary(
+        shaft.family(), ("Omega", "beta"), {"mu1": 0.2, "mu2": 0.2}, {"Omega": (0, 4), "beta": (-1, 1)}, grid=(11, 11)
+    )
     g = pf.add_stability_boundary(nx.MultiDiGraph(plane=["Omega", "beta"]), sb)
     ax = pf.plot_plane(g, boundary=sb)
     assert ax.collections  # the shading
@@ -158,5 +169,10 @@ def test_plot_plane_shades_the_unstable_regions():
 def test_a_grid_of_other_than_two_sizes_is_refused(grid):
     # mypy found it (the CLI passed a tuple of any length): (5,) raised IndexError, (5, 5, 5) ran on 5 x 5
     with pytest.raises(pf.InvalidInputError, match="grid must be two integers"):
-        pf.stability_boundary(rotor6.family(), ("Omega", "kappa"), {"delta": 0.1, "nu": 0.2},
-                              {"Omega": (1.35, 1.5), "kappa": (0.15, 0.3)}, grid=grid)
+        pf.stability_boundary(
+            rotor6.family(),
+            ("Omega", "kappa"),
+            {"delta": 0.1, "nu": 0.2},
+            {"Omega": (1.35, 1.5), "kappa": (0.15, 0.3)},
+            grid=grid,
+        )

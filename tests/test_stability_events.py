@@ -69,8 +69,9 @@ def test_threshold_without_output_values():
 def test_undamped_shaft_diverges_once_between_its_critical_speeds(method):
     # k2 = k1 + kappa: divergence exactly for sqrt(k1) < Omega < sqrt(k2), Re lam = 0 to rounding elsewhere
     kappa = 0.5
-    cd = pf.campbell(shaft.family(), "Omega", (0.0, 4.0), fixed={"kappa": kappa}, p_eval=np.linspace(0, 4, 401),
-                     method=method)
+    cd = pf.campbell(
+        shaft.family(), "Omega", (0.0, 4.0), fixed={"kappa": kappa}, p_eval=np.linspace(0, 4, 401), method=method
+    )
     events = cd.stability_events
     assert [(e.kind, e.direction) for e in events] == [("divergence", 1), ("divergence", -1)]
     assert abs(events[0].p - 2.0) <= 1e-10 and abs(events[1].p - np.sqrt(4 + kappa)) <= 1e-10

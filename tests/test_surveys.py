@@ -77,12 +77,26 @@ def run_all(executor=None):
     """One survey of each kind, on ``executor``."""
     windows, per_task = butterfly()
     eps = pf.survey_eps(string.family(), PLANE, D, windows, per_task=per_task, executor=executor)
-    graphs = pf.survey_graphs(string.family(), PLANE, [{"d": 0.01}, {"d": 0.02}], windows[1], per_task=[per_task[1]] * 2,
-                              labels=string.indices, executor=executor)
-    diagrams = pf.campbell_grid(rotor6.family(), "Omega", (0.0, 2.0), {"kappa": [0.1, 0.0, 0.05]}, {"delta": 0.01},
-                                window=(0.0, 4.0), executor=executor)
+    graphs = pf.survey_graphs(
+        string.family(),
+        PLANE,
+        [{"d": 0.01}, {"d": 0.02}],
+        windows[1],
+        per_task=[per_task[1]] * 2,
+        labels=string.indices,
+        executor=executor,
+    )
+    diagrams = pf.campbell_grid(
+        rotor6.family(),
+        "Omega",
+        (0.0, 2.0),
+        {"kappa": [0.1, 0.0, 0.05]},
+        {"delta": 0.01},
+        window=(0.0, 4.0),
+        executor=executor,
+    )
     for cd in diagrams:
-        cd.crossings, cd.stability_events  # computed on first access: compare them too
+        _ = cd.crossings, cd.stability_events  # computed on first access: compare them too
     return eps, graphs, diagrams
 
 
@@ -136,8 +150,10 @@ def test_process_pool_gives_the_serial_results(serial):
 
 def test_dask_local_cluster_with_two_workers_gives_the_serial_results(serial, rotor_serial):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         assert_same(run_all(client), serial)
         assert_same(rotor_search(client), rotor_serial)
         windows, per_task = butterfly()
@@ -154,13 +170,22 @@ def test_a_failing_task_is_reported_with_its_input(kind):
     windows[1] = {"Omega": (0.7, 0.6)}
     executor = ThreadPoolExecutor(2) if kind == "threads" else None
     try:
-        with pytest.raises(pf.SurveyError, match=r"task 1 of 3 \(window=\{'Omega': \(0.7, 0.6\)\}.*failed: "
-                                                 r"InvalidInputError: window ranges must be increasing") as info:
+        with pytest.raises(
+            pf.SurveyError,
+            match=r"task 1 of 3 \(window=\{'Omega': \(0.7, 0.6\)\}.*failed: "
+            r"InvalidInputError: window ranges must be increasing",
+        ) as info:
             pf.survey_eps(string.family(), PLANE, D, windows, per_task=per_task, executor=executor)
         assert info.value.index == 1 and isinstance(info.value.__cause__, pf.InvalidInputError)
         with pytest.raises(pf.SurveyError, match=r"task 1 of 2 \(kappa=nan\) failed"):
-            pf.campbell_grid(rotor6.family(), "Omega", (0.0, 1.0), {"kappa": [0.0, float("nan")]}, window=(0.0, 4.0),
-                             executor=executor)
+            pf.campbell_grid(
+                rotor6.family(),
+                "Omega",
+                (0.0, 1.0),
+                {"kappa": [0.0, float("nan")]},
+                window=(0.0, 4.0),
+                executor=executor,
+            )
     finally:
         if executor is not None:
             executor.shutdown()
@@ -171,7 +196,9 @@ class NoFutures:
         return None
 
 
-@pytest.mark.parametrize("executor", [object(), 3, "dask", True, NoFutures()], ids=["object", "int", "str", "bool", "no-futures"])
+@pytest.mark.parametrize(
+    "executor", [object(), 3, "dask", True, NoFutures()], ids=["object", "int", "str", "bool", "no-futures"]
+)
 def test_a_bad_executor_is_a_clear_error(executor):
     windows, per_task = butterfly((2,))
     with pytest.raises(pf.InvalidInputError, match="executor"):
@@ -195,11 +222,15 @@ def test_without_cloudpickle_a_closure_family_cannot_go_to_processes(monkeypatch
     executor = ProcessPoolExecutor(1)  # no task reaches it: no worker is started
     try:
         with pytest.raises(pf.InvalidInputError, match="cannot be pickled.*cloudpickle"):
-            pf.campbell_grid(rotor6.family(), "Omega", (0.0, 1.0), {"kappa": [0.0]}, window=(0.0, 4.0), executor=executor)
+            pf.campbell_grid(
+                rotor6.family(), "Omega", (0.0, 1.0), {"kappa": [0.0]}, window=(0.0, 4.0), executor=executor
+            )
     finally:
         executor.shutdown()
     with ThreadPoolExecutor(1) as threads:  # threads copy, they do not pickle
-        (cd,) = pf.campbell_grid(rotor6.family(), "Omega", (0.0, 1.0), {"kappa": [0.0]}, window=(0.0, 4.0), executor=threads)
+        (cd,) = pf.campbell_grid(
+            rotor6.family(), "Omega", (0.0, 1.0), {"kappa": [0.0]}, window=(0.0, 4.0), executor=threads
+        )
     assert cd.branches
 
 
@@ -221,9 +252,15 @@ def test_bad_survey_inputs():
     with pytest.raises(pf.InvalidInputError, match="search="):
         pf.survey_graphs(fam, PLANE, [D, D], windows[0], search=None)
     rotor = rotor6.family()
-    for over, text in (({"Kappa": [0.0]}, "unknown parameter"), ({"Omega": [0.0]}, "swept"), ({"kappa": 0.1}, "sequence"),
-                       ({"kappa": [0.0], "delta": [0.0, 0.1]}, "one length"), ({}, "mapping"), ({"kappa": []}, "empty"),
-                       ({"kappa": ["a"]}, "numbers")):
+    for over, text in (
+        ({"Kappa": [0.0]}, "unknown parameter"),
+        ({"Omega": [0.0]}, "swept"),
+        ({"kappa": 0.1}, "sequence"),
+        ({"kappa": [0.0], "delta": [0.0, 0.1]}, "one length"),
+        ({}, "mapping"),
+        ({"kappa": []}, "empty"),
+        ({"kappa": ["a"]}, "numbers"),
+    ):
         with pytest.raises(pf.InvalidInputError, match=text):
             pf.campbell_grid(rotor, "Omega", (0.0, 1.0), over)
     with pytest.raises(pf.InvalidInputError, match="also in fixed"):
@@ -234,7 +271,9 @@ def test_many_fixed_values_in_one_window_with_a_bar(capsys):
     (window,), (task,) = butterfly((3,))
     fixed = [{"d": 0.01}, {"d": 0.02, "mu": 0.001}]
     with ThreadPoolExecutor(2) as executor:
-        result = pf.survey_eps(string.family(), PLANE, fixed, window, start=task["start"], executor=executor, progress=True)
+        result = pf.survey_eps(
+            string.family(), PLANE, fixed, window, start=task["start"], executor=executor, progress=True
+        )
     assert result.inputs == [{"fixed": f} for f in fixed] and [r.fixed for r in result] == fixed
     for r, f in zip(result, fixed):
         assert_same(r, pf.find_eps(string.family(), PLANE, f, window, start=task["start"], progress=False))

@@ -1,15 +1,16 @@
-"""method="track" (pathfollow.tracking) against independent references: closed forms, fine dense sweeps, direct solves."""
+"""method="track" (pathfollow.tracking) against independent references: closed forms, fine dense sweeps, direct
+solves."""
 
 import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from references import fine_tracks
 
 import pathfollow as pf
 from pathfollow.eigenbranch import degenerate_slopes
 from pathfollow.tracking import _Band
 from problems import rotor6, string
-from references import fine_tracks
 
 
 def _track_changes(cd, reference, fine, p_eval):
@@ -39,10 +40,14 @@ def test_string_fd_branches_keep_identity_against_a_fine_sweep():
     reference = fine_tracks(fam, fixed, fine, keep=24, shift=5j)
     p_eval = fine[::40]
     # the default max_angle, and with the margin the module documents
-    wider = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=fixed, p_eval=p_eval, k=8, shift=5j, method="track", max_angle=0.3)
+    wider = pf.campbell(
+        fam, "Omega", (0.0, 0.5), fixed=fixed, p_eval=p_eval, k=8, shift=5j, method="track", max_angle=0.3
+    )
     assert _track_changes(wider, reference, fine, p_eval) == []
     cd = pf.campbell(fam, "Omega", (0.0, 0.5), fixed=fixed, p_eval=p_eval, k=8, shift=5j, method="track")
-    assert len(cd.branches) == 8 and all(br.status == "completed" and np.array_equal(br.p, p_eval) for br in cd.branches)
+    assert len(cd.branches) == 8 and all(
+        br.status == "completed" and np.array_equal(br.p, p_eval) for br in cd.branches
+    )
     assert _track_changes(cd, reference, fine, p_eval) == []
     for j, k in enumerate(np.searchsorted(fine, p_eval)):  # each value one of the reference eigenvalues
         ours = np.array([br.eigenvalue[j] for br in cd.branches])
@@ -133,8 +138,12 @@ def test_a_doublet_the_parameter_does_not_split_is_tracked_as_one():
         assert br.status == "completed"
         assert min(np.max(np.abs(br.eigenvalue - line)) for line in lines) <= 1e-10
     # the two branches of a doublet keep spanning its eigenspace (neither collapses onto the other)
-    pairs = [(a, b) for i, a in enumerate(cd.branches) for b in cd.branches[i + 1 :]
-             if abs(a.eigenvalue[0] - b.eigenvalue[0]) < 1e-6]
+    pairs = [
+        (a, b)
+        for i, a in enumerate(cd.branches)
+        for b in cd.branches[i + 1 :]
+        if abs(a.eigenvalue[0] - b.eigenvalue[0]) < 1e-6
+    ]
     assert len(pairs) == 2
     for a, b in pairs:
         unit = lambda U: U / np.linalg.norm(U, axis=1)[:, None]
@@ -144,8 +153,9 @@ def test_a_doublet_the_parameter_does_not_split_is_tracked_as_one():
 def test_band_lu_solves_like_a_general_sparse_lu():
     rng = np.random.default_rng(7)
     n = 300
-    periodic = sp.diags([rng.standard_normal(n - 1), 4 + rng.standard_normal(n), rng.standard_normal(n - 1)], [-1, 0, 1],
-                        format="lil")
+    periodic = sp.diags(
+        [rng.standard_normal(n - 1), 4 + rng.standard_normal(n), rng.standard_normal(n - 1)], [-1, 0, 1], format="lil"
+    )
     periodic[0, n - 1], periodic[n - 1, 0] = 1.0, -1.0
     shuffle = rng.permutation(n)
     mats = [sp.csr_matrix(periodic)[shuffle][:, shuffle], sp.identity(n, format="csr")]

@@ -51,7 +51,9 @@ def test_string_unfolding_is_s14_and_first_order_accurate():
         uf = pf.unfold(fam, {"Omega": Omega0}, 1j * omega0)
         for t in (1e-2, 1e-3):
             values = {"Omega": Omega0 + t, "k": t, "d": t, "mu": 0.5 * t}
-            assert pair_distance(uf.eigenvalues(values), string.sensitivity(n, m, eps, **values)) <= 1e-8 * t  # T's parameter derivatives are fourth-order differences
+            assert (
+                pair_distance(uf.eigenvalues(values), string.sensitivity(n, m, eps, **values)) <= 1e-8 * t
+            )  # T's parameter derivatives are fourth-order differences
 
 
 @pytest.mark.parametrize("k1, k2", ROTOR_CROSSINGS)
@@ -59,7 +61,9 @@ def test_rotor_ep_predictions_are_cf1(k1, k2):
     fam = rotor6.family()
     b1, b2 = BRANCHES[k1], BRANCHES[k2]
     Omega0, omega0 = rotor6.crossing(b1, b2)
-    predicted = pf.unfold(fam, {"Omega": Omega0}, 1j * omega0).exceptional_points(("Omega", "kappa"), {"delta": 0.01, "nu": 0.02})
+    predicted = pf.unfold(fam, {"Omega": Omega0}, 1j * omega0).exceptional_points(
+        ("Omega", "kappa"), {"delta": 0.01, "nu": 0.02}
+    )
     paper = sorted(rotor6.exceptional_points(b1, b2, 0.01, 0.02))
     assert len(predicted) == len(paper)
     for p, (O, k) in zip(sorted(predicted, key=lambda p: p["Omega"]), paper):
@@ -70,7 +74,9 @@ def test_string_ep_predictions_are_s16_and_s18():
     fam = string.family()
     for n, m, eps, mu in [(1, 2, 1, 0.0), (1, 3, 1, 0.03), (2, 3, 1, 0.0), (1, 1, 1, 0.02)]:
         Omega0, omega0 = string.crossing(n, eps, m, -eps)
-        predicted = pf.unfold(fam, {"Omega": Omega0}, 1j * omega0).exceptional_points(("Omega", "k"), {"d": 0.3, "mu": mu})
+        predicted = pf.unfold(fam, {"Omega": Omega0}, 1j * omega0).exceptional_points(
+            ("Omega", "k"), {"d": 0.3, "mu": mu}
+        )
         paper = sorted(string.exceptional_points(n, m, eps, 0.3, mu))
         assert len(predicted) == 2
         for p, (O, k) in zip(sorted(predicted, key=lambda p: p["Omega"]), paper):

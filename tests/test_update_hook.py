@@ -27,8 +27,9 @@ def test_the_hook_restates_the_equations_and_the_run_goes_on():
         return run.x / 2
 
     jac = lambda x, p: (np.array([[1 / scale[0]]]), np.array([-1.0]))  # (read at call time, as F)
-    run = pf.Continuation(lambda x, p: x / scale[0] - p, [0.0], 0.0, (0.0, 10.0), jac=jac, ds=0.05, ds_max=0.2,
-                          update=update)
+    run = pf.Continuation(
+        lambda x, p: x / scale[0] - p, [0.0], 0.0, (0.0, 10.0), jac=jac, ds=0.05, ds_max=0.2, update=update
+    )
     branch = run.run()
     assert branch.status == "completed" and len(log) == 4
     assert np.allclose(log, [1, 2, 4, 8], atol=0.25)
@@ -40,6 +41,7 @@ def test_an_eigenvector_turning_half_a_circle_is_followed_in_one_segment():
     """``A(p) = R(p) diag(1, 2) R(p)^T``: the eigenvalue 1 stays, its eigenvector turns by ``p`` radians. Over
     ``p`` in [0, 3] it turns past 60 degrees from any fixed normalisation twice: the branch completes, with
     lam = 1 and u parallel to (cos p, sin p) at every point."""
+
     def A(p):
         R = np.array([[np.cos(p), -np.sin(p)], [np.sin(p), np.cos(p)]])
         return R @ np.diag([1.0, 2.0]) @ R.T

@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import os
 import zipfile
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.io
@@ -57,8 +58,10 @@ def _matrix(value, name: str):
     """``value`` as a real 2-D float matrix (CSR if sparse), or InvalidInputError naming ``name``."""
     what = f"{name} (the {_ROLE.get(name, name)} matrix)"
     if callable(value) and not sp.issparse(value):
-        raise InvalidInputError(f"{what} must be a constant matrix, got the callable {value!r:.60}; for "
-                                "matrices that depend on parameters build a pathfollow.QuadraticFamily directly")
+        raise InvalidInputError(
+            f"{what} must be a constant matrix, got the callable {value!r:.60}; for "
+            "matrices that depend on parameters build a pathfollow.QuadraticFamily directly"
+        )
     if sp.issparse(value):
         A = sp.csr_matrix(value)
     else:
@@ -73,8 +76,10 @@ def _matrix(value, name: str):
     if A.dtype.kind == "c":
         data = A.data if sp.issparse(A) else A
         if np.any(np.imag(data) != 0):
-            raise InvalidInputError(f"{what} has complex entries; rotor matrices are real (for complex coefficients "
-                                    "build a pathfollow.QuadraticFamily directly)")
+            raise InvalidInputError(
+                f"{what} has complex entries; rotor matrices are real (for complex coefficients "
+                "build a pathfollow.QuadraticFamily directly)"
+            )
         A = A.real
     if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] == 0:
         raise InvalidInputError(f"{what} must be a non-empty square matrix, got shape {A.shape}")
@@ -88,8 +93,9 @@ def _matrix(value, name: str):
         else:
             row, col = np.argwhere(~np.isfinite(A))[0]
             entry = A[row, col]
-        raise InvalidInputError(f"{what} has a non-finite entry ({entry}) at row {row}, column {col}; "
-                                "every entry must be finite")
+        raise InvalidInputError(
+            f"{what} has a non-finite entry ({entry}) at row {row}, column {col}; every entry must be finite"
+        )
     return A
 
 
@@ -100,10 +106,21 @@ def _asymmetry(A, sign: int) -> tuple[float, float]:
     return (norm(D) if (not sp.issparse(D) or D.nnz) else 0.0), (norm(A) if (not sp.issparse(A) or A.nnz) else 0.0)
 
 
-def rotor_family(M, K, C=None, G=None, Kc=None, *, symmetric: Sequence[str] = ("M", "K"),
-                 skew_symmetric: Sequence[str] = ("G",), tol: float = 1e-10, scale_damping: bool = False,
-                 sparse: bool | None = None, defaults: Mapping[str, float] | None = None,
-                 dofs: Sequence[str] | None = None) -> RotorFamily:
+def rotor_family(
+    M,
+    K,
+    C=None,
+    G=None,
+    Kc=None,
+    *,
+    symmetric: Sequence[str] = ("M", "K"),
+    skew_symmetric: Sequence[str] = ("G",),
+    tol: float = 1e-10,
+    scale_damping: bool = False,
+    sparse: bool | None = None,
+    defaults: Mapping[str, float] | None = None,
+    dofs: Sequence[str] | None = None,
+) -> RotorFamily:
     """The rotor model ``M q'' + (C + Omega G) q' + (K + Omega Kc) q = 0`` as a family in ``Omega``.
 
     Parameters
@@ -170,7 +187,8 @@ def rotor_family(M, K, C=None, G=None, Kc=None, *, symmetric: Sequence[str] = ("
                     raise InvalidInputError(
                         f"{name} (the {_ROLE[name]} matrix) is not {word}: max |{name} {'-' if sign == 1 else '+'} "
                         f"{name}^T| = {defect:.3g} is {defect / size:.3g} of its largest entry (tol = {tol:g}); "
-                        f"check the DOF order and units, or {fix} if that is the model")
+                        f"check the DOF order and units, or {fix} if that is the model"
+                    )
     if sparse is None:
         sparse = any(sp.issparse(A) for A in parts.values())
     convert = (lambda A: sp.csr_matrix(A)) if sparse else (lambda A: A.toarray() if sp.issparse(A) else np.array(A))
@@ -181,21 +199,26 @@ def rotor_family(M, K, C=None, G=None, Kc=None, *, symmetric: Sequence[str] = ("
     damping_matrix: Any  # a function of Omega (and a damping scale), or a constant matrix
     if scale_damping:
         if Gm is None:
+
             def damping_matrix(Omega=0.0, damping=1.0):
                 return damping * C0
         else:
+
             def damping_matrix(Omega=0.0, damping=1.0):
                 return damping * C0 + Omega * Gm
     elif Gm is not None:
+
         def damping_matrix(Omega=0.0):
             return C0 + Omega * Gm
     elif Kcm is None:  # Omega appears nowhere: still a family in Omega (flat Campbell lines)
+
         def damping_matrix(Omega=0.0):
             return C0
     else:
         damping_matrix = C0
     stiffness_matrix: Any
     if Kcm is not None:
+
         def stiffness_matrix(Omega=0.0):
             return K0 + Omega * Kcm
     else:
@@ -240,8 +263,10 @@ def _read_one(path: Path, label: str):
             if len(names) == 1:
                 with np.load(path, allow_pickle=False) as archive:
                     return archive[names[0]]
-            raise InvalidInputError(f"{label}: {path} holds {names}, not one matrix; save one matrix per file "
-                                    "(numpy.save, scipy.sparse.save_npz, scipy.io.mmwrite)")
+            raise InvalidInputError(
+                f"{label}: {path} holds {names}, not one matrix; save one matrix per file "
+                "(numpy.save, scipy.sparse.save_npz, scipy.io.mmwrite)"
+            )
     except InvalidInputError:
         raise
     except Exception as exc:
@@ -258,20 +283,25 @@ def _read_archive(path: Path, kind: str) -> dict[str, Any]:
                     raise InvalidInputError(
                         f"{path} is a single scipy.sparse matrix (scipy.sparse.save_npz), not a rotor model; put "
                         "M.npz, K.npz, ... in one directory and load the directory, or pass a mapping "
-                        "{'M': 'M.npz', 'K': 'K.npz', ...}")
+                        "{'M': 'M.npz', 'K': 'K.npz', ...}"
+                    )
                 return {k: archive[k] for k in archive.files}
         except InvalidInputError:
             raise
         except ValueError as exc:  # object arrays need pickle
-            raise InvalidInputError(f"cannot read {path} without unpickling ({exc}); save numeric arrays with "
-                                    "numpy.savez(path, M=M, K=K, ...)") from exc
+            raise InvalidInputError(
+                f"cannot read {path} without unpickling ({exc}); save numeric arrays with "
+                "numpy.savez(path, M=M, K=K, ...)"
+            ) from exc
         except (OSError, zipfile.BadZipFile) as exc:
             raise InvalidInputError(f"cannot read {path} as a .npz archive ({exc})") from exc
     try:
         content = scipy.io.loadmat(str(path), simplify_cells=True)
     except NotImplementedError as exc:  # MATLAB v7.3 (HDF5)
-        raise InvalidInputError(f"{path} is a MATLAB v7.3 (HDF5) file, which scipy.io.loadmat does not read; save it "
-                                "from MATLAB with save(file, 'M', 'K', ..., '-v7')") from exc
+        raise InvalidInputError(
+            f"{path} is a MATLAB v7.3 (HDF5) file, which scipy.io.loadmat does not read; save it "
+            "from MATLAB with save(file, 'M', 'K', ..., '-v7')"
+        ) from exc
     except Exception as exc:
         raise InvalidInputError(f"cannot read {path} as a MATLAB .mat file ({exc})") from exc
     content = {k: v for k, v in content.items() if not k.startswith("__")}
@@ -293,24 +323,31 @@ def _match(available: Mapping[str, Any], keys: Mapping[str, str], where: str, ex
         else:
             folded = [k for k in available if k.lower() == wanted.lower()]
             if len(folded) > 1:
-                raise InvalidInputError(f"{where} has {folded}, which differ only in case; map one of them: "
-                                        f"keys={{{name!r}: {folded[0]!r}}}")
+                raise InvalidInputError(
+                    f"{where} has {folded}, which differ only in case; map one of them: "
+                    f"keys={{{name!r}: {folded[0]!r}}}"
+                )
             hit = folded[0] if folded else None
             if hit is None and name in keys:
-                raise InvalidInputError(f"keys maps {name!r} to {wanted!r}, but {where} has no {wanted!r}; "
-                                        f"it has {sorted(available)}")
+                raise InvalidInputError(
+                    f"keys maps {name!r} to {wanted!r}, but {where} has no {wanted!r}; it has {sorted(available)}"
+                )
         if hit is not None:
             chosen[name], used = available[hit], used | {hit}
     missing = [name for name in ("M", "K") if name not in chosen]
     if missing:
-        raise InvalidInputError(f"{where} has no {' and no '.join(missing)} ({', '.join(_ROLE[m] for m in missing)}); "
-                                f"it has {sorted(available)}: name them {list(NAMES)}, or map them, e.g. "
-                                f"keys={{{missing[0]!r}: {sorted(available)[0] if available else 'name'!r}}}")
+        raise InvalidInputError(
+            f"{where} has no {' and no '.join(missing)} ({', '.join(_ROLE[m] for m in missing)}); "
+            f"it has {sorted(available)}: name them {list(NAMES)}, or map them, e.g. "
+            f"keys={{{missing[0]!r}: {sorted(available)[0] if available else 'name'!r}}}"
+        )
     unknown = sorted(set(available) - used)
     if unknown and extra == "error":
-        raise InvalidInputError(f"{where} has {unknown}, which is not one of the matrices {list(NAMES)}; if it is one "
-                                f"of them, map it (keys={{'C': {unknown[0]!r}}} reads C from {unknown[0]!r}), else "
-                                "pass extra='ignore'")
+        raise InvalidInputError(
+            f"{where} has {unknown}, which is not one of the matrices {list(NAMES)}; if it is one "
+            f"of them, map it (keys={{'C': {unknown[0]!r}}} reads C from {unknown[0]!r}), else "
+            "pass extra='ignore'"
+        )
     return chosen
 
 
@@ -350,8 +387,10 @@ def read_rotor_matrices(source, *, keys: Mapping[str, str] | None = None, extra:
         raise InvalidInputError(f"extra must be 'error' or 'ignore', got {extra!r:.40}")
     if isinstance(source, Mapping):
         if keys:
-            raise InvalidInputError("keys renames variables inside a file; with a mapping of files, key the mapping "
-                                    f"by the matrix names {list(NAMES)} instead")
+            raise InvalidInputError(
+                "keys renames variables inside a file; with a mapping of files, key the mapping "
+                f"by the matrix names {list(NAMES)} instead"
+            )
         unknown = [k for k in source if k not in NAMES]
         if unknown:
             raise InvalidInputError(f"the mapping has keys {unknown}, which are not matrix names; use {list(NAMES)}")
@@ -361,19 +400,24 @@ def read_rotor_matrices(source, *, keys: Mapping[str, str] | None = None, extra:
         out = {}
         for name, path in source.items():
             if not isinstance(path, (str, os.PathLike)):
-                raise InvalidInputError(f"the mapping's {name!r} must be a file path, got {path!r:.60}; pass arrays "
-                                        "to rotor_family(M=..., K=...) instead")
+                raise InvalidInputError(
+                    f"the mapping's {name!r} must be a file path, got {path!r:.60}; pass arrays "
+                    "to rotor_family(M=..., K=...) instead"
+                )
             path = Path(path)
             if not path.is_file():
                 raise InvalidInputError(f"{name}: no file {path}")
             if _kind(path) not in _FILE_KINDS:
-                raise InvalidInputError(f"{name}: {path} is not a matrix file this reader knows; use one of "
-                                        f"{list(_FILE_KINDS)}")
+                raise InvalidInputError(
+                    f"{name}: {path} is not a matrix file this reader knows; use one of {list(_FILE_KINDS)}"
+                )
             out[name] = _read_one(path, name)
         return out
     if not isinstance(source, (str, os.PathLike)):
-        raise InvalidInputError(f"source must be a path (a .npz, a .mat, a directory of .mtx files) or a mapping "
-                                f"{{'M': path, ...}}, got {source!r:.60}")
+        raise InvalidInputError(
+            f"source must be a path (a .npz, a .mat, a directory of .mtx files) or a mapping "
+            f"{{'M': path, ...}}, got {source!r:.60}"
+        )
     path = Path(source)
     if not path.exists():
         raise InvalidInputError(f"no file or directory {path}")
@@ -384,19 +428,23 @@ def read_rotor_matrices(source, *, keys: Mapping[str, str] | None = None, extra:
             if child.is_file() and kind in _FILE_KINDS:
                 stem = _stem(child, kind)
                 if stem in files:
-                    raise InvalidInputError(f"{path} has two files for {stem!r}: {files[stem].name} and {child.name}; "
-                                            "keep one")
+                    raise InvalidInputError(
+                        f"{path} has two files for {stem!r}: {files[stem].name} and {child.name}; keep one"
+                    )
                 files[stem] = child
         if not files:
-            raise InvalidInputError(f"the directory {path} has no matrix files ({', '.join(_FILE_KINDS)}); it should "
-                                    "hold M.mtx, K.mtx, ...")
+            raise InvalidInputError(
+                f"the directory {path} has no matrix files ({', '.join(_FILE_KINDS)}); it should hold M.mtx, K.mtx, ..."
+            )
         chosen = _match(files, keys, f"the directory {path}", extra)
         return {name: _read_one(file, name) for name, file in chosen.items()}
     kind = _kind(path)
     if kind not in (".npz", ".mat"):
-        raise InvalidInputError(f"{path}: a rotor model is read from a .npz archive, a .mat file, a directory of "
-                                "matrix files or a mapping {'M': path, ...}; for one MatrixMarket file per matrix "
-                                "pass their directory or a mapping")
+        raise InvalidInputError(
+            f"{path}: a rotor model is read from a .npz archive, a .mat file, a directory of "
+            "matrix files or a mapping {'M': path, ...}; for one MatrixMarket file per matrix "
+            "pass their directory or a mapping"
+        )
     return _match(_read_archive(path, kind), keys, str(path), extra)
 
 
@@ -417,11 +465,14 @@ def load_rotor(source, *, keys: Mapping[str, str] | None = None, extra: str = "e
     >>> fam.params, fam.parts["K"].tolist()
     (('Omega',), [[1.0, 0.0], [0.0, 1.2]])
     """
-    unknown = sorted(set(options) - {"symmetric", "skew_symmetric", "tol", "scale_damping", "sparse", "defaults",
-                                     "dofs"})
+    unknown = sorted(
+        set(options) - {"symmetric", "skew_symmetric", "tol", "scale_damping", "sparse", "defaults", "dofs"}
+    )
     if unknown:
-        raise InvalidInputError(f"load_rotor got unknown options {unknown}; it takes keys, extra and the options of "
-                                "rotor_family (symmetric, skew_symmetric, tol, scale_damping, sparse, defaults, dofs)")
+        raise InvalidInputError(
+            f"load_rotor got unknown options {unknown}; it takes keys, extra and the options of "
+            "rotor_family (symmetric, skew_symmetric, tol, scale_damping, sparse, defaults, dofs)"
+        )
     return rotor_family(**read_rotor_matrices(source, keys=keys, extra=extra), **options)
 
 
@@ -429,8 +480,9 @@ def save_rotor(target, M, K, C=None, G=None, Kc=None) -> Path:
     """Write the matrices where :func:`load_rotor` reads them: ``target`` ending in ``.npz`` (dense arrays) or
     ``.mat`` (MATLAB v5; sparse ones stay sparse), else a directory (created) of MatrixMarket files
     ``M.mtx``, ``K.mtx``, ... (sparse ones in coordinate format, dense ones as arrays). Returns the path."""
-    parts = {name: _matrix(A, name) for name, A in (("M", M), ("K", K), ("C", C), ("G", G), ("Kc", Kc))
-             if A is not None}
+    parts = {
+        name: _matrix(A, name) for name, A in (("M", M), ("K", K), ("C", C), ("G", G), ("Kc", Kc)) if A is not None
+    }
     path = Path(target)
     kind = _kind(path)
     if kind == ".npz":

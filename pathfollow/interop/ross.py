@@ -37,7 +37,8 @@ mass correction.
 from __future__ import annotations
 
 import numbers
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -55,8 +56,10 @@ def _check_rotor(rotor) -> None:
     needed = ("M", "K", "C", "G", "ndof", "bearing_elements", "elements")
     missing = [a for a in needed if not hasattr(rotor, a)]
     if missing:
-        raise InvalidInputError(f"from_ross needs a ross.Rotor (ROSS 2.3, pip install 'pathfollow[ross]'); got "
-                                f"{type(rotor).__name__}, which has no {missing}")
+        raise InvalidInputError(
+            f"from_ross needs a ross.Rotor (ROSS 2.3, pip install 'pathfollow[ross]'); got "
+            f"{type(rotor).__name__}, which has no {missing}"
+        )
 
 
 def dof_labels(rotor) -> tuple[str, ...]:
@@ -85,8 +88,14 @@ def _real_speed(Omega) -> float:
     return float(Omega)
 
 
-def from_ross(rotor, *, dofs: Sequence[str] | None = None, sparse: bool = False,
-              defaults: Mapping[str, float] | None = None, speed_dependent: bool | None = None) -> RotorFamily:
+def from_ross(
+    rotor,
+    *,
+    dofs: Sequence[str] | None = None,
+    sparse: bool = False,
+    defaults: Mapping[str, float] | None = None,
+    speed_dependent: bool | None = None,
+) -> RotorFamily:
     """A ROSS ``Rotor`` as the family ``lam^2 M(Omega) + lam (C(Omega) + Omega G) + K(Omega)`` in ``Omega`` (rad/s).
 
     Parameters
@@ -136,8 +145,9 @@ def from_ross(rotor, *, dofs: Sequence[str] | None = None, sparse: bool = False,
     keep = np.arange(n)
     if dofs is not None:
         if isinstance(dofs, str) or not all(isinstance(d, str) for d in dofs):
-            raise InvalidInputError(f"dofs must be a sequence of DOF kinds such as ('x', 'y', 'alpha', 'beta'), "
-                                    f"got {dofs!r:.60}")
+            raise InvalidInputError(
+                f"dofs must be a sequence of DOF kinds such as ('x', 'y', 'alpha', 'beta'), got {dofs!r:.60}"
+            )
         unknown = [d for d in dofs if d not in ROSS_DOF]
         if unknown:
             raise InvalidInputError(f"dofs has unknown kinds {unknown}; ROSS's are {list(ROSS_DOF)}")
@@ -148,8 +158,14 @@ def from_ross(rotor, *, dofs: Sequence[str] | None = None, sparse: bool = False,
             raise InvalidInputError(f"dofs={tuple(dofs)} keeps none of the rotor's DOFs")
         probes = [("at Omega = 0", (M0, K0, C0, G))]
         if varying:  # also where the bearing tables end
-            ends = sorted({float(f) for b in rotor.bearing_elements if getattr(b, "frequency", None) is not None
-                           for f in (np.min(b.frequency), np.max(b.frequency))})
+            ends = sorted(
+                {
+                    float(f)
+                    for b in rotor.bearing_elements
+                    if getattr(b, "frequency", None) is not None
+                    for f in (np.min(b.frequency), np.max(b.frequency))
+                }
+            )
             probes += [(f"at Omega = {f:g}", (*evaluate(f), G)) for f in ends]
         for where, mats in probes:
             for name, A in zip(("M", "K", "C", "G"), mats):
@@ -158,7 +174,8 @@ def from_ross(rotor, *, dofs: Sequence[str] | None = None, sparse: bool = False,
                     i, j = np.unravel_index(np.argmax(np.abs(A[np.ix_(keep, drop)])), (len(keep), len(drop)))
                     raise InvalidInputError(
                         f"dofs={tuple(dofs)} drops DOFs coupled to kept ones: {name}[{labels[keep[i]]}, "
-                        f"{labels[drop[j]]}] = {A[keep[i], drop[j]]:g} {where}; keep them too (dofs=None keeps all)")
+                        f"{labels[drop[j]]}] = {A[keep[i], drop[j]]:g} {where}; keep them too (dofs=None keeps all)"
+                    )
 
     full = len(keep) == n
     select = (lambda A: A) if full else (lambda A: A[np.ix_(keep, keep)])
@@ -167,6 +184,7 @@ def from_ross(rotor, *, dofs: Sequence[str] | None = None, sparse: bool = False,
     M: Any  # M and K: matrices, or functions of Omega
     K: Any
     if varying:
+
         def mass(Omega=0.0):
             return form(np.asarray(rotor.M(_real_speed(Omega)), dtype=float))
 
