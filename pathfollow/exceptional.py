@@ -10,7 +10,7 @@ import scipy.sparse as sp
 
 from .errors import InvalidInputError
 from .jordan import JordanSystem, _norm
-from .linalg import Factorization, least_squares, null_space
+from .linalg import BORDERED_ORDERING, BORDERED_PIVOTING, Factorization, least_squares, null_space
 
 __all__ = ["ExceptionalPoint", "locate_ep"]
 
@@ -98,7 +98,8 @@ def _start_vectors(L, L1, real: bool):
     c = u / np.vdot(u, u)
     rhs = np.append(-(L1 @ u), 0.0)
     if sp.issparse(L):
-        v = Factorization(sp.bmat([[L, w[:, None]], [c.conj()[None, :], None]], format="csc")).solve(rhs)[:-1]
+        bordered = sp.bmat([[L, w[:, None]], [c.conj()[None, :], None]], format="csc")
+        v = Factorization(bordered, BORDERED_ORDERING, BORDERED_PIVOTING).solve(rhs)[:-1]
     else:
         B = np.block([[L, w[:, None]], [c.conj()[None, :], np.zeros((1, 1))]])
         try:
@@ -129,7 +130,7 @@ def _left_and_gap(L, L1, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float
     w = null_space(L, 1, transpose=True)[:, 0]
     n = L.shape[0]
     B = sp.bmat([[L, scale * w[:, None]], [scale * u.conj()[None, :] / np.linalg.norm(u), None]], format="csc")
-    lu = Factorization(B)
+    lu = Factorization(B, BORDERED_ORDERING, BORDERED_PIVOTING)
     y = np.cos(np.arange(1, n + 2) * 0.7).astype(complex)
     for _ in range(6):  # inverse iteration on B^H B for the smallest singular value of B
         y = lu.solve(y / np.linalg.norm(y))
@@ -269,7 +270,7 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
         if J.shape[0] > J.shape[1]:  # a codimension-one EP of complex unknowns: Gauss-Newton
             dx = -least_squares(J, R)
         elif sp.issparse(J):
-            lu = Factorization(J)
+            lu = Factorization(J, BORDERED_ORDERING, BORDERED_PIVOTING)  # (dense rows and columns: the borders)
             dx = -lu.solve(R) if not lu.singular else np.full(R.shape, np.nan)
         else:  # (a plain dense solve: no determinant wanted here)
             try:

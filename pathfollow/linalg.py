@@ -23,6 +23,14 @@ system (one dense row and column) is factored in 54 ms with ``MMD_AT_PLUS_A`` an
 10^4 unknowns (2.5 and 0.7 ms at 2000), with the same fill. (The engine's own Jacobians keep their
 ordering: their bordered matrices are eliminated with an LU of ``F_x`` alone.)"""
 
+BORDERED_PIVOTING = 0.1
+"""SuperLU's threshold for keeping the diagonal pivot (``diag_pivot_thresh``) in bordered matrices whose
+``A`` is nearly singular (the Jordan-chain systems at an EP): partial pivoting (1.0) takes the dense border
+row as the pivot wherever it is the larger entry, and the rows it is eliminated from fill in completely. At
+an EP of a 20,000-DOF rotor, ``[[L, s w], [s u^H, 0]]`` took 3 s and 3.5e7 entries with partial pivoting,
+0.1 s and 3.0e5 with threshold 0.1 (the usual threshold of sparse LU codes), the solutions agreeing to
+1e-8."""
+
 
 def bordered(Fx, Fp: np.ndarray, row: np.ndarray):
     """The square matrix ``[[Fx, Fp], [row]]`` (sparse when ``Fx`` is sparse; ``Fx`` may be a
@@ -44,7 +52,9 @@ def _permutation_parity(perm: np.ndarray) -> int:
 
 class Factorization:
     """LU factorisation of a square dense or sparse matrix; ``ordering`` is SuperLU's column ordering for a
-    sparse one (:data:`BORDERED_ORDERING` for a matrix with dense rows or columns).
+    sparse one (:data:`BORDERED_ORDERING` for a matrix with dense rows or columns) and ``pivoting`` its
+    threshold for a diagonal pivot (1.0: partial pivoting; :data:`BORDERED_PIVOTING` for a bordered matrix
+    of a nearly singular one).
 
     ``singular`` is True when a pivot vanished exactly; ``sign`` and ``logabsdet`` give the
     determinant as ``sign * exp(logabsdet)`` without overflow. The class attribute ``made`` counts
@@ -54,13 +64,13 @@ class Factorization:
 
     made = 0
 
-    def __init__(self, A, ordering: str = "MMD_AT_PLUS_A") -> None:
+    def __init__(self, A, ordering: str = "MMD_AT_PLUS_A", pivoting: float = 1.0) -> None:
         Factorization.made += 1
         self.sparse = sp.issparse(A)
         self.shape = A.shape
         if self.sparse:
             try:
-                self._lu = spla.splu(sp.csc_matrix(A), permc_spec=ordering)
+                self._lu = spla.splu(sp.csc_matrix(A), permc_spec=ordering, diag_pivot_thresh=pivoting)
             except RuntimeError:  # "Factor is exactly singular"
                 self._lu, self.singular = None, True
                 self.sign, self.logabsdet = 0.0, -np.inf

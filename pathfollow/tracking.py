@@ -75,9 +75,12 @@ class _Band:
         self.narrow = max(self.kl, self.ku) <= max_width
         self._layout: tuple | None = None  # the last patterns seen, and where their entries go
 
-    def entries(self, mats) -> np.ndarray | None:
-        """The coefficients in LAPACK band storage (transposed: a row per column), flattened, one row per
-        coefficient; None if an entry falls outside the band."""
+    def entries(self, mats) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(slots, compact)``: the band slots the coefficients fill (flat indices into LAPACK band storage,
+        transposed: a row per column) and their values there, a row per coefficient; None if an entry falls
+        outside the band.
+        Only the slots some coefficient fills are stored: about half the band, which for a narrow band of
+        many columns makes evaluating and combining the coefficients twice as cheap."""
         mats = [sp.csr_matrix(A) for A in mats]
         for A in mats:
             A.sum_duplicates()
@@ -92,16 +95,20 @@ class _Band:
                 if np.any(i - j > self.kl) or np.any(j - i > self.ku):
                     return None
                 where.append(j * self.rows + (self.kl + self.ku + i - j))
-            self._layout = (patterns, where)
-        dense = np.zeros((len(mats), self.rows * mats[0].shape[0]), dtype=complex)
-        for k, (A, where) in enumerate(zip(mats, self._layout[1])):
-            dense[k, where] = A.data  # the positions of one coefficient are distinct
-        return dense
+            slots = np.unique(np.concatenate(where))
+            self._layout = (patterns, slots, [np.searchsorted(slots, w) for w in where])
+        _, slots, index = self._layout
+        compact = np.zeros((len(mats), len(slots)), dtype=complex)
+        for k, (A, at) in enumerate(zip(mats, index)):
+            compact[k, at] = A.data  # the positions of one coefficient are distinct
+        return slots, compact
 
-    def factor(self, dense: np.ndarray, powers: np.ndarray, n: int):
-        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients in band storage (``entries``)."""
-        ab = (powers @ dense).reshape(n, self.rows)
-        lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku)
+    def factor(self, entries: tuple[np.ndarray, np.ndarray], powers: np.ndarray, n: int):
+        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients on their band slots (``entries``)."""
+        slots, compact = entries
+        ab = np.zeros((n, self.rows), dtype=complex)
+        ab.reshape(-1)[slots] = powers @ compact
+        lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku, overwrite_ab=True)
         if info != 0:
             raise PathfollowError(f"L(sigma) is singular (band LU pivot {info})")
         perm, inv, kl, ku = self.perm, self.inv, self.kl, self.ku
