@@ -1,6 +1,6 @@
 """Benchmark: the 10 lowest modes of a 20,000-DOF finite-element rotor over 100 speeds, and its EPs.
 
-The rotor (:mod:`problems.fe_rotor`, SI units): a 6 m steel shaft of 200 mm diameter on 4,999 Timoshenko
+The rotor (:func:`problems.fe_rotor.scale_rotor`, SI units): a 6 m steel shaft of 200 mm diameter on 4,999 Timoshenko
 elements (20,000 DOF), four disks of 0.8-1.1 m, three bearings of 500 MN/m damped by 200 kN s/m, with
 bearing asymmetry ``asym = 0.7`` (``kyy = 0.7 kxx``: every doublet splits); 100 speeds over 0-1200 rad/s
 (11,460 rev/min), over which the first mode's forward whirl and the second's backward whirl veer near
@@ -45,21 +45,11 @@ import pathfollow as pf
 from problems import fe_rotor as fr
 
 LENGTH, DIAMETER = 6.0, 0.2
-DISKS = ((1.2, 0.9, 0.12), (2.6, 1.1, 0.1), (4.0, 1.0, 0.1), (5.6, 0.8, 0.1))  # (z, od, width), m; bore 0.2 m
-BEARINGS = (0.3, 3.3, 5.1)  # z, m
 K_BEARING, C_BEARING = 5e8, 2e5
 FIXED = {"asym": 0.7}
 END = 1200.0
 N_MODES = 10
 FINE = 4
-
-
-def scale_rotor(n_elements: int) -> fr.Rotor:
-    """The benchmark's rotor on ``n_elements`` shaft elements (``4 (n_elements + 1)`` DOF)."""
-    node = lambda z: int(round(z / LENGTH * n_elements))
-    disks = [fr.Disk.from_geometry(node(z), od, DIAMETER, w) for z, od, w in DISKS]
-    bearings = [fr.Bearing(node(z), K_BEARING, cxx=C_BEARING) for z in BEARINGS]
-    return fr.rotor(fr.uniform_shaft(LENGTH, n_elements, DIAMETER), disks, bearings)
 
 
 # ---------------------------------------------------------------------------------------------- baseline
@@ -134,7 +124,7 @@ def peak_memory(family, speeds) -> float:
 def memory_report(n_elements: int, speeds) -> None:
     print("memory (tracemalloc peak of pathfollow's run):")
     for m in (n_elements // 4, n_elements):
-        rotor = scale_rotor(m)
+        rotor = fr.scale_rotor(m)
         nnz = sum(A.nnz for A in rotor.matrices(0.0, **FIXED))
         output = 16 * N_MODES * len(speeds) * rotor.ndof
         peak = peak_memory(rotor.family(), speeds)
@@ -184,9 +174,9 @@ def ross_report(speeds, n_elements: int = 300) -> None:
     node = lambda z: int(round(z / LENGTH * n_elements))
     shaft = [rs.ShaftElement(LENGTH / n_elements, idl=0.0, odl=DIAMETER, material=steel, shear_effects=True,
                              rotary_inertia=True, gyroscopic=True) for _ in range(n_elements)]
-    disks = [rs.DiskElement.from_geometry(n=node(z), material=steel, width=w, i_d=DIAMETER, o_d=od) for z, od, w in DISKS]
+    disks = [rs.DiskElement.from_geometry(n=node(z), material=steel, width=w, i_d=DIAMETER, o_d=od) for z, od, w in fr.SCALE_DISKS]
     bearings = [rs.BearingElement(node(z), kxx=K_BEARING, kyy=FIXED["asym"] * K_BEARING, cxx=C_BEARING)
-                for z in BEARINGS]
+                for z in fr.SCALE_BEARINGS]
     rotor = rs.Rotor(shaft, disks, bearings)
     t_ross, camp = best_of(lambda: rotor.run_campbell(speeds, frequencies=N_MODES), repeat=1)
     family = from_ross(rotor, sparse=True)
@@ -209,7 +199,7 @@ def main() -> None:
     quick = parser.parse_args().quick
     n_elements, n_speeds = (499, 40) if quick else (4999, 100)
     speeds = np.linspace(0.0, END, n_speeds)
-    rotor = scale_rotor(n_elements)
+    rotor = fr.scale_rotor(n_elements)
     family = rotor.family()
     nnz = sum(A.nnz for A in rotor.matrices(0.0, **FIXED))
     print(f"FE rotor: {rotor.ndof} DOF (nnz {nnz}), {N_MODES} lowest modes, {n_speeds} speeds over 0-{END:g} rad/s, "

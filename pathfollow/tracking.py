@@ -56,9 +56,9 @@ log = logging.getLogger(__name__)
 
 
 class _Band:
-    """A reordering of a sparse family's pattern by reverse Cuthill-McKee into a narrow band, where there is
-    one: then ``L(sigma)`` is factorised by LAPACK's band LU (``gbtrf``), far cheaper than a general sparse LU
-    for the one-dimensional meshes of strings, beams and rotors."""
+    """A narrow band of a sparse family's pattern, where there is one (in the given order, or else reordered by
+    reverse Cuthill-McKee): then ``L(sigma)`` is factorised by LAPACK's band LU (``gbtrf``), far cheaper than a
+    general sparse LU for the one-dimensional meshes of strings, beams and rotors."""
 
     def __init__(self, samples, max_width: int = 32) -> None:
         # stored entries, explicit zeros included: a coefficient may fill them at other parameter values
@@ -66,10 +66,14 @@ class _Band:
         for A in structure:
             A.data[:] = 1.0
         pattern = sum(structure).tocsr()
-        self.perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)
-        self.inv = np.argsort(self.perm)
         coo = pattern.tocoo()
-        offset = self.inv[coo.row] - self.inv[coo.col]
+        perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)
+        inv = np.argsort(perm)
+        offset = inv[coo.row] - inv[coo.col]
+        # None: the given order, when it is as narrow (an FE mesh numbered along the shaft): solves without gathers
+        self.perm, self.inv = (None, None) if np.abs(coo.row - coo.col).max(initial=0) <= np.abs(offset).max(
+            initial=0) else (perm, inv)
+        offset = offset if self.perm is not None else coo.row - coo.col
         self.kl, self.ku = max(int(offset.max()), 0), max(int(-offset.min()), 0)
         self.rows = 2 * self.kl + self.ku + 1  # LAPACK band storage, with room for the fill of pivoting
         self.narrow = max(self.kl, self.ku) <= max_width
@@ -90,8 +94,9 @@ class _Band:
         ):
             where = []
             for A in mats:
-                i = self.inv[np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))]
-                j = self.inv[A.indices]
+                i, j = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr)), A.indices
+                if self.perm is not None:
+                    i, j = self.inv[i], self.inv[j]
                 if np.any(i - j > self.kl) or np.any(j - i > self.ku):
                     return None
                 where.append(j * self.rows + (self.kl + self.ku + i - j))
@@ -112,6 +117,8 @@ class _Band:
         if info != 0:
             raise PathfollowError(f"L(sigma) is singular (band LU pivot {info})")
         perm, inv, kl, ku = self.perm, self.inv, self.kl, self.ku
+        if perm is None:
+            return lambda b: lapack.zgbtrs(lu, kl, ku, b, ipiv)[0]
         return lambda b: lapack.zgbtrs(lu, kl, ku, b[perm], ipiv)[0][inv]
 
 
@@ -194,18 +201,30 @@ def _projected_eig(G: np.ndarray):
     return theta[keep], Z[:k, keep]
 
 
+class _Workspace:
+    """The arrays of a search space, allocated once and reused by every step of a tracker: a space allocated
+    per step pages in some 5 MB of fresh memory at each step of a 20,000-DOF rotor. Not shared between threads."""
+
+    def __init__(self) -> None:
+        self._arrays: tuple[np.ndarray, ...] | None = None
+
+    def arrays(self, capacity: int, d1: int, n: int) -> tuple[np.ndarray, ...]:
+        """``(V, Vc, AV, G)``: the rows of the basis, their conjugates, ``A_j V`` and the projections."""
+        if self._arrays is None or self._arrays[2].shape != (capacity, d1, n):
+            self._arrays = (np.empty((capacity, n), dtype=complex), np.empty((capacity, n), dtype=complex),
+                            np.empty((capacity, d1, n), dtype=complex), np.empty((d1, capacity, capacity), dtype=complex))
+        return self._arrays
+
+
 class _Space:
     """An orthonormal search space ``V`` (rows) with ``A_j V`` and the projections ``V^H A_j V``.
 
     ``AV[k, j]`` is ``A_j V[k]``, stored by row so that combinations are single matrix products.
     """
 
-    def __init__(self, at: _At, capacity: int) -> None:
+    def __init__(self, at: _At, capacity: int, workspace: _Workspace | None = None) -> None:
         self.at, self.m = at, 0
-        self.V = np.empty((capacity, at.n), dtype=complex)
-        self.Vc = np.empty((capacity, at.n), dtype=complex)  # conjugates
-        self.AV = np.empty((capacity, at.d + 1, at.n), dtype=complex)
-        self.G = np.empty((at.d + 1, capacity, capacity), dtype=complex)
+        self.V, self.Vc, self.AV, self.G = (workspace or _Workspace()).arrays(capacity, at.d + 1, at.n)
 
     def add(self, t: np.ndarray) -> bool:
         """Append ``t`` orthogonalised against the space; False if the space holds it already (or is full)."""
@@ -234,7 +253,8 @@ class _Space:
         return weights.ravel() @ self.AV[:m].reshape(m * (self.at.d + 1), self.at.n)
 
 
-def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, mac_min: float, max_rounds: int = 10):
+def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, mac_min: float, max_rounds: int = 10,
+            workspace: _Workspace | None = None):
     """Nonlinear Arnoldi from the unit ``u_pred``: the eigenpair nearest the prediction ``(lam_pred, u_pred)``.
 
     Each round projects the polynomial eigenproblem onto the space, takes the Ritz pair
@@ -245,7 +265,7 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
     string); a Ritz pair whose MAC is below ``mac_min`` then is returned as it is, unconverged,
     for the caller to reject.
     """
-    space = _Space(at, 1 + max_rounds)
+    space = _Space(at, 1 + max_rounds, workspace)
     space.add(u_pred)  # the first basis vector: MAC with the prediction is |y_0|^2 / |y|^2
     scale = max(1.0, abs(lam_pred))
     for rounds in range(max_rounds + 1):
@@ -399,6 +419,7 @@ def track_branches(
     cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
     mac_min = cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
     symmetric = _axes(family, {**values, param: p_eval[0]})
+    workspace = _Workspace()
 
     def step(br: _Branch, p_to: float) -> bool:
         """Advance ``br`` from its last output value to ``p_to``; False to hand the interval over.
@@ -421,7 +442,7 @@ def track_branches(
                 try:
                     if renew:
                         br.solve = at(q).shift(_shift(lam_pred, lam_last))
-                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol, mac_min)
+                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol, mac_min, workspace=workspace)
                 except PathfollowError:
                     got = None
                 if got is not None or renew:

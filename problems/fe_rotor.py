@@ -36,7 +36,7 @@ studies vary:
 Ready-made models: :func:`friswell_5_9_1` (isotropic bearings), :func:`friswell_5_9_2` and
 :func:`friswell_5_9_3` (anisotropic), :func:`friswell_5_9_4` (cross-coupled), :func:`friswell_5_9_5`
 (damped bearings): the rotor of the textbook's Examples 5.9.1-5.9.5 at its mesh of six elements
-(or a refinement of it).
+(or a refinement of it); :func:`scale_rotor`, the large rotor of ``benchmarks/fe_rotor_scale.py``.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ import pathfollow as pf
 __all__ = [
     "Material", "STEEL", "ShaftElement", "Disk", "Bearing", "Rotor", "rotor", "uniform_shaft", "rpm",
     "textbook_rotor", "friswell_5_9_1", "friswell_5_9_2", "friswell_5_9_3", "friswell_5_9_4", "friswell_5_9_5",
-    "DOF",
+    "scale_rotor", "DOF",
 ]
 
 DOF = ("x", "y", "alpha", "beta")
@@ -509,3 +509,25 @@ def friswell_5_9_4(n_elements: int = 6) -> Rotor:
 def friswell_5_9_5(n_elements: int = 6) -> Rotor:
     """Example 5.9.5: isotropic damped bearings, k = 1 MN/m and c = 3 kN s/m in x and y."""
     return textbook_rotor(1e6, 1e6, 3e3, 3e3, n_elements=n_elements)
+
+
+SCALE_DISKS = ((1.2, 0.9, 0.12), (2.6, 1.1, 0.1), (4.0, 1.0, 0.1), (5.6, 0.8, 0.1))
+"""The disks of :func:`scale_rotor`: axial position, outer diameter and thickness (m); bore 200 mm."""
+
+SCALE_BEARINGS = (0.3, 3.3, 5.1)
+"""The axial positions (m) of :func:`scale_rotor`'s bearings."""
+
+
+def scale_rotor(n_elements: int = 4999, kxx: float = 5e8, cxx: float = 2e5) -> Rotor:
+    """A long rotor for studies at scale: a 6 m steel shaft of 200 mm diameter on ``n_elements`` equal
+    Timoshenko elements (the default 4,999: 20,000 DOF), four disks of 0.8-1.1 m (:data:`SCALE_DISKS`), and
+    three isotropic bearings (:data:`SCALE_BEARINGS`) of stiffness ``kxx`` (N/m) and damping ``cxx`` (N s/m)
+    (``asym`` of the family makes them anisotropic). Each element ends on a node nearest a disk or bearing.
+
+    Its lowest modes: four bending doublets near 193, 307, 507 and 531 rad/s and a disk mode near 1,100 rad/s
+    at rest, whose backward whirl falls steeply with speed; on isotropic undamped bearings the first mode's
+    forward whirl crosses the second's backward whirl near 1,045 rad/s (a DP of the Campbell diagram)."""
+    node = lambda z: int(round(z / 6.0 * n_elements))
+    disks = [Disk.from_geometry(node(z), od, 0.2, width) for z, od, width in SCALE_DISKS]
+    bearings = [Bearing(node(z), kxx, cxx=cxx) for z in SCALE_BEARINGS]
+    return rotor(uniform_shaft(6.0, n_elements, 0.2), disks, bearings)
