@@ -491,6 +491,9 @@ def track_branches(
 
     for k in tqdm(range(1, len(p_eval)), desc="tracking", disable=None if progress is None else not progress, leave=False):
         p_to = p_eval[k]
+        lo, hi = sorted((p_eval[k - 1], p_to))
+        for p in [p for p in at_cache if not lo <= p <= hi]:  # (the coefficients at a value: some 16 MB at 20,000 DOF)
+            del at_cache[p]
         active = [i for i, br in enumerate(branches) if br.status == "completed" and br.p[-1] != p_to]
         for i in active:
             br = branches[i]
@@ -519,6 +522,7 @@ def track_branches(
             order = [at_p[p] for p in wanted]
             br.p, br.lam, br.u = ([seq[k] for k in order] for seq in (br.p, br.lam, br.u))
         out.append(_assemble(family, param, values, br, br_label(i)))
+        br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
     return out
 
 
