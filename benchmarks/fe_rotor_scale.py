@@ -11,8 +11,8 @@ Measured in one run, on the same matrices:
 * pathfollow: ``pf.campbell(family, "Omega", span, p_eval=speeds, n_modes=10)``, its default method.
 * baseline: ARPACK (``scipy.sparse.linalg.eigs``) shift-invert at every speed on the companion form, the
   operator applied through a sparse LU of the ``n x n`` quadratic ``L(sigma)`` (SuperLU), the shift at the
-  middle of the previous speed's branches, ``k`` the fewest that hold them all (doubled when a branch is
-  lost), warm-started from them; consecutive speeds matched by the Hungarian method on
+  middle of the previous speed's branches, ``k`` the fewest that reach 20% past the farthest of them (grown
+  by 4 when they do not), warm-started from them; consecutive speeds matched by the Hungarian method on
   ``|dlam| / |lam| + 1 - MAC``. Raw matrices, no pathfollow code.
 * identity: each branch of both against an independent fine sweep (the baseline's solver at ``FINE`` times
   more speeds, matched the same way): an error is an output point whose eigenvalue is not that of the
@@ -22,17 +22,20 @@ Measured in one run, on the same matrices:
 * EPs: those the diagram records on its path, then the EPs in the (Omega, asym) plane unfolding from the
   DP of the isotropic undamped rotor at the veering: ``pf.find_eps`` (the base diagram and the DP included)
   and ``pf.locate_ep`` from each first-order prediction, seconds per EP; each EP verified by its residual
-  and geometric gap (defective), and independently by ARPACK at its parameters (two eigenvalues within
-  ``sqrt(eps)`` of it).
+  and geometric gap (defective), and independently by ARPACK at its parameters (the two eigenvalues nearest
+  it split symmetrically about it, by the square root of the rounding). At 2,000 DOF and at the full size.
 * ROSS (where ``ross`` imports): ``run_campbell`` against pathfollow on the same geometry as a ROSS rotor of
-  300 elements, ``from_ross`` of it, same speeds; frequencies compared.
+  300 elements (1,806 DOF, six per node), ``from_ross`` of it, at the same speeds (``--ross-speeds`` of them,
+  10 by default: ROSS takes some 20 s per speed); frequencies compared.
 
-Run: ``python benchmarks/fe_rotor_scale.py`` (``--quick``: 2,000 DOF and 40 speeds).
+Run: ``python benchmarks/fe_rotor_scale.py`` (``--quick``: 2,000 DOF and 40 speeds); the ROSS part with
+``PYTHONPATH=. /work/venv-ross/bin/python benchmarks/fe_rotor_scale.py`` or wherever ROSS is installed.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 import tracemalloc
 
@@ -87,13 +90,14 @@ def arpack_sweep(rotor, speeds, start):
     tracks, k = [lam], len(lam) + 4
     for Omega in speeds[1:]:
         sigma = 1j * (lam.imag.min() + lam.imag.max()) / 2
+        reach = 1.2 * np.abs(lam - sigma).max()  # the branches move less than 20% of that in a step
         while True:
             new, V = arpack_at(rotor, Omega, sigma, k, v0=np.concatenate([U, (lam * U)]).sum(axis=1))
-            cost = np.abs(lam[:, None] - new[None, :]) / np.abs(lam)[:, None] + 1 - np.abs(U.conj().T @ V) ** 2
-            rows, cols = linear_sum_assignment(cost)
-            if cost[rows, cols].max() < 0.5 or k >= 8 * len(lam):  # every branch found (MAC > 0.5)
+            if np.abs(new - sigma).max() >= reach:  # the k computed reach past every branch
                 break
-            k *= 2
+            k += 4
+        cost = np.abs(lam[:, None] - new[None, :]) / np.abs(lam)[:, None] + 1 - np.abs(U.conj().T @ V) ** 2
+        cols = linear_sum_assignment(cost)[1]
         lam, U = new[cols], V[:, cols]
         tracks.append(lam)
     return np.array(tracks)
@@ -133,14 +137,15 @@ def memory_report(n_elements: int, speeds) -> None:
 
 
 # ---------------------------------------------------------------------------------------------- EPs
-def ep_report(family, rotor) -> None:
+def ep_report(rotor) -> None:
     """EPs in the (Omega, asym) plane unfolding from the isotropic undamped rotor's DP near 1,045 rad/s."""
+    family = rotor.family()
     window = {"Omega": (1000.0, 1100.0), "frequency": (200.0, 260.0)}
     t0 = time.perf_counter()
     search = pf.find_eps(family, ("Omega", "asym"), {"damping": 1.0}, window, base={"asym": 1.0, "damping": 0.0},
                          verify=False, progress=False, n_modes=4, p_eval=np.linspace(1000.0, 1100.0, 11))
     t_search = time.perf_counter() - t0
-    print(f"EPs in the (Omega, asym) plane: find_eps {t_search:.2f} s for {len(search)} EP(s) "
+    print(f"EPs in the (Omega, asym) plane at {rotor.ndof} DOF: find_eps {t_search:.2f} s for {len(search)} EP(s) "
           f"({t_search / max(len(search), 1):.2f} s/EP, base diagram and DP included): {search.message}")
     for dp in search.diabolical_points:
         for guess in dp.predictions:
@@ -154,15 +159,19 @@ def ep_report(family, rotor) -> None:
 
 
 def arpack_check(rotor, ep) -> str:
-    """The two eigenvalues nearest the EP by ARPACK at its parameters, relative to it."""
+    """The two eigenvalues nearest the EP by ARPACK at its parameters: at an EP they split symmetrically about
+    it (by the square root of the rounding), so their distances to it are equal and their mean is it."""
     fixed = {k: ep.params[k] for k in ("asym", "damping", "kc")}
     lam, _ = arpack_at(rotor, ep.params["Omega"], ep.eigenvalue + 1e-3j, 4, fixed=fixed)
-    near = np.sort(np.abs(lam - ep.eigenvalue))[:2] / abs(ep.eigenvalue)
-    return f"|lam_i - lam_EP| / |lam_EP| = {near[0]:.1e}, {near[1]:.1e} (sqrt(eps) = 1.5e-8)"
+    pair = lam[np.argsort(np.abs(lam - ep.eigenvalue))[:2]]
+    near = np.abs(pair - ep.eigenvalue) / abs(ep.eigenvalue)
+    mean = abs(pair.mean() - ep.eigenvalue) / abs(ep.eigenvalue)
+    return f"the two nearest at {near[0]:.1e}, {near[1]:.1e} (relative), their mean at {mean:.1e}"
 
 
 # ---------------------------------------------------------------------------------------------- ROSS
 def ross_report(speeds, n_elements: int = 300) -> None:
+    """ROSS's run_campbell and pathfollow on one ROSS rotor of the benchmark's geometry, at ``speeds``."""
     try:
         import ross as rs
     except ImportError:
@@ -196,7 +205,11 @@ def ross_report(speeds, n_elements: int = 300) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="2,000 DOF and 40 speeds")
-    quick = parser.parse_args().quick
+    parser.add_argument("--ross-speeds", type=int, default=10,
+                        help="how many of the speeds ROSS runs at (default 10: it takes some 20 s per speed)")
+    args = parser.parse_args()
+    quick = args.quick
+    sys.stdout.reconfigure(line_buffering=True)  # each result as it comes: the full run takes minutes
     n_elements, n_speeds = (499, 40) if quick else (4999, 100)
     speeds = np.linspace(0.0, END, n_speeds)
     rotor = fr.scale_rotor(n_elements)
@@ -219,8 +232,9 @@ def main() -> None:
     print(f"EPs recorded on the path: {len(cd.exceptional_points)} (a damped real family: EPs are codimension 2, "
           f"isolated points of the (Omega, asym) plane)")
     memory_report(n_elements, speeds)
-    ep_report(family, rotor)
-    ross_report(speeds)
+    for m in sorted({499, n_elements}):
+        ep_report(fr.scale_rotor(m))
+    ross_report(speeds[np.round(np.linspace(0, n_speeds - 1, min(args.ross_speeds, n_speeds))).astype(int)])
 
 
 if __name__ == "__main__":
