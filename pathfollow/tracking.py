@@ -111,8 +111,11 @@ class _Band:
     def factor(self, entries: tuple[np.ndarray, np.ndarray], powers: np.ndarray, n: int):
         """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients on their band slots (``entries``)."""
         slots, compact = entries
+        values = powers[0] * compact[0]
+        for p, row in zip(powers[1:], compact[1:]):  # (numpy's powers @ compact takes 14 times longer)
+            values += p * row
         ab = np.zeros((n, self.rows), dtype=complex)
-        ab.reshape(-1)[slots] = powers @ compact
+        ab.reshape(-1)[slots] = values
         lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku, overwrite_ab=True)
         if info != 0:
             raise PathfollowError(f"L(sigma) is singular (band LU pivot {info})")
@@ -312,6 +315,14 @@ def _on_axes(lam: complex) -> tuple[bool, bool]:
     return abs(lam.imag) <= tiny, abs(lam.real) <= tiny
 
 
+def _combination(weights: np.ndarray, vectors) -> np.ndarray:
+    """``sum_i weights[i] vectors[i]``, without stacking the vectors into a new array first."""
+    out = weights[0] * vectors[0]
+    for c, v in zip(weights[1:], vectors[1:]):
+        out += c * v
+    return out
+
+
 class _Branch:
     """The state of one tracked branch."""
 
@@ -337,11 +348,12 @@ class _Branch:
         secant = np.zeros(len(ps))
         secant[-2:] = (p - b) / (a - b), (p - a) / (b - a)
         if len(ps) == 2:
-            u = secant @ np.array(us)
+            u = _combination(secant, us)
             return complex(secant @ lams), u / np.linalg.norm(u), 0.0
         w = np.array([(p - ps[j]) * (p - ps[k]) / ((ps[i] - ps[j]) * (ps[i] - ps[k]))
                       for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))])
-        u, error = np.array([w, w - secant]) @ np.array(us)
+        u = _combination(w, us)
+        error = u - _combination(secant, us)
         size = np.linalg.norm(u)
         return complex(w @ lams), u / size, float(np.linalg.norm(error)) / size
 
