@@ -4,7 +4,7 @@ The rotor (:func:`problems.fe_rotor.scale_rotor`, SI units): a 6 m steel shaft o
 elements (20,000 DOF), four disks of 0.8-1.1 m, three bearings of 500 MN/m damped by 200 kN s/m, with
 bearing asymmetry ``asym = 0.7`` (``kyy = 0.7 kxx``: every doublet splits); 100 speeds over 0-1200 rad/s
 (11,460 rev/min), over which the first mode's forward whirl and the second's backward whirl veer near
-1,045 rad/s (on isotropic bearings they cross there).
+1,030-1,060 rad/s (on isotropic undamped bearings they cross there).
 
 Measured in one run, on the same matrices:
 
@@ -138,7 +138,7 @@ def memory_report(n_elements: int, speeds) -> None:
 
 # ---------------------------------------------------------------------------------------------- EPs
 def ep_report(rotor) -> None:
-    """EPs in the (Omega, asym) plane unfolding from the isotropic undamped rotor's DP near 1,045 rad/s."""
+    """EPs in the (Omega, asym) plane unfolding from the isotropic undamped rotor's DP near 1,030-1,060 rad/s."""
     family = rotor.family()
     window = {"Omega": (1000.0, 1100.0), "frequency": (200.0, 260.0)}
     t0 = time.perf_counter()

@@ -526,7 +526,8 @@ def scale_rotor(n_elements: int = 4999, kxx: float = 5e8, cxx: float = 2e5) -> R
 
     Its lowest modes: four bending doublets near 193, 307, 507 and 531 rad/s and a disk mode near 1,100 rad/s
     at rest, whose backward whirl falls steeply with speed; on isotropic undamped bearings the first mode's
-    forward whirl crosses the second's backward whirl near 1,045 rad/s (a DP of the Campbell diagram)."""
+    forward whirl crosses the second's backward whirl near 1,030-1,060 rad/s (with the mesh; a DP of the Campbell
+    diagram)."""
     node = lambda z: int(round(z / 6.0 * n_elements))
     disks = [Disk.from_geometry(node(z), od, 0.2, width) for z, od, width in SCALE_DISKS]
     bearings = [Bearing(node(z), kxx, cxx=cxx) for z in SCALE_BEARINGS]

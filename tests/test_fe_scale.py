@@ -4,7 +4,7 @@ independent dense references on the same matrices.
 The rotor of ``benchmarks/fe_rotor_scale.py`` (``fe_rotor.scale_rotor``: a 6 m shaft, four large disks, three
 damped bearings) on coarse meshes. References: numpy/scipy ``eig`` of the companion matrix at every speed of a
 sweep four times finer, the six wanted branches matched from speed to speed by the Hungarian method on
-``|dlam| / |lam| + 1 - MAC`` (its steps are short enough for that to hold through the veering near 1,050
+``|dlam| / |lam| + 1 - MAC`` (its steps are short enough for that to hold through the veering near 1,030-1,060
 rad/s): every branch point must be its own fine track's eigenvalue. An EP of the (Omega, asym) plane found by
 ``find_eps`` from the isotropic undamped rotor's DP is checked by dense linear algebra: two companion
 eigenvalues meet there (to the square root of the rounding, as at any EP), ``L(lam)`` has a one-dimensional
