@@ -56,9 +56,9 @@ log = logging.getLogger(__name__)
 
 
 class _Band:
-    """A reordering of a sparse family's pattern by reverse Cuthill-McKee into a narrow band, where there is
-    one: then ``L(sigma)`` is factorised by LAPACK's band LU (``gbtrf``), far cheaper than a general sparse LU
-    for the one-dimensional meshes of strings, beams and rotors."""
+    """A narrow band of a sparse family's pattern, where there is one (in the given order, or else reordered by
+    reverse Cuthill-McKee): then ``L(sigma)`` is factorised by LAPACK's band LU (``gbtrf``), far cheaper than a
+    general sparse LU for the one-dimensional meshes of strings, beams and rotors."""
 
     def __init__(self, samples, max_width: int = 32) -> None:
         # stored entries, explicit zeros included: a coefficient may fill them at other parameter values
@@ -66,18 +66,25 @@ class _Band:
         for A in structure:
             A.data[:] = 1.0
         pattern = sum(structure).tocsr()
-        self.perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)
-        self.inv = np.argsort(self.perm)
         coo = pattern.tocoo()
-        offset = self.inv[coo.row] - self.inv[coo.col]
+        perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)
+        inv = np.argsort(perm)
+        offset = inv[coo.row] - inv[coo.col]
+        # None: the given order, when it is as narrow (an FE mesh numbered along the shaft): solves without gathers
+        self.perm, self.inv = (None, None) if np.abs(coo.row - coo.col).max(initial=0) <= np.abs(offset).max(
+            initial=0) else (perm, inv)
+        offset = offset if self.perm is not None else coo.row - coo.col
         self.kl, self.ku = max(int(offset.max()), 0), max(int(-offset.min()), 0)
         self.rows = 2 * self.kl + self.ku + 1  # LAPACK band storage, with room for the fill of pivoting
         self.narrow = max(self.kl, self.ku) <= max_width
         self._layout: tuple | None = None  # the last patterns seen, and where their entries go
 
-    def entries(self, mats) -> np.ndarray | None:
-        """The coefficients in LAPACK band storage (transposed: a row per column), flattened, one row per
-        coefficient; None if an entry falls outside the band."""
+    def entries(self, mats) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(slots, compact)``: the band slots the coefficients fill (flat indices into LAPACK band storage,
+        transposed: a row per column) and their values there, a row per coefficient; None if an entry falls
+        outside the band.
+        Only the slots some coefficient fills are stored: about half the band, which for a narrow band of
+        many columns makes evaluating and combining the coefficients twice as cheap."""
         mats = [sp.csr_matrix(A) for A in mats]
         for A in mats:
             A.sum_duplicates()
@@ -87,24 +94,34 @@ class _Band:
         ):
             where = []
             for A in mats:
-                i = self.inv[np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))]
-                j = self.inv[A.indices]
+                i, j = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr)), A.indices
+                if self.perm is not None:
+                    i, j = self.inv[i], self.inv[j]
                 if np.any(i - j > self.kl) or np.any(j - i > self.ku):
                     return None
                 where.append(j * self.rows + (self.kl + self.ku + i - j))
-            self._layout = (patterns, where)
-        dense = np.zeros((len(mats), self.rows * mats[0].shape[0]), dtype=complex)
-        for k, (A, where) in enumerate(zip(mats, self._layout[1])):
-            dense[k, where] = A.data  # the positions of one coefficient are distinct
-        return dense
+            slots = np.unique(np.concatenate(where))
+            self._layout = (patterns, slots, [np.searchsorted(slots, w) for w in where])
+        _, slots, index = self._layout
+        compact = np.zeros((len(mats), len(slots)), dtype=complex)
+        for k, (A, at) in enumerate(zip(mats, index)):
+            compact[k, at] = A.data  # the positions of one coefficient are distinct
+        return slots, compact
 
-    def factor(self, dense: np.ndarray, powers: np.ndarray, n: int):
-        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients in band storage (``entries``)."""
-        ab = (powers @ dense).reshape(n, self.rows)
-        lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku)
+    def factor(self, entries: tuple[np.ndarray, np.ndarray], powers: np.ndarray, n: int):
+        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients on their band slots (``entries``)."""
+        slots, compact = entries
+        values = powers[0] * compact[0]
+        for p, row in zip(powers[1:], compact[1:]):  # (numpy's powers @ compact takes 14 times longer)
+            values += p * row
+        ab = np.zeros((n, self.rows), dtype=complex)
+        ab.reshape(-1)[slots] = values
+        lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku, overwrite_ab=True)
         if info != 0:
             raise PathfollowError(f"L(sigma) is singular (band LU pivot {info})")
         perm, inv, kl, ku = self.perm, self.inv, self.kl, self.ku
+        if perm is None:
+            return lambda b: lapack.zgbtrs(lu, kl, ku, b, ipiv)[0]
         return lambda b: lapack.zgbtrs(lu, kl, ku, b[perm], ipiv)[0][inv]
 
 
@@ -187,18 +204,30 @@ def _projected_eig(G: np.ndarray):
     return theta[keep], Z[:k, keep]
 
 
+class _Workspace:
+    """The arrays of a search space, allocated once and reused by every step of a tracker: a space allocated
+    per step pages in some 5 MB of fresh memory at each step of a 20,000-DOF rotor. Not shared between threads."""
+
+    def __init__(self) -> None:
+        self._arrays: tuple[np.ndarray, ...] | None = None
+
+    def arrays(self, capacity: int, d1: int, n: int) -> tuple[np.ndarray, ...]:
+        """``(V, Vc, AV, G)``: the rows of the basis, their conjugates, ``A_j V`` and the projections."""
+        if self._arrays is None or self._arrays[2].shape != (capacity, d1, n):
+            self._arrays = (np.empty((capacity, n), dtype=complex), np.empty((capacity, n), dtype=complex),
+                            np.empty((capacity, d1, n), dtype=complex), np.empty((d1, capacity, capacity), dtype=complex))
+        return self._arrays
+
+
 class _Space:
     """An orthonormal search space ``V`` (rows) with ``A_j V`` and the projections ``V^H A_j V``.
 
     ``AV[k, j]`` is ``A_j V[k]``, stored by row so that combinations are single matrix products.
     """
 
-    def __init__(self, at: _At, capacity: int) -> None:
+    def __init__(self, at: _At, capacity: int, workspace: _Workspace | None = None) -> None:
         self.at, self.m = at, 0
-        self.V = np.empty((capacity, at.n), dtype=complex)
-        self.Vc = np.empty((capacity, at.n), dtype=complex)  # conjugates
-        self.AV = np.empty((capacity, at.d + 1, at.n), dtype=complex)
-        self.G = np.empty((at.d + 1, capacity, capacity), dtype=complex)
+        self.V, self.Vc, self.AV, self.G = (workspace or _Workspace()).arrays(capacity, at.d + 1, at.n)
 
     def add(self, t: np.ndarray) -> bool:
         """Append ``t`` orthogonalised against the space; False if the space holds it already (or is full)."""
@@ -227,7 +256,8 @@ class _Space:
         return weights.ravel() @ self.AV[:m].reshape(m * (self.at.d + 1), self.at.n)
 
 
-def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, mac_min: float, max_rounds: int = 10):
+def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, mac_min: float, max_rounds: int = 10,
+            workspace: _Workspace | None = None):
     """Nonlinear Arnoldi from the unit ``u_pred``: the eigenpair nearest the prediction ``(lam_pred, u_pred)``.
 
     Each round projects the polynomial eigenproblem onto the space, takes the Ritz pair
@@ -238,7 +268,7 @@ def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, m
     string); a Ritz pair whose MAC is below ``mac_min`` then is returned as it is, unconverged,
     for the caller to reject.
     """
-    space = _Space(at, 1 + max_rounds)
+    space = _Space(at, 1 + max_rounds, workspace)
     space.add(u_pred)  # the first basis vector: MAC with the prediction is |y_0|^2 / |y|^2
     scale = max(1.0, abs(lam_pred))
     for rounds in range(max_rounds + 1):
@@ -285,6 +315,14 @@ def _on_axes(lam: complex) -> tuple[bool, bool]:
     return abs(lam.imag) <= tiny, abs(lam.real) <= tiny
 
 
+def _combination(weights: np.ndarray, vectors) -> np.ndarray:
+    """``sum_i weights[i] vectors[i]``, without stacking the vectors into a new array first."""
+    out = weights[0] * vectors[0]
+    for c, v in zip(weights[1:], vectors[1:]):
+        out += c * v
+    return out
+
+
 class _Branch:
     """The state of one tracked branch."""
 
@@ -310,11 +348,12 @@ class _Branch:
         secant = np.zeros(len(ps))
         secant[-2:] = (p - b) / (a - b), (p - a) / (b - a)
         if len(ps) == 2:
-            u = secant @ np.array(us)
+            u = _combination(secant, us)
             return complex(secant @ lams), u / np.linalg.norm(u), 0.0
         w = np.array([(p - ps[j]) * (p - ps[k]) / ((ps[i] - ps[j]) * (ps[i] - ps[k]))
                       for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))])
-        u, error = np.array([w, w - secant]) @ np.array(us)
+        u = _combination(w, us)
+        error = u - _combination(secant, us)
         size = np.linalg.norm(u)
         return complex(w @ lams), u / size, float(np.linalg.norm(error)) / size
 
@@ -392,6 +431,7 @@ def track_branches(
     cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
     mac_min = cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
     symmetric = _axes(family, {**values, param: p_eval[0]})
+    workspace = _Workspace()
 
     def step(br: _Branch, p_to: float) -> bool:
         """Advance ``br`` from its last output value to ``p_to``; False to hand the interval over.
@@ -414,7 +454,7 @@ def track_branches(
                 try:
                     if renew:
                         br.solve = at(q).shift(_shift(lam_pred, lam_last))
-                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol, mac_min)
+                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol, mac_min, workspace=workspace)
                 except PathfollowError:
                     got = None
                 if got is not None or renew:
@@ -463,6 +503,9 @@ def track_branches(
 
     for k in tqdm(range(1, len(p_eval)), desc="tracking", disable=None if progress is None else not progress, leave=False):
         p_to = p_eval[k]
+        lo, hi = sorted((p_eval[k - 1], p_to))
+        for p in [p for p in at_cache if not lo <= p <= hi]:  # (the coefficients at a value: some 16 MB at 20,000 DOF)
+            del at_cache[p]
         active = [i for i, br in enumerate(branches) if br.status == "completed" and br.p[-1] != p_to]
         for i in active:
             br = branches[i]
@@ -491,6 +534,7 @@ def track_branches(
             order = [at_p[p] for p in wanted]
             br.p, br.lam, br.u = ([seq[k] for k in order] for seq in (br.p, br.lam, br.u))
         out.append(_assemble(family, param, values, br, br_label(i)))
+        br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
     return out
 
 
