@@ -132,8 +132,10 @@ def memory_report(n_elements: int, speeds) -> None:
         nnz = sum(A.nnz for A in rotor.matrices(0.0, **FIXED))
         output = 16 * N_MODES * len(speeds) * rotor.ndof
         peak = peak_memory(rotor.family(), speeds)
-        print(f"  {rotor.ndof:6d} DOF, nnz {nnz:8d}: peak {peak / 1e6:7.1f} MB, of which the output "
-              f"{output / 1e6:6.1f} MB; (peak - output) / nnz = {(peak - output) / nnz:6.0f} bytes")
+        print(
+            f"  {rotor.ndof:6d} DOF, nnz {nnz:8d}: peak {peak / 1e6:7.1f} MB, of which the output "
+            f"{output / 1e6:6.1f} MB; (peak - output) / nnz = {(peak - output) / nnz:6.0f} bytes"
+        )
 
 
 # ---------------------------------------------------------------------------------------------- EPs
@@ -142,20 +144,33 @@ def ep_report(rotor) -> None:
     family = rotor.family()
     window = {"Omega": (1000.0, 1100.0), "frequency": (200.0, 260.0)}
     t0 = time.perf_counter()
-    search = pf.find_eps(family, ("Omega", "asym"), {"damping": 1.0}, window, base={"asym": 1.0, "damping": 0.0},
-                         verify=False, progress=False, n_modes=4, p_eval=np.linspace(1000.0, 1100.0, 11))
+    search = pf.find_eps(
+        family,
+        ("Omega", "asym"),
+        {"damping": 1.0},
+        window,
+        base={"asym": 1.0, "damping": 0.0},
+        verify=False,
+        progress=False,
+        n_modes=4,
+        p_eval=np.linspace(1000.0, 1100.0, 11),
+    )
     t_search = time.perf_counter() - t0
-    print(f"EPs in the (Omega, asym) plane at {rotor.ndof} DOF: find_eps {t_search:.2f} s for {len(search)} EP(s) "
-          f"({t_search / max(len(search), 1):.2f} s/EP, base diagram and DP included): {search.message}")
+    print(
+        f"EPs in the (Omega, asym) plane at {rotor.ndof} DOF: find_eps {t_search:.2f} s for {len(search)} EP(s) "
+        f"({t_search / max(len(search), 1):.2f} s/EP, base diagram and DP included): {search.message}"
+    )
     for dp in search.diabolical_points:
         for guess in dp.predictions:
             t0 = time.perf_counter()
             ep = pf.locate_ep(family, guess, ("Omega", "asym"), {"damping": 1.0})
             elapsed = time.perf_counter() - t0
-            print(f"  locate_ep from the first-order guess: {elapsed:.2f} s/EP: Omega = {ep.params['Omega']:.4f}, "
-                  f"asym = {ep.params['asym']:.6f}, lambda = {ep.eigenvalue:.6f}, {ep.status}, residual "
-                  f"{ep.residual:.1e}, defective {ep.defective} (gap {ep.geometric_gap:.1e}); "
-                  f"ARPACK there: {arpack_check(rotor, ep)}")
+            print(
+                f"  locate_ep from the first-order guess: {elapsed:.2f} s/EP: Omega = {ep.params['Omega']:.4f}, "
+                f"asym = {ep.params['asym']:.6f}, lambda = {ep.eigenvalue:.6f}, {ep.status}, residual "
+                f"{ep.residual:.1e}, defective {ep.defective} (gap {ep.geometric_gap:.1e}); "
+                f"ARPACK there: {arpack_check(rotor, ep)}"
+            )
 
 
 def arpack_check(rotor, ep) -> str:
@@ -181,32 +196,54 @@ def ross_report(speeds, n_elements: int = 300) -> None:
 
     steel = rs.materials.steel
     node = lambda z: int(round(z / LENGTH * n_elements))
-    shaft = [rs.ShaftElement(LENGTH / n_elements, idl=0.0, odl=DIAMETER, material=steel, shear_effects=True,
-                             rotary_inertia=True, gyroscopic=True) for _ in range(n_elements)]
-    disks = [rs.DiskElement.from_geometry(n=node(z), material=steel, width=w, i_d=DIAMETER, o_d=od) for z, od, w in fr.SCALE_DISKS]
-    bearings = [rs.BearingElement(node(z), kxx=K_BEARING, kyy=FIXED["asym"] * K_BEARING, cxx=C_BEARING)
-                for z in fr.SCALE_BEARINGS]
+    shaft = [
+        rs.ShaftElement(
+            LENGTH / n_elements,
+            idl=0.0,
+            odl=DIAMETER,
+            material=steel,
+            shear_effects=True,
+            rotary_inertia=True,
+            gyroscopic=True,
+        )
+        for _ in range(n_elements)
+    ]
+    disks = [
+        rs.DiskElement.from_geometry(n=node(z), material=steel, width=w, i_d=DIAMETER, o_d=od)
+        for z, od, w in fr.SCALE_DISKS
+    ]
+    bearings = [
+        rs.BearingElement(node(z), kxx=K_BEARING, kyy=FIXED["asym"] * K_BEARING, cxx=C_BEARING)
+        for z in fr.SCALE_BEARINGS
+    ]
     rotor = rs.Rotor(shaft, disks, bearings)
     t_ross, camp = best_of(lambda: rotor.run_campbell(speeds, frequencies=N_MODES), repeat=1)
     family = from_ross(rotor, sparse=True)
-    t_pf, cd = best_of(lambda: pf.campbell(family, "Omega", (speeds[0], speeds[-1]), p_eval=speeds,
-                                           n_modes=N_MODES), repeat=1)
+    t_pf, cd = best_of(
+        lambda: pf.campbell(family, "Omega", (speeds[0], speeds[-1]), p_eval=speeds, n_modes=N_MODES), repeat=1
+    )
     complete = sum(br.status == "completed" for br in cd.branches)
     ours = np.sort(np.array([br.eigenvalue.imag for br in cd.branches]).T, axis=1)
     theirs = np.sort(camp.wd, axis=1)
     common = min(ours.shape[1], theirs.shape[1])
     diff = np.max(np.abs(ours[:, :common] - theirs[:, :common]) / theirs[:, :common])
-    print(f"ROSS run_campbell, {n_elements} elements ({rotor.ndof} DOF), {len(speeds)} speeds: {t_ross:.2f} s; "
-          f"pathfollow {t_pf:.2f} s: {t_ross / t_pf:.0f}x faster, {complete} of {len(cd.branches)} branches "
-          f"complete; sorted frequencies agree to {diff:.1e} (relative)")
+    print(
+        f"ROSS run_campbell, {n_elements} elements ({rotor.ndof} DOF), {len(speeds)} speeds: {t_ross:.2f} s; "
+        f"pathfollow {t_pf:.2f} s: {t_ross / t_pf:.0f}x faster, {complete} of {len(cd.branches)} branches "
+        f"complete; sorted frequencies agree to {diff:.1e} (relative)"
+    )
 
 
 # ---------------------------------------------------------------------------------------------- main
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="2,000 DOF and 40 speeds")
-    parser.add_argument("--ross-speeds", type=int, default=10,
-                        help="how many of the speeds ROSS runs at (default 10: it takes some 20 s per speed)")
+    parser.add_argument(
+        "--ross-speeds",
+        type=int,
+        default=10,
+        help="how many of the speeds ROSS runs at (default 10: it takes some 20 s per speed)",
+    )
     args = parser.parse_args()
     quick = args.quick
     sys.stdout.reconfigure(line_buffering=True)  # each result as it comes: the full run takes minutes
@@ -215,8 +252,10 @@ def main() -> None:
     rotor = fr.scale_rotor(n_elements)
     family = rotor.family()
     nnz = sum(A.nnz for A in rotor.matrices(0.0, **FIXED))
-    print(f"FE rotor: {rotor.ndof} DOF (nnz {nnz}), {N_MODES} lowest modes, {n_speeds} speeds over 0-{END:g} rad/s, "
-          f"asym = {FIXED['asym']}")
+    print(
+        f"FE rotor: {rotor.ndof} DOF (nnz {nnz}), {N_MODES} lowest modes, {n_speeds} speeds over 0-{END:g} rad/s, "
+        f"asym = {FIXED['asym']}"
+    )
     t_pf, cd = best_of(lambda: pathfollow_run(family, speeds), repeat=1)
     values = np.array([br.eigenvalue for br in cd.branches]).T
     complete = sum(br.status == "completed" for br in cd.branches)
@@ -226,11 +265,15 @@ def main() -> None:
     agree = np.max(np.abs(np.sort_complex(values) - np.sort_complex(base)) / np.abs(base))
     print(f"pathfollow (default method): {t_pf:.2f} s, {complete} of {len(cd.branches)} branches complete")
     print(f"baseline ARPACK shift-invert + Hungarian/MAC: {t_base:.2f} s; ratio {t_base / t_pf:.1f}x (target >= 5x)")
-    print(f"identity errors against a fine sweep ({len(fine_speeds)} speeds): pathfollow "
-          f"{identity_errors(values, fine, FINE)}, baseline {identity_errors(base, fine, FINE)} "
-          f"(of {values.size}); pathfollow vs baseline eigenvalues (sorted) agree to {agree:.1e}")
-    print(f"EPs recorded on the path: {len(cd.exceptional_points)} (a damped real family: EPs are codimension 2, "
-          f"isolated points of the (Omega, asym) plane)")
+    print(
+        f"identity errors against a fine sweep ({len(fine_speeds)} speeds): pathfollow "
+        f"{identity_errors(values, fine, FINE)}, baseline {identity_errors(base, fine, FINE)} "
+        f"(of {values.size}); pathfollow vs baseline eigenvalues (sorted) agree to {agree:.1e}"
+    )
+    print(
+        f"EPs recorded on the path: {len(cd.exceptional_points)} (a damped real family: EPs are codimension 2, "
+        f"isolated points of the (Omega, asym) plane)"
+    )
     memory_report(n_elements, speeds)
     for m in sorted({499, n_elements}):
         ep_report(fr.scale_rotor(m))

@@ -13,8 +13,8 @@ import scipy.sparse as sp
 from .campbell import campbell
 from .epcurves import _follow
 from .errors import InvalidInputError, PathfollowError
-from .executors import check_executor, run_tasks
 from .exceptional import ExceptionalPoint, _newton, locate_ep
+from .executors import check_executor, run_tasks
 from .jordan import JordanSystem
 from .progress import progress_bar
 from .settings import ContinuationSettings
@@ -113,8 +113,10 @@ class DiabolicalPoint:
 
     def __repr__(self) -> str:
         coords = ", ".join(f"{k}={v:.8g}" for k, v in self.params.items())
-        return (f"DiabolicalPoint({coords}, lambda={self.eigenvalue:.8g}, kind={self.kind!r}, status={self.status!r}, "
-                f"eps={len(self.eps)}, note={self.note!r})")
+        return (
+            f"DiabolicalPoint({coords}, lambda={self.eigenvalue:.8g}, kind={self.kind!r}, status={self.status!r}, "
+            f"eps={len(self.eps)}, note={self.note!r})"
+        )
 
 
 class EPSearch(list):
@@ -162,7 +164,9 @@ class EPSearch(list):
         summary = ", ".join(f"{v} {k}" for k, v in counts.items() if v) or "no DP in the window"
         self.message = f"{len(dps)} DPs ({summary}): {len(eps)} EPs, {len(self.real_eps)} real EPs"
         if failed:
-            where = "; ".join(f"{plane[0]} = {dp.params[plane[0]]:.8g}, lambda = {dp.eigenvalue:.6g}: {dp.note}" for dp in failed)
+            where = "; ".join(
+                f"{plane[0]} = {dp.params[plane[0]]:.8g}, lambda = {dp.eigenvalue:.6g}: {dp.note}" for dp in failed
+            )
             self.message += f"; failed at {where}"
 
     @property
@@ -173,8 +177,15 @@ class EPSearch(list):
         """One record per DP: ``params``, ``eigenvalue``, ``kind``, ``status``, ``message``, ``eps``
         (how many were found), ``predicted``."""
         return [
-            {"params": dict(dp.params), "eigenvalue": complex(dp.eigenvalue), "kind": dp.kind, "status": dp.status,
-             "message": dp.note, "eps": len(dp.eps), "predicted": len(dp.predictions)}
+            {
+                "params": dict(dp.params),
+                "eigenvalue": complex(dp.eigenvalue),
+                "kind": dp.kind,
+                "status": dp.status,
+                "message": dp.note,
+                "eps": len(dp.eps),
+                "predicted": len(dp.predictions),
+            }
             for dp in self.diabolical_points
         ]
 
@@ -293,12 +304,16 @@ def find_eps(
     plane = tuple(plane)
     check_executor(executor)
     if len(plane) != 2 or plane[0] == plane[1] or any(k not in family.params for k in plane):
-        raise InvalidInputError(f"plane must name two different parameters of the family {list(family.params)}, got {plane!r}")
+        raise InvalidInputError(
+            f"plane must name two different parameters of the family {list(family.params)}, got {plane!r}"
+        )
     fixed = {k: float(v) for k, v in (fixed or {}).items()}
     if any(k in fixed for k in plane):
         raise InvalidInputError(f"the plane's parameters {plane} are free; do not give them in fixed")
     if not window or plane[0] not in window:
-        raise InvalidInputError(f"window must give the range of {plane[0]!r}: window={{{plane[0]!r}: (a, b), 'frequency': (f0, f1)}}")
+        raise InvalidInputError(
+            f"window must give the range of {plane[0]!r}: window={{{plane[0]!r}: (a, b), 'frequency': (f0, f1)}}"
+        )
     unknown = set(window) - {plane[0], "frequency"}
     if unknown:
         raise InvalidInputError(f"window keys must be {plane[0]!r} and 'frequency', got {sorted(unknown)}")
@@ -314,7 +329,9 @@ def find_eps(
 
     ctx = _Context(family, plane, base_values, target, others, start_amplitude)
     path, rate = ctx.path, ctx.rate
-    diagram = campbell(family, plane[0], (a, b), {k: base_values[k] for k in others}, progress=progress, **campbell_options)
+    diagram = campbell(
+        family, plane[0], (a, b), {k: base_values[k] for k in others}, progress=progress, **campbell_options
+    )
     dps = _diabolical_points(family, diagram, plane, base_values, (a, b), (f0, f1))
 
     scale = 1.0 + max(abs(a), abs(b))
@@ -346,7 +363,11 @@ def find_eps(
     done = _ahead(ctx, dps, verify, executor) if executor is not None else {}
 
     def newton(j: int, i: int) -> ExceptionalPoint:
-        return done.pop(("newton", j, i)) if ("newton", j, i) in done else locate_ep(family, dps[j].predictions[i], plane, path(1.0))
+        return (
+            done.pop(("newton", j, i))
+            if ("newton", j, i) in done
+            else locate_ep(family, dps[j].predictions[i], plane, path(1.0))
+        )
 
     def parent_of(j: int, i: int, ep: ExceptionalPoint) -> DiabolicalPoint | None:
         k = done.pop(("parent", j, i)) if ("parent", j, i) in done else _parent_index(ctx, dps, ep)
@@ -406,13 +427,16 @@ def find_eps(
         if dp.kind == "complex" and dp.status == "ok" and len(dp.eps) + len(dp.vanished) < len(dp.predictions):
             dp.status = "not_found"
             if not dp.note:
-                dp.note = (f"{len(dp.predictions) - len(dp.eps)} of {len(dp.predictions)} predicted EPs not found "
-                           "(Newton converged to EPs attributed to other DPs)")
+                dp.note = (
+                    f"{len(dp.predictions) - len(dp.eps)} of {len(dp.predictions)} predicted EPs not found "
+                    "(Newton converged to EPs attributed to other DPs)"
+                )
     return EPSearch(found, dps, flagged, plane, fixed, base_values, diagram, real_found)
 
 
-_SETTINGS = ContinuationSettings(ds=0.05, ds_min=1e-10, ds_max=0.2, max_steps=500, detect_branch_points=False,
-                                 progress=False)
+_SETTINGS = ContinuationSettings(
+    ds=0.05, ds_min=1e-10, ds_max=0.2, max_steps=500, detect_branch_points=False, progress=False
+)
 
 
 @dataclass
@@ -521,8 +545,9 @@ def _ahead(ctx: _Context, dps: list[DiabolicalPoint], verify: bool, executor) ->
     jobs = [j for j, dp in enumerate(dps) if dp.kind == "real" or dp.predictions]
     done: dict = {}
     if len(jobs):
-        for part in run_tasks(_dp_ahead, (ctx, dps, verify), {}, [{"j": j} for j in jobs], executor=executor,
-                              desc="DPs", progress=False):
+        for part in run_tasks(
+            _dp_ahead, (ctx, dps, verify), {}, [{"j": j} for j in jobs], executor=executor, desc="DPs", progress=False
+        ):
             done.update(part)
     return done
 
@@ -543,7 +568,9 @@ def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -
         for dp in dps:
             if abs(dp.params[plane[0]] - p) <= tol and abs(dp.eigenvalue - lam) <= 1e-7 * lam_scale:
                 return
-        dps.append(DiabolicalPoint({**base_values, plane[0]: float(p)}, complex(lam), tuple(branches), tuple(krein), signature))
+        dps.append(
+            DiabolicalPoint({**base_values, plane[0]: float(p)}, complex(lam), tuple(branches), tuple(krein), signature)
+        )
 
     for cr in diagram.crossings:
         if cr.kind == "crossing":
@@ -555,7 +582,7 @@ def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -
                 k = 0 if abs(br.p[0] - edge) <= abs(br.p[-1] - edge) else -1
                 ends.append((i, complex(br.eigenvalue[k]), br.krein[k]))
         for x, (i, li, ki) in enumerate(ends):
-            for j, lj, kj in ends[x + 1:]:
+            for j, lj, kj in ends[x + 1 :]:
                 if abs(li - lj) <= ftol:
                     signature = None if ki is None or kj is None else ("definite" if ki == kj else "mixed")
                     add(edge, (li + lj) / 2, (i, j), (ki, kj), signature)
@@ -579,8 +606,11 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
         dp._add_note(f"{y} does not move the two eigenvalues at first order: no curve to follow")
         return []
     L0, L1 = family.matrix(dp.eigenvalue, dp.params), family.dlam(dp.eigenvalue, dp.params)
-    lam_scale = max(float(np.abs(L0).sum(axis=0).max()) / max(float(np.abs(L1).sum(axis=0).max()), 1e-300), 1e-300) \
-        if not sp.issparse(L0) else 1.0
+    lam_scale = (
+        max(float(np.abs(L0).sum(axis=0).max()) / max(float(np.abs(L1).sum(axis=0).max()), 1e-300), 1e-300)
+        if not sp.issparse(L0)
+        else 1.0
+    )
     h = float(np.abs(shift).max()) / size_y if np.abs(shift).max() > 0 else 1e-2 * lam_scale / size_y
     lines = [(0, y0), (1, y0 + h), (-1, y0 - h), (1, y0 + h / 2), (-1, y0 - h / 2)]
     tol = 1e-7 * (abs(y0) + h + abs(dp.params[x]) + h)
@@ -618,7 +648,9 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
             if not ep.success:
                 if probe:
                     continue
-                failures.append(f"Newton from the predicted real EP at {y} = {line:.6g}, {x} = {pred[x]:.6g}: {ep.message}")
+                failures.append(
+                    f"Newton from the predicted real EP at {y} = {line:.6g}, {x} = {pred[x]:.6g}: {ep.message}"
+                )
                 failed_at.append((line, pred[x]))
                 continue
             if side == 0:
@@ -630,7 +662,14 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
                 continue  # on a curve followed already
             folds: list = []
             points, ts, status, message = _follow(
-                family, ep, lambda t: {**offsets, y: t}, {y: 1.0}, (line, y0), curve_settings, gap_stop=gap_stop, folds=folds
+                family,
+                ep,
+                lambda t: {**offsets, y: t},
+                {y: 1.0},
+                (line, y0),
+                curve_settings,
+                gap_stop=gap_stop,
+                folds=folds,
             )
             if len(points):
                 traced.append((np.array([q.params[x] for q in points]), np.array([q.params[y] for q in points])))
@@ -643,8 +682,9 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
                 if ep_turn.success and new(ep_turn):
                     out.append(ep_turn)
             elif len(ts) and abs(ts[-1] - y0) <= 1e-12 * max(1.0, abs(y0)) + 1e-9 * h:
-                ep_line = locate_ep(family, {x: points[-1].params[x], "lambda": points[-1].eigenvalue.real}, (x,),
-                                    {**offsets, y: y0})
+                ep_line = locate_ep(
+                    family, {x: points[-1].params[x], "lambda": points[-1].eigenvalue.real}, (x,), {**offsets, y: y0}
+                )
                 if ep_line.success:
                     ep_line.found_by = "newton"
                     if new(ep_line):
@@ -653,51 +693,69 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
                     failures.append(f"the curve through {y} = {line:.6g} reaches {y} = {y0:.6g} but Newton fails there")
                     failed_at.append((None, None))
             else:
-                failures.append(f"the curve through {y} = {line:.6g}, {x} = {ep.params[x]:.6g} was lost ({status}: {message})")
+                failures.append(
+                    f"the curve through {y} = {line:.6g}, {x} = {ep.params[x]:.6g} was lost ({status}: {message})"
+                )
                 failed_at.append((None, None))
     for ep in out:
         ep.parent = dp
     dp.eps = sorted(out, key=lambda e: (e.params[y], e.params[x]))
     if dp.eps:
         kinds = ", ".join(
-            f"{x} = {e.params[x]:.8g}, {y} = {e.params[y]:.8g} ({'turning point' if e.found_by == 'fold' else 'on the base line'})"
+            f"{x} = {e.params[x]:.8g}, {y} = {e.params[y]:.8g} "
+            f"({'turning point' if e.found_by == 'fold' else 'on the base line'})"
             for e in dp.eps
         )
         dp._add_note(f"returned: the real EPs where each curve crosses {y} = {y0:g} or turns back in {y}: {kinds}")
     if persisting:
         end, lam_end = persisting[0]
         split = shift - np.trace(shift) / 2 * np.eye(2)
-        how = (f" (at first order it only shifts the double eigenvalue, by {np.real(np.trace(shift)) / 2:.6g}, and "
-               "leaves it double)" if np.abs(split).max() <= 1e-10 * max(np.abs(shift).max(), 1e-300) else "")
+        how = (
+            f" (at first order it only shifts the double eigenvalue, by {np.real(np.trace(shift)) / 2:.6g}, and "
+            "leaves it double)"
+            if np.abs(split).max() <= 1e-10 * max(np.abs(shift).max(), 1e-300)
+            else ""
+        )
         located = _locate_dp(family, {**end}, lam_end, plane)
         if located is None:
-            dp._add_note(f"the real-EP curves run into a DP of the perturbed family near {x} = {end[x]:.6g}, {y} = "
-                         f"{end[y]:.6g}: the fixed perturbation does not split this DP{how}, its curves meet there "
-                         "(a DP, not an EP)")
+            dp._add_note(
+                f"the real-EP curves run into a DP of the perturbed family near {x} = {end[x]:.6g}, {y} = "
+                f"{end[y]:.6g}: the fixed perturbation does not split this DP{how}, its curves meet there "
+                "(a DP, not an EP)"
+            )
             if not dp.eps and not failures:
                 dp.status = "no_ep_predicted"
         else:
             where, lam_dp, _ = located
             dp.perturbed_dp = {x: where[x], y: where[y], "lambda": lam_dp}
-            text = (f"the real-EP curves run into a DP of the perturbed family at {x} = {where[x]:.10g}, {y} = "
-                    f"{where[y]:.6g}, lambda = {lam_dp:.10g}: the fixed perturbation does not split this DP{how}, "
-                    "its curves cross there (a DP, not an EP)")
+            text = (
+                f"the real-EP curves run into a DP of the perturbed family at {x} = {where[x]:.10g}, {y} = "
+                f"{where[y]:.6g}, lambda = {lam_dp:.10g}: the fixed perturbation does not split this DP{how}, "
+                "its curves cross there (a DP, not an EP)"
+            )
             if abs(where[y] - y0) <= 1e-9 * (abs(y0) + h):
                 # the curves cross the base line at the perturbed DP itself: a Newton from a prediction on the base
                 # line as close to it as first order can tell (dx) started at a DP, where no EP is to be found
                 dx = h * size_y / size_x if size_x > 0 else h
-                keep = [i for i, (line, px) in enumerate(failed_at)
-                        if not (line is not None and line == y0 and abs(px - where[x]) <= dx)]
+                keep = [
+                    i
+                    for i, (line, px) in enumerate(failed_at)
+                    if not (line is not None and line == y0 and abs(px - where[x]) <= dx)
+                ]
                 failures[:] = [failures[i] for i in keep]
                 text += f", on the base line {y} = {y0:g}"
                 if not dp.eps and not failures:
                     dp.status = "no_ep_predicted"
-                    text += (f": no curve crosses {y} = {y0:g} near this DP elsewhere or turns back in {y}, so no real "
-                             "EP unfolds from it")
+                    text += (
+                        f": no curve crosses {y} = {y0:g} near this DP elsewhere or turns back in {y}, so no real "
+                        "EP unfolds from it"
+                    )
             elif not dp.eps and not failures:
                 dp.status = "not_found"
-                text += (f", off the base line {y} = {y0:g}: the curves through it cross {y} = {y0:g} on its other "
-                         "side, but no real EP was found there")
+                text += (
+                    f", off the base line {y} = {y0:g}: the curves through it cross {y} = {y0:g} on its other "
+                    "side, but no real EP was found there"
+                )
             dp._add_note(text)
     if not dp.predictions:
         dp.status = "no_ep_predicted"

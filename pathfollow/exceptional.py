@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -91,12 +92,17 @@ class ExceptionalPoint(Result):
 
     def eigenvalues_near(self, values: Mapping[str, float]) -> np.ndarray:
         """The two eigenvalues ``lam_EP +- sqrt(sum_k gamma_k dp_k)`` predicted at ``values``."""
-        root = np.sqrt(complex(sum(g * (float(values[k]) - self.params[k]) for k, g in self.splitting.items() if k in values)))
+        root = np.sqrt(
+            complex(sum(g * (float(values[k]) - self.params[k]) for k, g in self.splitting.items() if k in values))
+        )
         return np.array([self.eigenvalue + root, self.eigenvalue - root])
 
     def __repr__(self) -> str:
         coords = ", ".join(f"{k}={self.params[k]:.10g}" for k in self.free)
-        return f"ExceptionalPoint({coords}, lambda={self.eigenvalue:.10g}, status={self.status!r}, residual={self.residual:.1e})"
+        return (
+            f"ExceptionalPoint({coords}, lambda={self.eigenvalue:.10g}, status={self.status!r}, "
+            f"residual={self.residual:.1e})"
+        )
 
 
 def _start_vectors(L, L1, real: bool):
@@ -163,11 +169,21 @@ def _finish(system: JordanSystem, x, values, free, c, iterations, history, statu
         splitting = {k: complex(-np.vdot(w, fam.dparam(k, lam, values) @ u) / denominator) for k in fam.params}
     if status == "converged" and not defective:
         status = "not_defective"
-        message = (
-            f"converged to a double eigenvalue with two eigenvectors (geometric gap {gap:.1e}): a DP, not an EP"
-        )
+        message = f"converged to a double eigenvalue with two eigenvectors (geometric gap {gap:.1e}): a DP, not an EP"
     return ExceptionalPoint(
-        dict(values), lam, u, v, w, residual, iterations, defective, gap, splitting, tuple(free), status, message,
+        dict(values),
+        lam,
+        u,
+        v,
+        w,
+        residual,
+        iterations,
+        defective,
+        gap,
+        splitting,
+        tuple(free),
+        status,
+        message,
         history,
     )
 
@@ -233,7 +249,9 @@ def locate_ep(
     free = tuple(free)
     fixed = dict(fixed or {})
     if len(free) not in (1, 2) or len(set(free)) != len(free):
-        raise InvalidInputError(f"free must name one (an EP on a parameter line) or two (a complex EP) parameters, got {free!r}")
+        raise InvalidInputError(
+            f"free must name one (an EP on a parameter line) or two (a complex EP) parameters, got {free!r}"
+        )
     unknown = [k for k in free if k not in family.params]
     if unknown:
         raise InvalidInputError(f"unknown free parameter(s) {unknown}; this family has {list(family.params)}")

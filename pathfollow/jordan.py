@@ -12,7 +12,7 @@ same blocks from the family's derivative matrices.
 from __future__ import annotations
 
 import weakref
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import casadi as ca
 import numpy as np
@@ -115,8 +115,13 @@ class JordanSystem:
         lam = self.unpack(x)[2]
         return _norm(self.family.matrix(lam, values)), _norm(self.family.dlam(lam, values))
 
-    def relative_residual(self, x: np.ndarray, values: Mapping[str, float], R: np.ndarray | None = None,
-                          norms: tuple[float, float] | None = None) -> float:
+    def relative_residual(
+        self,
+        x: np.ndarray,
+        values: Mapping[str, float],
+        R: np.ndarray | None = None,
+        norms: tuple[float, float] | None = None,
+    ) -> float:
         """``max(|L u| / (|L| |u|), |L v + L_lam u| / (|L| |v| + |L_lam| |u|))`` in 1-norms; from the residual
         ``R`` of :meth:`evaluate` and the ``norms`` of :meth:`norms` when given (no matrix evaluated)."""
         u, v, lam = self.unpack(x)
@@ -179,8 +184,14 @@ def _casadi_function(family, real: bool) -> ca.Function | None:
         Lv = apply(lambda j: (1, j), vr, vi)
         L1u = apply(lambda j: (j, max(j - 1, 0)), ur, ui)
         R = ca.vertcat(  # (Re r, Im r), as in the assembled system
-            Lu[0], Lv[0] + L1u[0], ca.dot(cr, ur) + ca.dot(ci, ui) - 1, ca.dot(cr, vr) + ca.dot(ci, vi),
-            Lu[1], Lv[1] + L1u[1], ca.dot(cr, ui) - ca.dot(ci, ur), ca.dot(cr, vi) - ca.dot(ci, vr),
+            Lu[0],
+            Lv[0] + L1u[0],
+            ca.dot(cr, ur) + ca.dot(ci, ui) - 1,
+            ca.dot(cr, vr) + ca.dot(ci, vi),
+            Lu[1],
+            Lv[1] + L1u[1],
+            ca.dot(cr, ui) - ca.dot(ci, ur),
+            ca.dot(cr, vi) - ca.dot(ci, vr),
         )
     outputs = [R, ca.jacobian(R, x), ca.jacobian(R, P)]
     return ca.Function("jordan", [x, P, c], [ca.horzcat(*outputs)] if n < _SPARSE else outputs)

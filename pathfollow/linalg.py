@@ -11,8 +11,16 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 __all__ = [
-    "Factorization", "BorderedFactorization", "factor_bordered", "bordered", "null_vector", "least_squares",
-    "StructuredJacobian", "LowRankUpdate", "KeptFactorization", "KrylovSolve",
+    "Factorization",
+    "BorderedFactorization",
+    "factor_bordered",
+    "bordered",
+    "null_vector",
+    "least_squares",
+    "StructuredJacobian",
+    "LowRankUpdate",
+    "KeptFactorization",
+    "KrylovSolve",
 ]
 
 
@@ -98,7 +106,8 @@ class Factorization:
             trans = "T" if transpose else "N"
             if np.iscomplexobj(b) and not np.iscomplexobj(self._lu.U.data):  # (a real LU, a complex b)
                 return self._lu.solve(np.ascontiguousarray(b.real), trans=trans) + 1j * self._lu.solve(
-                    np.ascontiguousarray(b.imag), trans=trans)
+                    np.ascontiguousarray(b.imag), trans=trans
+                )
             return self._lu.solve(b, trans=trans)
         with np.errstate(all="ignore"):
             return sla.lu_solve(self._lu, b, trans=1 if transpose else 0, check_finite=False)
@@ -112,8 +121,10 @@ class Factorization:
             self.shape, matvec=self.solve, rmatvec=lambda y: self.solve(y, transpose=True), dtype=float
         )
         norm_a = spla.norm(A, 1) if self.sparse else np.linalg.norm(A, 1)
-        norm_inv = spla.onenormest(inverse) if n > 4 else np.linalg.norm(
-            np.column_stack([self.solve(e) for e in np.eye(n)]), 1
+        norm_inv = (
+            spla.onenormest(inverse)
+            if n > 4
+            else np.linalg.norm(np.column_stack([self.solve(e) for e in np.eye(n)]), 1)
         )
         return float(1.0 / (norm_a * norm_inv)) if norm_a * norm_inv > 0 else 0.0
 
@@ -227,8 +238,18 @@ class LowRankUpdate:
 
     chord = False  # (a new Jacobian costs no factorisation: Newton reuses none)
 
-    def __init__(self, B_solve, B_sign, B_logabsdet: float, W: np.ndarray, Z: np.ndarray, K_apply, norm_K: float,
-                 assemble, counter: KeptFactorization | None = None) -> None:
+    def __init__(
+        self,
+        B_solve,
+        B_sign,
+        B_logabsdet: float,
+        W: np.ndarray,
+        Z: np.ndarray,
+        K_apply,
+        norm_K: float,
+        assemble,
+        counter: KeptFactorization | None = None,
+    ) -> None:
         self.B_solve, self.K_apply, self.norm_K, self.assemble = B_solve, K_apply, norm_K, assemble
         self.counter = counter
         self.Z = Z
@@ -302,8 +323,9 @@ class KrylovSolve:
 
     chord = False  # (Newton reuses no factorisation: the kept one serves every iteration)
 
-    def __init__(self, K_apply, norm_K: float, assemble, kept: KeptFactorization, refresh: int = 12,
-                 max_iter: int = 30) -> None:
+    def __init__(
+        self, K_apply, norm_K: float, assemble, kept: KeptFactorization, refresh: int = 12, max_iter: int = 30
+    ) -> None:
         self.K_apply, self.norm_K, self.assemble, self.kept = K_apply, norm_K, assemble, kept
         self.refresh, self.max_iter = refresh, max_iter
         self._own: Factorization | None = None

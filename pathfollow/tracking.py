@@ -21,7 +21,8 @@ An interval where stepping in the parameter is not safe is handed to
 exceptional points by its documented convention and records them: where the eigenvalue
 reaches or leaves the real axis of a real family, the imaginary axis of a gyroscopic one, or
 either axis of a family with complex coefficients (PT-symmetric ones among them): only an EP on
-the path can do that; where two branches land on one eigenpair; and where halving reaches its floor. Branches from a multiple starting eigenvalue leave it along the
+the path can do that; where two branches land on one eigenpair; and where halving reaches its floor. Branches from a
+multiple starting eigenvalue leave it along the
 eigenvectors and slopes of its degenerate perturbation problem (the first interval goes to
 arclength continuation only where that problem does not separate them).
 """
@@ -31,21 +32,26 @@ from __future__ import annotations
 import cmath
 import logging
 import warnings
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
 import scipy.linalg.lapack as lapack
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 from threadpoolctl import ThreadpoolController, threadpool_limits
 from tqdm.auto import tqdm
 
-from scipy.optimize import linear_sum_assignment
-
 from .eigenbranch import (
-    EigenBranch, _clusters, _continuous_phase, degenerate_slopes, follow_eigenvalue, rounding_scale,
+    EigenBranch,
+    _clusters,
+    _continuous_phase,
+    degenerate_slopes,
+    follow_eigenvalue,
+    rounding_scale,
 )
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily, _polynomial
@@ -71,8 +77,9 @@ class _Band:
         inv = np.argsort(perm)
         offset = inv[coo.row] - inv[coo.col]
         # None: the given order, when it is as narrow (an FE mesh numbered along the shaft): solves without gathers
-        self.perm, self.inv = (None, None) if np.abs(coo.row - coo.col).max(initial=0) <= np.abs(offset).max(
-            initial=0) else (perm, inv)
+        self.perm, self.inv = (
+            (None, None) if np.abs(coo.row - coo.col).max(initial=0) <= np.abs(offset).max(initial=0) else (perm, inv)
+        )
         offset = offset if self.perm is not None else coo.row - coo.col
         self.kl, self.ku = max(int(offset.max()), 0), max(int(-offset.min()), 0)
         self.rows = 2 * self.kl + self.ku + 1  # LAPACK band storage, with room for the fill of pivoting
@@ -132,8 +139,11 @@ class _At:
         self.mats = family.matrices(values)
         self.n, self.d = family.n, family.degree
         # complex, for products with complex vectors without casting each time
-        self.stack = _stack([sp.csr_matrix(A) for A in self.mats]) if family.sparse else np.vstack(
-            [A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
+        self.stack = (
+            _stack([sp.csr_matrix(A) for A in self.mats])
+            if family.sparse
+            else np.vstack([A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
+        )
         self.entries = band.entries(self.mats) if band is not None else None
         self.band = band if self.entries is not None else None  # else a general sparse LU here
 
@@ -214,8 +224,12 @@ class _Workspace:
     def arrays(self, capacity: int, d1: int, n: int) -> tuple[np.ndarray, ...]:
         """``(V, Vc, AV, G)``: the rows of the basis, their conjugates, ``A_j V`` and the projections."""
         if self._arrays is None or self._arrays[2].shape != (capacity, d1, n):
-            self._arrays = (np.empty((capacity, n), dtype=complex), np.empty((capacity, n), dtype=complex),
-                            np.empty((capacity, d1, n), dtype=complex), np.empty((d1, capacity, capacity), dtype=complex))
+            self._arrays = (
+                np.empty((capacity, n), dtype=complex),
+                np.empty((capacity, n), dtype=complex),
+                np.empty((capacity, d1, n), dtype=complex),
+                np.empty((d1, capacity, capacity), dtype=complex),
+            )
         return self._arrays
 
 
@@ -256,8 +270,16 @@ class _Space:
         return weights.ravel() @ self.AV[:m].reshape(m * (self.at.d + 1), self.at.n)
 
 
-def _refine(at: _At, lam_pred: complex, u_pred: np.ndarray, solve, tol: float, mac_min: float, max_rounds: int = 10,
-            workspace: _Workspace | None = None):
+def _refine(
+    at: _At,
+    lam_pred: complex,
+    u_pred: np.ndarray,
+    solve,
+    tol: float,
+    mac_min: float,
+    max_rounds: int = 10,
+    workspace: _Workspace | None = None,
+):
     """Nonlinear Arnoldi from the unit ``u_pred``: the eigenpair nearest the prediction ``(lam_pred, u_pred)``.
 
     Each round projects the polynomial eigenproblem onto the space, takes the Ritz pair
@@ -350,8 +372,12 @@ class _Branch:
         if len(ps) == 2:
             u = _combination(secant, us)
             return complex(secant @ lams), u / np.linalg.norm(u), 0.0
-        w = np.array([(p - ps[j]) * (p - ps[k]) / ((ps[i] - ps[j]) * (ps[i] - ps[k]))
-                      for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))])
+        w = np.array(
+            [
+                (p - ps[j]) * (p - ps[k]) / ((ps[i] - ps[j]) * (ps[i] - ps[k]))
+                for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+            ]
+        )
         u = _combination(w, us)
         error = u - _combination(secant, us)
         size = np.linalg.norm(u)
@@ -466,7 +492,9 @@ def track_branches(
                 continue
             lam, u, solves = got
             if any(np.logical_and(symmetric, np.not_equal(_on_axes(lam), _on_axes(lam_last)))):
-                return False  # an EP on the path (a symmetry axis reached or left): arclength passes it by its convention
+                return (
+                    False  # an EP on the path (a symmetry axis reached or left): arclength passes it by its convention
+                )
             if solves > renew_after:  # slow convergence: a shift nearer the branch for the next values
                 br.solve = None
             br.accept(q, lam, u, output=q == p_to)
@@ -481,11 +509,24 @@ def track_branches(
         ends it (a branch is never left on an EP, where stepping cannot start)."""
         p_from, targets = br.p[-1], [p_eval[k]]
         while True:
-            arc = follow_eigenvalue(family, param, (p_from, targets[-1]), br.lam[-1], br.u[-1], values,
-                                    p_eval=[p_from, *targets], max_angle=max_angle, label=br_label(i), **changes)
+            arc = follow_eigenvalue(
+                family,
+                param,
+                (p_from, targets[-1]),
+                br.lam[-1],
+                br.u[-1],
+                values,
+                p_eval=[p_from, *targets],
+                max_angle=max_angle,
+                label=br_label(i),
+                **changes,
+            )
             tiny = 1e-12 * max(1.0, abs(targets[-1]))
-            if arc.status != "completed" or k + len(targets) >= len(p_eval) or not any(
-                    abs(ep.p - targets[-1]) <= tiny for ep in arc.exceptional_points):
+            if (
+                arc.status != "completed"
+                or k + len(targets) >= len(p_eval)
+                or not any(abs(ep.p - targets[-1]) <= tiny for ep in arc.exceptional_points)
+            ):
                 break
             targets.append(p_eval[k + len(targets)])
         if arc.status != "completed":
@@ -501,7 +542,9 @@ def track_branches(
     def br_label(i: int) -> str:
         return labels[i] if labels is not None else f"branch {i}"
 
-    for k in tqdm(range(1, len(p_eval)), desc="tracking", disable=None if progress is None else not progress, leave=False):
+    for k in tqdm(
+        range(1, len(p_eval)), desc="tracking", disable=None if progress is None else not progress, leave=False
+    ):
         p_to = p_eval[k]
         lo, hi = sorted((p_eval[k - 1], p_to))
         for p in [p for p in at_cache if not lo <= p <= hi]:  # (the coefficients at a value: some 16 MB at 20,000 DOF)
@@ -632,8 +675,15 @@ class EigenpairCorrector:
         jump to another branch: the call returns None.
     """
 
-    def __init__(self, family, param: str, values: Mapping[str, float], samples: Sequence[float] = (),
-                 max_angle: float = 0.2, cache: int = 8) -> None:
+    def __init__(
+        self,
+        family,
+        param: str,
+        values: Mapping[str, float],
+        samples: Sequence[float] = (),
+        max_angle: float = 0.2,
+        cache: int = 8,
+    ) -> None:
         if not isinstance(family, PolynomialFamily):
             raise InvalidInputError("EigenpairCorrector needs a polynomial family")
         self.family, self.param, self.cache = family, param, int(cache)

@@ -44,8 +44,8 @@ from __future__ import annotations
 import functools
 import math
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -53,9 +53,23 @@ import scipy.sparse as sp
 import pathfollow as pf
 
 __all__ = [
-    "Material", "STEEL", "ShaftElement", "Disk", "Bearing", "Rotor", "rotor", "uniform_shaft", "rpm",
-    "textbook_rotor", "friswell_5_9_1", "friswell_5_9_2", "friswell_5_9_3", "friswell_5_9_4", "friswell_5_9_5",
-    "scale_rotor", "DOF",
+    "Material",
+    "STEEL",
+    "ShaftElement",
+    "Disk",
+    "Bearing",
+    "Rotor",
+    "rotor",
+    "uniform_shaft",
+    "rpm",
+    "textbook_rotor",
+    "friswell_5_9_1",
+    "friswell_5_9_2",
+    "friswell_5_9_3",
+    "friswell_5_9_4",
+    "friswell_5_9_5",
+    "scale_rotor",
+    "DOF",
 ]
 
 DOF = ("x", "y", "alpha", "beta")
@@ -70,7 +84,8 @@ def rpm(speed: float) -> float:
 def _number(value, what: str, low: float | None = None, strict: bool = False) -> float:
     """``value`` as a finite float (``> low`` if ``strict``, ``>= low`` otherwise), else InvalidInputError."""
     if isinstance(value, (bool, str, bytes, complex, np.complexfloating)) or not isinstance(
-            value, (numbers.Real, np.generic)):
+        value, (numbers.Real, np.generic)
+    ):
         raise pf.InvalidInputError(f"{what} must be a real number, got {value!r:.60}")
     out = float(value)
     if not math.isfinite(out):
@@ -125,7 +140,8 @@ class ShaftElement:
 
     ``shear``: the shear coefficient ``kappa``, or "cowper" (default; ``6 (1 + nu) (1 + m^2)^2 /
     ((7 + 6 nu)(1 + m^2)^2 + (20 + 12 nu) m^2)``, ``m = id / od``, Cowper 1966; for a solid section
-    ``6 (1 + nu) / (7 + 6 nu)``), or None: no shear deformation (Euler-Bernoulli). ``rotary_inertia``, ``gyroscopic``: include the
+    ``6 (1 + nu) / (7 + 6 nu)``), or None: no shear deformation (Euler-Bernoulli). ``rotary_inertia``, ``gyroscopic``:
+    include the
     section's rotary inertia and the gyroscopic matrix.
     """
 
@@ -142,14 +158,17 @@ class ShaftElement:
         object.__setattr__(self, "od", _number(self.od, "ShaftElement outer diameter od (m)", 0.0, strict=True))
         object.__setattr__(self, "id", _number(self.id, "ShaftElement inner diameter id (m)", 0.0))
         if self.id >= self.od:
-            raise pf.InvalidInputError(f"ShaftElement inner diameter id = {self.id:g} m must be smaller than its "
-                                       f"outer diameter od = {self.od:g} m")
+            raise pf.InvalidInputError(
+                f"ShaftElement inner diameter id = {self.id:g} m must be smaller than its "
+                f"outer diameter od = {self.od:g} m"
+            )
         if not isinstance(self.material, Material):
             raise pf.InvalidInputError(f"ShaftElement material must be a fe_rotor.Material, got {self.material!r:.60}")
         if isinstance(self.shear, str):
             if self.shear != "cowper":
-                raise pf.InvalidInputError(f"ShaftElement shear must be a shear coefficient (a number), 'cowper' "
-                                           f"or None, got {self.shear!r}")
+                raise pf.InvalidInputError(
+                    f"ShaftElement shear must be a shear coefficient (a number), 'cowper' or None, got {self.shear!r}"
+                )
         elif self.shear is not None:
             object.__setattr__(self, "shear", _number(self.shear, "ShaftElement shear coefficient", 0.0, strict=True))
 
@@ -189,20 +208,37 @@ class ShaftElement:
         mass matrix, and the stiffness (the standard two-node Timoshenko element, e.g. Friswell et al. 2010, ch. 5)."""
         L, phi = self.L, self.phi
         E, rho, I, A = self.material.E, self.material.rho, self.inertia, self.area
-        K = E * I / ((1 + phi) * L**3) * np.array([
-            [12, 6 * L, -12, 6 * L],
-            [6 * L, (4 + phi) * L**2, -6 * L, (2 - phi) * L**2],
-            [-12, -6 * L, 12, -6 * L],
-            [6 * L, (2 - phi) * L**2, -6 * L, (4 + phi) * L**2]])
+        K = (
+            E
+            * I
+            / ((1 + phi) * L**3)
+            * np.array(
+                [
+                    [12, 6 * L, -12, 6 * L],
+                    [6 * L, (4 + phi) * L**2, -6 * L, (2 - phi) * L**2],
+                    [-12, -6 * L, 12, -6 * L],
+                    [6 * L, (2 - phi) * L**2, -6 * L, (4 + phi) * L**2],
+                ]
+            )
+        )
         m1, m3 = 312 + 588 * phi + 280 * phi**2, 108 + 252 * phi + 140 * phi**2
         m2, m4 = (44 + 77 * phi + 35 * phi**2) * L, (26 + 63 * phi + 35 * phi**2) * L
         m5, m6 = (8 + 14 * phi + 7 * phi**2) * L**2, -(6 + 14 * phi + 7 * phi**2) * L**2
-        Mt = rho * A * L / (840 * (1 + phi) ** 2) * np.array([
-            [m1, m2, m3, -m4], [m2, m5, m4, m6], [m3, m4, m1, -m2], [-m4, m6, -m2, m5]])
+        Mt = (
+            rho
+            * A
+            * L
+            / (840 * (1 + phi) ** 2)
+            * np.array([[m1, m2, m3, -m4], [m2, m5, m4, m6], [m3, m4, m1, -m2], [-m4, m6, -m2, m5]])
+        )
         r1, r2 = 36.0, (3 - 15 * phi) * L
         r3, r4 = (4 + 5 * phi + 10 * phi**2) * L**2, (-1 - 5 * phi + 5 * phi**2) * L**2
-        R = rho * I / (30 * L * (1 + phi) ** 2) * np.array([
-            [r1, r2, -r1, r2], [r2, r3, -r2, r4], [-r1, -r2, r1, -r2], [r2, r4, -r2, r3]])
+        R = (
+            rho
+            * I
+            / (30 * L * (1 + phi) ** 2)
+            * np.array([[r1, r2, -r1, r2], [r2, r3, -r2, r4], [-r1, -r2, r1, -r2], [r2, r4, -r2, r3]])
+        )
         return Mt, R, K
 
     def matrices(self):
@@ -244,7 +280,7 @@ class Disk:
         object.__setattr__(self, "Id", _number(self.Id, "Disk diametral inertia Id (kg m^2)", 0.0))
 
     @classmethod
-    def from_geometry(cls, node: int, od: float, id: float, width: float, rho: float = STEEL.rho) -> "Disk":
+    def from_geometry(cls, node: int, od: float, id: float, width: float, rho: float = STEEL.rho) -> Disk:
         """A uniform annular disk of outer and inner diameters ``od``, ``id`` and thickness ``width`` (m),
         density ``rho`` (kg/m^3, steel by default): ``m = rho pi width (od^2 - id^2) / 4``,
         ``Ip = m (od^2 + id^2) / 8``, ``Id = Ip / 2 + m width^2 / 12``."""
@@ -253,8 +289,9 @@ class Disk:
         width = _number(width, "Disk thickness width (m)", 0.0, strict=True)
         rho = _number(rho, "Disk density rho (kg/m^3)", 0.0, strict=True)
         if id >= od:
-            raise pf.InvalidInputError(f"Disk inner diameter id = {id:g} m must be smaller than its outer diameter "
-                                       f"od = {od:g} m")
+            raise pf.InvalidInputError(
+                f"Disk inner diameter id = {id:g} m must be smaller than its outer diameter od = {od:g} m"
+            )
         m = rho * math.pi * width * (od**2 - id**2) / 4
         Ip = m * (od**2 + id**2) / 8
         return cls(node, m, Ip, Ip / 2 + m * width**2 / 12)
@@ -314,8 +351,9 @@ class _Triplets:
     def csr(self, n: int) -> sp.csr_matrix:
         if not self.rows:
             return sp.csr_matrix((n, n))
-        A = sp.coo_matrix((np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
-                          shape=(n, n)).tocsr()  # duplicates summed
+        A = sp.coo_matrix(
+            (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))), shape=(n, n)
+        ).tocsr()  # duplicates summed
         A.eliminate_zeros()  # (e.g. the x-beta couplings of equal neighbours cancel at their common node)
         return A
 
@@ -399,8 +437,10 @@ class Rotor:
             M, C0, Ci, G = self.M, self.C, self.C_internal, self.G
             K0, Kyy, Kx, Kc = self.K, self.K_yy, self.K_cross, self.K_c
         else:
-            M, C0, Ci, G, K0, Kyy, Kx, Kc = (A.toarray() for A in (
-                self.M, self.C, self.C_internal, self.G, self.K, self.K_yy, self.K_cross, self.K_c))
+            M, C0, Ci, G, K0, Kyy, Kx, Kc = (
+                A.toarray()
+                for A in (self.M, self.C, self.C_internal, self.G, self.K, self.K_yy, self.K_cross, self.K_c)
+            )
 
         def damping_matrix(Omega=0.0, damping=1.0):
             return damping * C0 + Ci + Omega * G
@@ -411,15 +451,19 @@ class Rotor:
         return pf.QuadraticFamily(M, damping_matrix, stiffness_matrix, defaults=defaults)
 
 
-def rotor(shaft_elements: Sequence[ShaftElement], disks: Sequence[Disk] = (),
-          bearings: Sequence[Bearing] = ()) -> Rotor:
+def rotor(
+    shaft_elements: Sequence[ShaftElement], disks: Sequence[Disk] = (), bearings: Sequence[Bearing] = ()
+) -> Rotor:
     """Assemble a rotor: shaft element ``i`` joins nodes ``i`` and ``i + 1`` (nodes ``0 .. len(shaft_elements)``);
     disks and bearings sit at nodes. Several disks or bearings may share a node (they add)."""
     shaft_elements, disks, bearings = tuple(shaft_elements), tuple(disks), tuple(bearings)
     if not shaft_elements:
         raise pf.InvalidInputError("a rotor needs at least one shaft element")
-    for what, items, kind in (("shaft_elements", shaft_elements, ShaftElement), ("disks", disks, Disk),
-                              ("bearings", bearings, Bearing)):
+    for what, items, kind in (
+        ("shaft_elements", shaft_elements, ShaftElement),
+        ("disks", disks, Disk),
+        ("bearings", bearings, Bearing),
+    ):
         for i, item in enumerate(items):
             if not isinstance(item, kind):
                 raise pf.InvalidInputError(f"{what}[{i}] must be a fe_rotor.{kind.__name__}, got {item!r:.60}")
@@ -428,8 +472,10 @@ def rotor(shaft_elements: Sequence[ShaftElement], disks: Sequence[Disk] = (),
     for what, at_nodes in placed:
         for i, item in enumerate(at_nodes):
             if item.node >= n_nodes:
-                raise pf.InvalidInputError(f"{what} {i} is at node {item.node}, but the shaft's nodes are "
-                                           f"0..{n_nodes - 1} ({len(shaft_elements)} elements)")
+                raise pf.InvalidInputError(
+                    f"{what} {i} is at node {item.node}, but the shaft's nodes are "
+                    f"0..{n_nodes - 1} ({len(shaft_elements)} elements)"
+                )
     n = 4 * n_nodes
     M, K, Kyy, Kx, C, Ci, G, Kc = (_Triplets() for _ in range(8))
     for i, e in enumerate(shaft_elements):
@@ -450,12 +496,25 @@ def rotor(shaft_elements: Sequence[ShaftElement], disks: Sequence[Disk] = (),
         Kx.add(4 * b.node, (np.array([0, 1]), np.array([1, 0]), np.array([1.0, -1.0])))
         C.add(4 * b.node, _pattern(b.damping))
     positions = np.concatenate([[0.0], np.cumsum([e.L for e in shaft_elements])])
-    return Rotor(shaft_elements, disks, bearings, M.csr(n), K.csr(n), Kyy.csr(n), Kx.csr(n), C.csr(n),
-                 Ci.csr(n), G.csr(n), Kc.csr(n), positions)
+    return Rotor(
+        shaft_elements,
+        disks,
+        bearings,
+        M.csr(n),
+        K.csr(n),
+        Kyy.csr(n),
+        Kx.csr(n),
+        C.csr(n),
+        Ci.csr(n),
+        G.csr(n),
+        Kc.csr(n),
+        positions,
+    )
 
 
-def uniform_shaft(length: float, n_elements: int, od: float, id: float = 0.0, material: Material = STEEL,
-                  **options) -> list[ShaftElement]:
+def uniform_shaft(
+    length: float, n_elements: int, od: float, id: float = 0.0, material: Material = STEEL, **options
+) -> list[ShaftElement]:
     """``n_elements`` equal elements of a uniform shaft of ``length`` (m); ``options`` as :class:`ShaftElement`."""
     length = _number(length, "shaft length (m)", 0.0, strict=True)
     if isinstance(n_elements, bool) or not isinstance(n_elements, (numbers.Integral, np.integer)) or n_elements < 1:
@@ -464,21 +523,36 @@ def uniform_shaft(length: float, n_elements: int, od: float, id: float = 0.0, ma
 
 
 # ---------------------------------------------------------------------------------------------- textbook examples
-def textbook_rotor(kxx: float = 1e6, kyy: float | None = None, cxx: float = 0.0, cyy: float | None = None,
-                   kxy: float = 0.0, kyx: float = 0.0, n_elements: int = 6, material: Material = STEEL) -> Rotor:
+def textbook_rotor(
+    kxx: float = 1e6,
+    kyy: float | None = None,
+    cxx: float = 0.0,
+    cyy: float | None = None,
+    kxy: float = 0.0,
+    kyx: float = 0.0,
+    n_elements: int = 6,
+    material: Material = STEEL,
+) -> Rotor:
     """The rotor of Friswell et al. (2010), Example 5.9.1 and its variants 5.9.2-5.9.5: a 1.5 m steel shaft of
     50 mm diameter, disks 70 mm thick of diameters 280 mm and 350 mm (bore 50 mm) at 0.5 m and 1 m, and
     identical bearings at the two ends acting on the displacements only.
 
     ``n_elements`` Timoshenko elements (the textbook's mesh: 6; a multiple of 3 puts nodes at the disks)."""
-    if isinstance(n_elements, bool) or not isinstance(n_elements, (numbers.Integral, np.integer)) or \
-            n_elements < 3 or n_elements % 3:
-        raise pf.InvalidInputError(f"n_elements must be a positive multiple of 3 (nodes at the disks), "
-                                   f"got {n_elements!r}")
+    if (
+        isinstance(n_elements, bool)
+        or not isinstance(n_elements, (numbers.Integral, np.integer))
+        or n_elements < 3
+        or n_elements % 3
+    ):
+        raise pf.InvalidInputError(
+            f"n_elements must be a positive multiple of 3 (nodes at the disks), got {n_elements!r}"
+        )
     n = int(n_elements)
     shaft = uniform_shaft(1.5, n, 0.05, 0.0, material)
-    disks = [Disk.from_geometry(n // 3, 0.28, 0.05, 0.07, material.rho),
-             Disk.from_geometry(2 * n // 3, 0.35, 0.05, 0.07, material.rho)]
+    disks = [
+        Disk.from_geometry(n // 3, 0.28, 0.05, 0.07, material.rho),
+        Disk.from_geometry(2 * n // 3, 0.35, 0.05, 0.07, material.rho),
+    ]
     bearings = [Bearing(node, kxx, kyy, kxy, kyx, cxx, cyy) for node in (0, n)]
     return rotor(shaft, disks, bearings)
 

@@ -65,8 +65,17 @@ def test_lowest_branches_are_the_fine_dense_sweeps_tracks():
 def ep_search():
     fam = fe_rotor.scale_rotor(99).family()  # 400 DOF
     window = {"Omega": (950.0, 1150.0), "frequency": (200.0, 260.0)}
-    search = pf.find_eps(fam, ("Omega", "asym"), {"damping": 1.0}, window, base={"asym": 1.0, "damping": 0.0},
-                         verify=False, progress=False, n_modes=4, p_eval=np.linspace(950.0, 1150.0, 11))
+    search = pf.find_eps(
+        fam,
+        ("Omega", "asym"),
+        {"damping": 1.0},
+        window,
+        base={"asym": 1.0, "damping": 0.0},
+        verify=False,
+        progress=False,
+        n_modes=4,
+        p_eval=np.linspace(950.0, 1150.0, 11),
+    )
     return fam, search
 
 
@@ -92,8 +101,11 @@ def test_locate_ep_from_a_nearby_guess_on_the_sparse_family(ep_search):
     """Newton on the sparse Jordan-chain system (bordered LUs with threshold pivoting) returns the same EP."""
     fam, search = ep_search
     ep = search[0]
-    guess = {"Omega": ep.params["Omega"] + 2.0, "asym": ep.params["asym"] * (1 + 1e-3),
-             "lambda": ep.eigenvalue * (1 + 1e-4)}
+    guess = {
+        "Omega": ep.params["Omega"] + 2.0,
+        "asym": ep.params["asym"] * (1 + 1e-3),
+        "lambda": ep.eigenvalue * (1 + 1e-4),
+    }
     again = pf.locate_ep(fam, guess, ("Omega", "asym"), {"damping": 1.0})
     assert again.success and again.defective
     assert abs(again.params["Omega"] - ep.params["Omega"]) <= 1e-6 * ep.params["Omega"]
