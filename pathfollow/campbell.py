@@ -190,7 +190,13 @@ class CampbellDiagram(DiagramAnalysis):
         else:
             raise PathfollowError(f"branch {i} could not be evaluated at {self.param} = {p:.15g}")
         v, lam = system.unpack(X[:-1])
-        return lam, v / np.linalg.norm(v)
+        v = v / np.linalg.norm(v)
+        if abs(np.vdot(u, v)) < 0.5 * np.linalg.norm(u):  # never another branch's eigenpair in this one's name
+            raise PathfollowError(
+                f"branch {i} could not be evaluated at {self.param} = {p:.15g}: Newton from its "
+                "prediction converged to another eigenpair"
+            )
+        return lam, v
 
     @staticmethod
     def _bracket(br: EigenBranch, p: float) -> tuple[int, float]:

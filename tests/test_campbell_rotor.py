@@ -108,3 +108,17 @@ def test_a_window_keeps_the_eps_whose_partner_lies_outside_it():
     expected = sorted(ep.p for ep in full.exceptional_points if abs(ep.eigenvalue.imag) <= 1e-9)
     found = sorted(ep.p for ep in upper.exceptional_points)
     assert len(found) == len(expected) == 6 and np.allclose(found, expected, rtol=1e-12, atol=0)
+
+
+def test_a_branch_is_never_evaluated_on_another_eigenpair():
+    """Between its points a branch is evaluated by Newton from its interpolated eigenpair; where that lands on
+    another eigenpair (here: a branch given another branch's eigenvalues with its own eigenvectors), the
+    evaluation is an error, not another branch's value in this one's name."""
+    cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), fixed=rotor6.FIG1, p_eval=np.linspace(0, 1, 11))
+    i = 0  # (lam ~ -4.5i at Omega = 0.5) given the eigenvalues of the branch of lowest frequency (-7.5i)
+    j = min(range(len(cd.branches)), key=lambda k: cd.branches[k].eigenvalue[5].imag)
+    p = 0.55
+    assert abs(cd.eigenpair(i, p)[0] - cd.branches[i].eigenvalue[5]) < 0.5  # (the branch itself evaluates)
+    cd.branches[i].eigenvalue = cd.branches[j].eigenvalue.copy()
+    with pytest.raises(pf.PathfollowError, match="another eigenpair"):
+        cd.eigenpair(i, p)
