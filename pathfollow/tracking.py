@@ -576,8 +576,9 @@ def track_branches(
             at_p = {p: k for k, p in enumerate(br.p)}
             order = [at_p[p] for p in wanted]
             br.p, br.lam, br.u = ([seq[k] for k in order] for seq in (br.p, br.lam, br.u))
-        out.append(_assemble(family, param, values, br, br_label(i)))
+        out.append(_assemble(family, br, br_label(i)))
         br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
+    _krein_signs(family, param, values, out)
     return out
 
 
@@ -614,13 +615,24 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
     return out
 
 
-def _assemble(family, param: str, values: Mapping[str, float], br: _Branch, label: str) -> EigenBranch:
+def _assemble(family, br: _Branch, label: str) -> EigenBranch:
+    """The branch's result, its Krein signs still to be set (:func:`_krein_signs`)."""
     p = np.asarray(br.p, dtype=float)
     lam = np.asarray(br.lam, dtype=complex)
     vectors = np.array(br.u, dtype=complex).reshape(len(p), family.n)
     _continuous_phase(vectors)
-    krein = np.array([family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam, vectors)], dtype=object)
+    krein = np.full(len(p), None, dtype=object)
     return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)
+
+
+def _krein_signs(family, param: str, values: Mapping[str, float], branches: list[EigenBranch]) -> None:
+    """Every branch's Krein signs, value by value (the family evaluated once per value for all the branches;
+    branch by branch, a callable coefficient would run once per branch and value)."""
+    for q in dict.fromkeys(float(x) for b in branches for x in b.p):
+        at = {**values, param: q}
+        for b in branches:
+            for k in np.flatnonzero(b.p == q):
+                b.krein[k] = family.krein(complex(b.eigenvalue[k]), b.eigenvector[k], at)
 
 
 _CONTROLLER: list = []
