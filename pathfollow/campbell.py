@@ -591,7 +591,7 @@ def campbell(
     if n_modes is not None:
         if window is not None or k is not None or start is not None:
             raise InvalidInputError("n_modes chooses the branches: do not also give window, k or start")
-        window, k, shift = lowest_modes(family, values, n_modes, k_needed=method != "eig")
+        window, k, shift, modes = lowest_modes(family, values, n_modes, k_needed=method != "eig")
     if method == "eig":
         if start is not None or k is not None:
             raise InvalidInputError(
@@ -600,7 +600,7 @@ def campbell(
         branches = run(family, param, values, (a, b), p_eval, window, **options)
     else:
         if start is None:
-            lam, U = initial_eigenpairs(family, values, window, k, shift)
+            lam, U = modes if n_modes is not None else initial_eigenpairs(family, values, window, k, shift)
             lam, U = without_rigid_body_modes(family, values, lam, U)
             U = smooth_start(family, param, values, lam, U, 1e-7)
             start = [(complex(lam[i]), U[:, i]) for i in range(len(lam))]

@@ -30,9 +30,10 @@ all)."""
 
 
 def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bool):
-    """``(window, k, shift)`` selecting the ``n_modes`` lowest positive frequencies at ``values``: every
-    eigenvalue of a dense family, else the ones nearest a small negative shift (``K`` may be singular:
-    rigid-body modes), more of them until the ``n_modes``-th frequency and a gap above it are in."""
+    """``(window, k, shift, (lam, U))`` selecting the ``n_modes`` lowest positive frequencies at ``values``:
+    every eigenvalue of a dense family, else the ones nearest a small negative shift (``K`` may be singular:
+    rigid-body modes), more of them until the ``n_modes``-th frequency and a gap above it are in; the
+    eigenpairs in the window (computed once, not again by :func:`initial_eigenpairs`)."""
     if not isinstance(family, PolynomialFamily):
         raise InvalidInputError("n_modes needs a polynomial family (its eigenvalues are computed); pass start= instead")
     mats = family.matrices(values)
@@ -42,7 +43,7 @@ def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bo
     arpack = family.sparse and size > _DENSE_LIMIT
     k = min(2 * n_modes + 6, size - 2) if arpack else None
     while True:
-        lam = initial_eigenpairs(family, values, None, k, shift)[0]
+        lam, U = initial_eigenpairs(family, values, None, k, shift)
         # (a rigid-body mode's double zero splits by rounding into +-sqrt(eps) times the model's frequencies)
         tol = 1e-6 * max(scale, float(np.max(np.abs(lam), initial=0.0)))
         f = np.sort(lam.imag[lam.imag > tol])
@@ -57,7 +58,8 @@ def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bo
     top = f[min(n_modes, f.size) - 1]
     above = f[f > top * (1 + 1e-7)]
     upper = (top + above[0]) / 2 if above.size else 2 * top
-    return (tol, upper), (k if (arpack and k_needed) else None), (shift if arpack else 0.0)
+    inside = (lam.imag >= tol) & (lam.imag <= upper)
+    return (tol, upper), (k if (arpack and k_needed) else None), (shift if arpack else 0.0), (lam[inside], U[:, inside])
 
 
 def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):

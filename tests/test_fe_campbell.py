@@ -164,3 +164,23 @@ def test_a_torsional_mode_beside_a_lateral_doublet_at_rest_is_crossed(method):
     crossing = brentq(lambda Omega: forward(Omega) - omega_t, 0.0, 1.0, xtol=1e-14)
     found = [c for c in cd.crossings if c.p > 0 and abs(c.eigenvalue.imag - omega_t) <= 1e-6 * omega_t]
     assert len(found) == 1 and abs(found[0].p - crossing) <= 1e-9
+
+
+def test_track_evaluates_a_callable_model_about_once_per_speed():
+    """A model given as callables (an FE export wrapped by the user) is evaluated where the tracker steps and once
+    more per output speed for the Krein signs: at most 3 times per speed over 8 branches (was 5, once per branch
+    and value for the signs)."""
+    rotor = fe_rotor.friswell_5_9_1()
+    M, C, K = rotor.matrices()
+    calls = [0]
+
+    def stiffness(Omega=0.0):
+        calls[0] += 1
+        return K
+
+    fam = pf.QuadraticFamily(M, lambda Omega=0.0: C + Omega * rotor.G, stiffness)
+    speeds = np.linspace(0.0, fe_rotor.rpm(4000), 41)
+    cd = pf.campbell(fam, "Omega", (speeds[0], speeds[-1]), p_eval=speeds, n_modes=8, method="track")
+    assert cd.success and len(cd.branches) == 8
+    assert calls[0] <= 3 * len(speeds)
+    assert all(k in (-1, 1) for b in cd.branches for k in b.krein[1:])  # (undamped: every sign defined)
