@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -192,7 +192,7 @@ class EPSearch(list):
 
 def find_eps(
     family,
-    plane: tuple[str, str],
+    plane: Sequence[str],
     fixed: Mapping[str, float] | None = None,
     window: Mapping[str, tuple[float, float]] | None = None,
     *,
@@ -520,7 +520,8 @@ def _dp_ahead(ctx: _Context, dps: list[DiabolicalPoint], verify: bool, j: int) -
     """The work of DP ``j`` that needs no other DP's results, keyed as :func:`find_eps` looks it up: Newton from
     each prediction, its parent, and the homotopy where Newton fails or finds another DP's EP; a real DP's
     curves (on this copy of the DP). A computation that raises is left out: :func:`find_eps` repeats it in order."""
-    dp, out = dps[j], {}
+    dp = dps[j]
+    out: dict[tuple, Any] = {}
     if dp.kind == "real":
         try:
             _real_dp_eps(ctx.family, dp, ctx.plane, ctx.path(1.0), _SETTINGS)
@@ -530,7 +531,7 @@ def _dp_ahead(ctx: _Context, dps: list[DiabolicalPoint], verify: bool, j: int) -
     for i in range(len(dp.predictions)):
         try:
             ep = out["newton", j, i] = locate_ep(ctx.family, dp.predictions[i], ctx.plane, ctx.path(1.0))
-            parent = j
+            parent: int | None = j
             if ep.success and verify:
                 parent = out["parent", j, i] = _parent_index(ctx, dps, ep)
             if not ep.success or parent != j:
@@ -594,6 +595,7 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
     where it crosses the base line ``plane[1] = y0`` or, failing that, where it turns back in ``plane[1]``."""
     x, y = plane
     uf = dp.unfolding
+    assert uf is not None  # (a real DP's curves are followed from its unfolding)
     y0 = dp.params[y]
     offsets = {k: v for k, v in values.items() if k not in plane}
     Ms = {k: -np.linalg.solve(uf.Q, uf.R[k]) for k in uf.R}

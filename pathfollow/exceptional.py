@@ -324,7 +324,7 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
         if not np.all(np.isfinite(dx)):
             status, message = "diverged", "the Jordan-chain Jacobian is singular here (a curve of EPs or a DP)"
             break
-        step = np.linalg.norm(dx)
+        step = float(np.linalg.norm(dx))
         if it >= 3 and step > 2 * previous and history[-1] > history[-2]:
             if history[-1] <= 1e-10:  # rounding noise, not divergence
                 status, message = "converged", "residual at rounding level"

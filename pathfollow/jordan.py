@@ -133,6 +133,7 @@ class JordanSystem:
         else:
             m = 2 * n + 2
             chain = R[: 2 * n] if self.real else R[: 2 * n] + 1j * R[m : m + 2 * n]
+        assert norms is not None  # (given with R, computed without it)
         nL, n1 = norms
         nu, nv = np.abs(u).sum(), np.abs(v).sum()
         r1 = np.abs(chain[:n]).sum() / (nL * nu)
@@ -146,8 +147,9 @@ def _casadi_function(family, real: bool) -> ca.Function | None:
         return None
     P = ca.SX.sym("p", len(family.params))
     symbols = {k: P[i] for i, k in enumerate(family.params)}
-    mats = [coef.symbolic(symbols) for coef in family.coefficients]
-    if any(A is None for A in mats):
+    traced = [coef.symbolic(symbols) for coef in family.coefficients]
+    mats = [A for A in traced if A is not None]
+    if len(mats) < len(traced):
         return None
     n = family.n
     if real:

@@ -81,7 +81,8 @@ class Factorization:
                 self._lu = spla.splu(sp.csc_matrix(A), permc_spec=ordering, diag_pivot_thresh=pivoting)
             except RuntimeError:  # "Factor is exactly singular"
                 self._lu, self.singular = None, True
-                self.sign, self.logabsdet = 0.0, -np.inf
+                self.sign: float | complex = 0.0
+                self.logabsdet = -np.inf
                 return
             diag = self._lu.U.diagonal()
             parity = _permutation_parity(self._lu.perm_r) * _permutation_parity(self._lu.perm_c)
@@ -330,7 +331,8 @@ class KrylovSolve:
         self.refresh, self.max_iter = refresh, max_iter
         self._own: Factorization | None = None
         self.singular = False
-        self.sign, self.logabsdet = np.nan, np.nan
+        self.sign: float | complex = np.nan
+        self.logabsdet = np.nan
 
     def _factor(self) -> Factorization:
         self._own = self.kept.refactor(self.assemble())

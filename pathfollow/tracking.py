@@ -45,6 +45,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from threadpoolctl import ThreadpoolController, threadpool_limits
 from tqdm.auto import tqdm
 
+from .branchep import BranchEP
 from .eigenbranch import (
     EigenBranch,
     _clusters,
@@ -77,9 +78,9 @@ class _Band:
         inv = np.argsort(perm)
         offset = inv[coo.row] - inv[coo.col]
         # None: the given order, when it is as narrow (an FE mesh numbered along the shaft): solves without gathers
-        self.perm, self.inv = (
-            (None, None) if np.abs(coo.row - coo.col).max(initial=0) <= np.abs(offset).max(initial=0) else (perm, inv)
-        )
+        given = np.abs(coo.row - coo.col).max(initial=0) <= np.abs(offset).max(initial=0)
+        self.perm: np.ndarray | None = None if given else perm
+        self.inv: np.ndarray | None = None if given else inv
         offset = offset if self.perm is not None else coo.row - coo.col
         self.kl, self.ku = max(int(offset.max()), 0), max(int(-offset.min()), 0)
         self.rows = 2 * self.kl + self.ku + 1  # LAPACK band storage, with room for the fill of pivoting
@@ -102,7 +103,7 @@ class _Band:
             where = []
             for A in mats:
                 i, j = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr)), A.indices
-                if self.perm is not None:
+                if self.inv is not None:
                     i, j = self.inv[i], self.inv[j]
                 if np.any(i - j > self.kl) or np.any(j - i > self.ku):
                     return None
@@ -163,7 +164,7 @@ class _At:
         raise AssertionError("unreachable")
 
     def _factor(self, sigma: complex):
-        if self.band is not None:
+        if self.band is not None and self.entries is not None:
             return self.band.factor(self.entries, sigma ** np.arange(self.d + 1), self.n)
         L = _polynomial(self.mats, sigma)
         try:
@@ -357,7 +358,7 @@ class _Branch:
         self.handover = False  # the next interval goes to arclength continuation
         self.by_arclength = False  # the last interval went there
         self.level = 0  # the last accepted substep was 2^-level of an interval
-        self.eps: list[dict[str, Any]] = []
+        self.eps: list[BranchEP] = []
         self.status, self.message = "completed", ""
 
     def predict(self, p: float) -> tuple[complex, np.ndarray, float]:
@@ -422,17 +423,17 @@ def track_branches(
     side = np.sign(wanted - p0)
     if np.any(side * side[np.argmax(np.abs(side))] < 0):
         raise InvalidInputError(f"p_eval must lie on one side of the start {param} = {p0:g}")
-    p_eval = np.unique(np.r_[p0, wanted])
-    if p_eval[0] != p0:
-        p_eval = p_eval[::-1]
+    grid = np.unique(np.r_[p0, wanted])
+    if grid[0] != p0:
+        grid = grid[::-1]
     values = {k: v for k, v in values.items() if k != param}
     at_cache: dict[float, _At] = {}
     band = None
     if family.sparse:  # the pattern at both ends and in between (where the model is defined there)
-        samples = [family.matrices({**values, param: p_eval[0]})]
-        for p in (np.mean(p_eval[[0, -1]]), p_eval[-1]):
+        samples = [family.matrices({**values, param: grid[0]})]
+        for p in (np.mean(grid[[0, -1]]), grid[-1]):
             try:
-                samples.append(family.matrices({**values, param: p}))
+                samples.append(family.matrices({**values, param: float(p)}))
             except PathfollowError:
                 pass
         band = _Band(samples)
@@ -448,15 +449,15 @@ def track_branches(
         return at_cache[p]
 
     lam0 = np.array([complex(lam) for lam, _ in starts])
-    branches = [_Branch(lam, u, p_eval[0]) for lam, u in starts]
+    branches = [_Branch(lam, u, grid[0]) for lam, u in starts]
     for cluster in _clusters(lam0, 1e-7):
-        _leave_multiple(family, param, {**values, param: p_eval[0]}, [branches[i] for i in cluster])
+        _leave_multiple(family, param, {**values, param: grid[0]}, [branches[i] for i in cluster])
     # the tolerance of the arclength method: a unit residual down to rounding in ||L||
     lam_max = complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0
-    tol = max(1e-10, 1e3 * np.finfo(float).eps * rounding_scale(family, lam_max, {**values, param: p_eval[0]}))
+    tol = max(1e-10, 1e3 * np.finfo(float).eps * rounding_scale(family, lam_max, {**values, param: grid[0]}))
     cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
     mac_min = cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
-    symmetric = _axes(family, {**values, param: p_eval[0]})
+    symmetric = _axes(family, {**values, param: grid[0]})
     workspace = _Workspace()
 
     def step(br: _Branch, p_to: float) -> bool:
@@ -505,9 +506,9 @@ def track_branches(
         return True
 
     def hand_over(i: int, br: _Branch, k: int) -> None:
-        """The interval to ``p_eval[k]`` by arclength continuation; to the next value as well when an EP
+        """The interval to ``grid[k]`` by arclength continuation; to the next value as well when an EP
         ends it (a branch is never left on an EP, where stepping cannot start)."""
-        p_from, targets = br.p[-1], [p_eval[k]]
+        p_from, targets = br.p[-1], [grid[k]]
         while True:
             arc = follow_eigenvalue(
                 family,
@@ -524,11 +525,11 @@ def track_branches(
             tiny = 1e-12 * max(1.0, abs(targets[-1]))
             if (
                 arc.status != "completed"
-                or k + len(targets) >= len(p_eval)
+                or k + len(targets) >= len(grid)
                 or not any(abs(ep.p - targets[-1]) <= tiny for ep in arc.exceptional_points)
             ):
                 break
-            targets.append(p_eval[k + len(targets)])
+            targets.append(grid[k + len(targets)])
         if arc.status != "completed":
             br.status, br.message = arc.status, arc.message
             return
@@ -543,10 +544,10 @@ def track_branches(
         return labels[i] if labels is not None else f"branch {i}"
 
     for k in tqdm(
-        range(1, len(p_eval)), desc="tracking", disable=None if progress is None else not progress, leave=False
+        range(1, len(grid)), desc="tracking", disable=None if progress is None else not progress, leave=False
     ):
-        p_to = p_eval[k]
-        lo, hi = sorted((p_eval[k - 1], p_to))
+        p_to = grid[k]
+        lo, hi = sorted((grid[k - 1], p_to))
         for p in [p for p in at_cache if not lo <= p <= hi]:  # (the coefficients at a value: some 16 MB at 20,000 DOF)
             del at_cache[p]
         active = [i for i, br in enumerate(branches) if br.status == "completed" and br.p[-1] != p_to]
@@ -571,11 +572,11 @@ def track_branches(
         if br.status != "completed":
             log.warning("%s: %s", br_label(i), br.message)
         keep = np.flatnonzero(np.isin(br.p, wanted))
-        br.p, br.lam, br.u = ([seq[k] for k in keep] for seq in (br.p, br.lam, br.u))
+        br.p, br.lam, br.u = [br.p[k] for k in keep], [br.lam[k] for k in keep], [br.u[k] for k in keep]
         if br.status == "completed":  # in the order asked for, repeats included
             at_p = {p: k for k, p in enumerate(br.p)}
             order = [at_p[p] for p in wanted]
-            br.p, br.lam, br.u = ([seq[k] for k in order] for seq in (br.p, br.lam, br.u))
+            br.p, br.lam, br.u = [br.p[k] for k in order], [br.lam[k] for k in order], [br.u[k] for k in order]
         out.append(_assemble(family, br, br_label(i)))
         br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
     _krein_signs(family, param, values, out)
