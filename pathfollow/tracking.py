@@ -33,6 +33,7 @@ import cmath
 import logging
 import warnings
 from collections.abc import Mapping, Sequence
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -145,8 +146,13 @@ class _At:
             if family.sparse
             else np.vstack([A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
         )
-        self.entries = band.entries(self.mats) if band is not None else None
-        self.band = band if self.entries is not None else None  # else a general sparse LU here
+        self.band = band
+
+    @cached_property
+    def entries(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The coefficients' entries in the band, gathered on the first factorisation (a prediction good
+        enough needs none); None where they reach outside it: a general sparse LU then."""
+        return self.band.entries(self.mats) if self.band is not None else None
 
     def products(self, v: np.ndarray) -> np.ndarray:
         """``A_j v`` for every coefficient, shape ``(d + 1, n)``."""
@@ -164,8 +170,9 @@ class _At:
         raise AssertionError("unreachable")
 
     def _factor(self, sigma: complex):
-        if self.band is not None and self.entries is not None:
-            return self.band.factor(self.entries, sigma ** np.arange(self.d + 1), self.n)
+        entries = self.entries
+        if self.band is not None and entries is not None:
+            return self.band.factor(entries, sigma ** np.arange(self.d + 1), self.n)
         L = _polynomial(self.mats, sigma)
         try:
             with warnings.catch_warnings():
