@@ -33,7 +33,7 @@ import scipy.optimize as so
 import scipy.sparse as sp
 
 from .continuation import Continuation, Event
-from .eigsweep import _Coefficients, _spectra
+from .eigsweep import Coefficients, spectra
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
 from .linalg import Factorization
@@ -212,8 +212,8 @@ class _Plane:
         return self.family.resolve({**self.fixed, self.plane[0]: float(a), self.plane[1]: float(b)})
 
     def row(self, xs: np.ndarray, y: float) -> np.ndarray:
-        coefs = _Coefficients(self.family, self.plane[0], self.values(xs[0], y))
-        return _spectra(coefs, np.asarray(xs, float))[0]
+        coefs = Coefficients(self.family, self.plane[0], self.values(xs[0], y))
+        return spectra(coefs, np.asarray(xs, float))[0]
 
     def eigenvalues(self, a: float, b: float) -> np.ndarray:
         return self.row(np.array([a]), b)[0]

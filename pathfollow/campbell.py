@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from .branchep import BranchEP
 from .corrector import StepFailure
 from .crossings import DiagramAnalysis
-from .eigenbranch import EigenBranch, EigenSystem, _continuous_phase, _fixed_p, follow_eigenvalue
+from .eigenbranch import EigenBranch, EigenSystem, continuous_phase, follow_eigenvalue, newton_at_fixed_p
 from .eigsweep import krein_signs, sweep_dense
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning
 from .families import PolynomialFamily
@@ -183,7 +183,7 @@ class CampbellDiagram(DiagramAnalysis):
         nudge = 1e-11 * (1 + abs(p))
         for q in (p, p + nudge, p - nudge):  # exactly on a DP the fixed-p Newton matrix is singular
             try:
-                X = _fixed_p(system, x, q, max_iter=40, guard=False)
+                X = newton_at_fixed_p(system, x, q, max_iter=40, guard=False)
                 break
             except StepFailure:
                 continue
@@ -470,7 +470,7 @@ def _eig(family, param, values, span, p_eval, window, progress=None, **options) 
                 p, z = np.insert(p, k, ep.p), np.insert(z, k, ep.eigenvalue)
                 u = np.insert(u, k, ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector), axis=0)
                 kr = np.concatenate([kr[:k], np.array([None], dtype=object), kr[k:]])
-        _continuous_phase(u)
+        continuous_phase(u)
         status = "completed" if failure is None else "failed"
         branches.append(EigenBranch(p, z, u, kr, mine, status, failure or "", f"branch {len(branches)}"))
     return branches

@@ -43,7 +43,7 @@ from threadpoolctl import threadpool_limits
 
 from .augmented import Augmented
 from .branch import Branch, SpecialPoint
-from .continuation import Continuation, Event, _warn_if_failed, continuation
+from .continuation import Continuation, Event, continuation, warn_if_failed
 from .derivatives import Derivatives
 from .errors import InvalidInputError, PathfollowError
 from .linalg import Factorization
@@ -508,7 +508,7 @@ def _run(tracker: _Tracker, y0: np.ndarray, q0: float, q_span, settings: dict) -
     if tracker.kind == "hopf":
         counts["gmres_iterations"] = tracker.aug.kept.iterations
     branch.stats.update(counts)
-    _warn_if_failed(branch)
+    warn_if_failed(branch)
     return BifurcationCurve(tracker.kind, branch, n, points)
 
 

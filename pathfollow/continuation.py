@@ -720,11 +720,11 @@ def continuation(
         settings=settings,
         **changes,
     ).run()
-    _warn_if_failed(branch)
+    warn_if_failed(branch)
     return branch
 
 
-def _warn_if_failed(branch: Branch) -> None:
+def warn_if_failed(branch: Branch) -> None:
     """A :class:`~pathfollow.PathfollowWarning` for a failed branch, seen without logging set up."""
     if branch.status == "failed":
         warnings.warn(
@@ -832,7 +832,7 @@ def switch_branch(
         tangent=first.t,
         weights=origin.weights,
     ).run()
-    _warn_if_failed(new)
+    warn_if_failed(new)
     return new
 
 

@@ -462,9 +462,9 @@ def _near_ep(system: EigenSystem, x_ep: np.ndarray, p_ep: float, x_ref: np.ndarr
     w = np.sqrt(abs(q - p_ep) / abs(p_ref - p_ep)) if p_ref != p_ep else 0.0
     guess = x_ep + w * (x_ref - x_ep)
     try:
-        return _fixed_p(system, guess, q, max_iter=30, guard=False)[:-1]
+        return newton_at_fixed_p(system, guess, q, max_iter=30, guard=False)[:-1]
     except StepFailure:
-        return guess if w == 0.0 else _fixed_p(system, x_ep, q, max_iter=30, guard=False)[:-1]
+        return guess if w == 0.0 else newton_at_fixed_p(system, x_ep, q, max_iter=30, guard=False)[:-1]
 
 
 def _place_ep(system: EigenSystem, branch, ep: BranchEP) -> None:
@@ -528,7 +528,7 @@ def _assemble(family, param, values, segments, p_eval, eps, status, message, lab
                 us.append(u)
     p = np.asarray(p, dtype=float)
     vectors = np.array([u / np.linalg.norm(u) for u in us], dtype=complex).reshape(-1, family.n)
-    _continuous_phase(vectors)
+    continuous_phase(vectors)
     lam_arr = np.array(lams, dtype=complex)
     krein = np.array(
         [family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam_arr, vectors)],
@@ -537,7 +537,7 @@ def _assemble(family, param, values, segments, p_eval, eps, status, message, lab
     return EigenBranch(p, lam_arr, vectors, krein, eps, status, message, label)
 
 
-def _continuous_phase(vectors: np.ndarray) -> None:
+def continuous_phase(vectors: np.ndarray) -> None:
     """Rotate each unit eigenvector's phase to align with its predecessor (in place)."""
     if not len(vectors):
         return
@@ -621,7 +621,9 @@ def _fixed_p_corrector(system: EigenSystem) -> Corrector:
     return Corrector(System(system.F, 2 * system.n + 2, jac=system.jac), ContinuationSettings())
 
 
-def _fixed_p(system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20, guard: bool = True) -> np.ndarray:
+def newton_at_fixed_p(
+    system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20, guard: bool = True
+) -> np.ndarray:
     """Newton on the eigenpair system at fixed ``p`` from ``x``; returns ``(x, p)``."""
     e_p = np.zeros(x.size + 1)
     e_p[-1] = 1.0
@@ -638,7 +640,7 @@ def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings,
     _, slope = max(slopes, key=lambda item: abs(np.vdot(item[0], u0)) / np.linalg.norm(item[0]))
     h = direction * reach * max(1.0, abs(span[1] - span[0]))
     x1 = system.pack(u0 / np.vdot(system.c, u0), lam0 + h * slope)
-    X1 = _fixed_p(system, x1, p0 + h, guard=False)
+    X1 = newton_at_fixed_p(system, x1, p0 + h, guard=False)
     x0 = system.pack(u0 / np.vdot(system.c, u0), lam0)
     return system, np.array([p0, p0 + h]), np.array([x0, X1[:-1]]), None
 
@@ -680,7 +682,7 @@ def _within(L, L1, U, V, distance: float) -> tuple[np.ndarray, np.ndarray]:
     return np.linalg.qr(U @ right[:, keep])[0], np.linalg.qr(V @ left[:, keep])[0]
 
 
-def _clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:
+def clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:
     """Index groups of (numerically) multiple eigenvalues."""
     close = np.abs(lam[:, None] - lam[None, :]) <= tol * np.maximum(1.0, np.abs(lam))[:, None]
     if np.count_nonzero(close) == len(lam):

@@ -31,14 +31,14 @@ from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
 from .branchep import BranchEP, refine
-from .eigenbranch import _clusters, degenerate_slopes
+from .eigenbranch import clusters, degenerate_slopes
 from .errors import InvalidInputError, PathfollowError
 from .progress import progress_bar
 
 __all__ = ["sweep_dense", "krein_signs"]
 
 
-class _Coefficients:
+class Coefficients:
     """The dense coefficient matrices of a polynomial family at any values of one parameter."""
 
     def __init__(self, family, param: str, values: Mapping[str, float]) -> None:
@@ -82,7 +82,7 @@ class _Coefficients:
         return np.array(rows).reshape(len(rows), self.d + 1, self.n, self.n)
 
 
-def _check_lead(lead: np.ndarray, coefs: _Coefficients, ps: np.ndarray | None) -> None:
+def _check_lead(lead: np.ndarray, coefs: Coefficients, ps: np.ndarray | None) -> None:
     """The leading coefficients ``(N, n, n)`` (at ``ps``; constant for None) are invertible, or an error."""
     rcond = 1 / np.linalg.cond(lead)
     if not np.all(rcond > 1e3 * np.finfo(float).eps):
@@ -93,7 +93,7 @@ def _check_lead(lead: np.ndarray, coefs: _Coefficients, ps: np.ndarray | None) -
         )
 
 
-def _spectra(coefs: _Coefficients, ps: np.ndarray):
+def spectra(coefs: Coefficients, ps: np.ndarray):
     """Every eigenpair at each of ``ps``: eigenvalues ``(N, d n)`` and unit eigenvectors ``(N, n, d n)``, from
     one batched eigensolve of the companion matrices (monic after dividing by the leading coefficient)."""
     n, d = coefs.n, coefs.d
@@ -125,7 +125,7 @@ class _Spectrum:
     ) -> _Spectrum:
         """Multiple eigenvalues (other than the rigid-body modes' within ``zero`` of 0) get the eigenvector
         basis (and slopes) that continue smoothly."""
-        for cluster in _clusters(self.lam, tol):
+        for cluster in clusters(self.lam, tol):
             if zero and np.all(np.abs(self.lam[cluster]) <= zero):
                 continue
             try:
@@ -138,7 +138,7 @@ class _Spectrum:
                     self.slope[idx] = slope
         return self
 
-    def with_slopes(self, coefs: _Coefficients) -> _Spectrum:
+    def with_slopes(self, coefs: Coefficients) -> _Spectrum:
         """First-order slopes ``-v^H L_p u / v^H L_lam u`` from left eigenvectors (of ``L^H``)."""
         n, d, mats = coefs.n, coefs.d, coefs.at(np.array([self.p]))[0]
         V = np.empty_like(self.U)
@@ -262,8 +262,8 @@ def _unsymmetric(lam: np.ndarray, p: np.ndarray, eps: list[BranchEP]) -> list[in
 
 def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
     """One predictor-corrector sweep (:func:`sweep_dense` without the symmetry check)."""
-    coefs = _Coefficients(family, param, values)
-    lam_all, U_all = _spectra(coefs, p_eval)
+    coefs = Coefficients(family, param, values)
+    lam_all, U_all = spectra(coefs, p_eval)
     failure = coefs.failure
     p_eval = p_eval[: len(lam_all)]  # (up to where the model could be evaluated)
     scale = max(1.0, float(np.max(np.abs(lam_all))))
@@ -279,7 +279,7 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
 
     def spectrum(k: int | None, p: float = np.nan, slopes: bool = False) -> _Spectrum:
         if k is None:
-            s = _Spectrum(p, *(x[0] for x in _spectra(coefs, np.array([p]))))
+            s = _Spectrum(p, *(x[0] for x in spectra(coefs, np.array([p]))))
         else:
             s = _Spectrum(p_eval[k], lam_all[k].copy(), U_all[k].copy())
         s = s.with_slopes(coefs) if slopes else s
@@ -334,7 +334,7 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
     if rigid:  # the branches from 0 are rigid-body modes, not followed
         moving = np.abs(lam[0]) > zero
         lam, U = lam[:, moving], U[:, :, moving]
-    sample = lambda q: _spectra(coefs, np.array([q]))[0][0]
+    sample = lambda q: spectra(coefs, np.array([q]))[0][0]
     eps = _path_eps(family, param, values, np.array([s.p for s in trail]), lam, U, scale, sample)
     keep = [rows[id(s)] for s in out]
     return lam[keep], U[keep], eps, failure
@@ -555,7 +555,7 @@ def krein_signs(family, param: str, values: Mapping[str, float], p: np.ndarray, 
     gyroscopic = getattr(family, "is_gyroscopic", None)
     if gyroscopic is None or not all(gyroscopic({**values, param: q}) for q in (p[0], p[-1])):
         return out
-    mats = _Coefficients(family, param, values).at(p)
+    mats = Coefficients(family, param, values).at(p)
     on_axis = np.abs(lam.real) <= 1e-9 * np.maximum(1.0, np.abs(lam))
     d = mats.shape[1] - 1
     quad = np.einsum("kni,kjnm,kmi->kji", U.conj(), mats, U)  # u^H A_j u for every value, coefficient, branch

@@ -11,9 +11,9 @@ import scipy.sparse as sp
 
 from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
-from .exceptional import ExceptionalPoint, _finish, _left_and_gap, _newton
+from .exceptional import ExceptionalPoint, ep_record, jordan_newton, left_and_gap
 from .families import Family
-from .jordan import JordanSystem, _norm
+from .jordan import JordanSystem, norm1
 from .results import Result
 from .settings import ContinuationSettings
 
@@ -74,7 +74,7 @@ class EPCurve(Result):
         return len(self.eigenvalue)
 
 
-def _follow(
+def follow_ep(
     family: Family,
     ep: ExceptionalPoint,
     path: Callable[[float], dict[str, float]],
@@ -113,7 +113,7 @@ def _follow(
 
     def scale(tt):
         values = {**path(tt), **frozen}
-        return max(_norm(family.matrix(lam, values)), _norm(family.dlam(lam, values)), 1e-300)
+        return max(norm1(family.matrix(lam, values)), norm1(family.dlam(lam, values)), 1e-300)
 
     def F(x, tt):
         return system.evaluate(x, values_at(x, tt), c[0], ())[0] / scale(tt)
@@ -143,7 +143,7 @@ def _follow(
     def reaches_dp(run) -> bool:
         uu, _, ll = system.unpack(run.x[: system.size])
         values = values_at(run.x, run.p)
-        return _left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)[1] < gap_stop
+        return left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)[1] < gap_stop
 
     try:
         run = Continuation(
@@ -162,13 +162,16 @@ def _follow(
         return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
     branch = run.run()
     points = [
-        _finish(system, x, values_at(x, tt), free, c[0], 0, [], "converged", "") for x, tt in zip(branch.x, branch.p)
+        ep_record(system, x, values_at(x, tt), free, c[0], 0, [], "converged", "") for x, tt in zip(branch.x, branch.p)
     ]
     if folds is not None:
         for sp_ in branch.special_points:
             if sp_.kind == "fold" and sp_.status == "located":
                 folds.append(
-                    (float(sp_.p), _finish(system, sp_.x, values_at(sp_.x, sp_.p), free, c[0], 0, [], "converged", ""))
+                    (
+                        float(sp_.p),
+                        ep_record(system, sp_.x, values_at(sp_.x, sp_.p), free, c[0], 0, [], "converged", ""),
+                    )
                 )
     if branch.status == "callback":
         status, message = "dp", "the double eigenvalue becomes semisimple: the EP curve reaches a DP"
@@ -256,7 +259,7 @@ def track_ep(
         system = JordanSystem(family, len(ep.free) == 1)
         values = {**base, **{k: ep.params[k] for k in ep.free}}
         c = ep.eigenvector / np.vdot(ep.eigenvector, ep.eigenvector)
-        start = _newton(
+        start = jordan_newton(
             system, values, ep.free, ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue, c, 1e-13, 30
         )
         if not start.success:
@@ -271,7 +274,7 @@ def track_ep(
         progress=False,
     )
     settings = settings.updated(**changes)
-    points, ts, status, message = _follow(
+    points, ts, status, message = follow_ep(
         family, start, lambda t: {**base, param: t}, {param: 1.0}, (a, b), settings, gap_stop
     )
     names = family.params

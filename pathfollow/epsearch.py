@@ -11,9 +11,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from .campbell import campbell
-from .epcurves import _follow
+from .epcurves import follow_ep
 from .errors import InvalidInputError, PathfollowError
-from .exceptional import ExceptionalPoint, _newton, locate_ep
+from .exceptional import ExceptionalPoint, jordan_newton, locate_ep
 from .executors import check_executor, run_tasks
 from .jordan import JordanSystem
 from .progress import progress_bar
@@ -475,7 +475,7 @@ def _homotopy(ctx: _Context, dp: DiabolicalPoint, index: int) -> tuple[Exception
         guess = _predicted_at(ctx, dp, index, t0)
         ep = locate_ep(family, guess, plane, path(t0))
         if ep.success:
-            points, ts, status, message = _follow(family, ep, path, ctx.rate, (t0, 1.0), _SETTINGS, gap_stop=0.0)
+            points, ts, status, message = follow_ep(family, ep, path, ctx.rate, (t0, 1.0), _SETTINGS, gap_stop=0.0)
             if len(ts) and abs(ts[-1] - 1.0) <= 1e-12:
                 polished = _polish(family, points[-1], plane, path(1.0))
                 if polished.success:
@@ -499,7 +499,7 @@ def _homotopy(ctx: _Context, dp: DiabolicalPoint, index: int) -> tuple[Exception
 def _parent_index(ctx: _Context, dps: list[DiabolicalPoint], ep: ExceptionalPoint) -> int | None:
     """The index of the complex DP that ``ep``, continued back to small amplitude, unfolds from (None: none)."""
     t0 = ctx.start_amplitude
-    points, ts, status, _ = _follow(ctx.family, ep, ctx.path, ctx.rate, (1.0, t0), _SETTINGS, gap_stop=0.0)
+    points, ts, status, _ = follow_ep(ctx.family, ep, ctx.path, ctx.rate, (1.0, t0), _SETTINGS, gap_stop=0.0)
     if status != "completed" or not len(ts) or abs(ts[-1] - t0) > 1e-12:
         return None
     end = points[-1]
@@ -663,7 +663,7 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
             if any(np.min(np.abs(xs - ep.params[x]) + np.abs(ys - ep.params[y])) <= 1e-6 * h for xs, ys in traced):
                 continue  # on a curve followed already
             folds: list = []
-            points, ts, status, message = _follow(
+            points, ts, status, message = follow_ep(
                 family,
                 ep,
                 lambda t: {**offsets, y: t},
@@ -776,7 +776,7 @@ def _polish(family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
     u = point.eigenvector
     c = u / np.vdot(u, u)
     start = {**values, **{k: point.params[k] for k in plane}}
-    return _newton(system, start, plane, u, point.generalized_eigenvector, point.eigenvalue, c, 1e-13, 30)
+    return jordan_newton(system, start, plane, u, point.generalized_eigenvector, point.eigenvalue, c, 1e-13, 30)
 
 
 def _locate_dp(family, values: Mapping[str, float], lam: float, plane, tol: float = 1e-12, max_iter: int = 30):

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .errors import InvalidInputError
-from .jordan import JordanSystem, _norm
+from .jordan import JordanSystem, norm1
 from .linalg import BORDERED_ORDERING, BORDERED_PIVOTING, Factorization, least_squares, null_space
 from .results import Result
 
@@ -137,7 +137,7 @@ def _real_direction(z: np.ndarray) -> np.ndarray:
     return z / np.linalg.norm(z)
 
 
-def _left_and_gap(L, L1, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
+def left_and_gap(L, L1, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
     """The unit left null vector ``w`` of ``L`` and ``(gap, floor)``: the second smallest singular value of
     ``L`` (for sparse ``L``, the smallest of the bordered ``[[L, s w], [s u^H, 0]]``) over
     ``s = max(1, |lam|) |L_lam u| / |u|``, which makes it a relative distance in eigenvalue units (zero at
@@ -157,12 +157,12 @@ def _left_and_gap(L, L1, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float
     return w, float(1.0 / np.sqrt(np.linalg.norm(y)) / scale), float(np.finfo(float).eps)
 
 
-def _finish(system: JordanSystem, x, values, free, c, iterations, history, status, message) -> ExceptionalPoint:
+def ep_record(system: JordanSystem, x, values, free, c, iterations, history, status, message) -> ExceptionalPoint:
     fam = system.family
     u, v, lam = system.unpack(x)
     L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
     residual = history[-1] if history else system.relative_residual(x, values)  # (the last one is at x)
-    w, gap, floor = _left_and_gap(L, L1, lam, u)
+    w, gap, floor = left_and_gap(L, L1, lam, u)
     defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
     denominator = np.vdot(w, L1 @ v + 0.5 * (L2 @ u))
     with np.errstate(all="ignore"):  # (infinite at a DP, where the denominator vanishes)
@@ -265,7 +265,7 @@ def locate_ep(
     lam = complex(guess["lambda"])
     L0 = family.matrix(lam.real, values)
     imag = abs(L0.imag).max() if sp.issparse(L0) else np.abs(L0.imag).max()
-    real_family = imag <= 1e-12 * max(1.0, _norm(L0))
+    real_family = imag <= 1e-12 * max(1.0, norm1(L0))
     # one free parameter: real unknowns for a real double eigenvalue of a real family (a square system),
     # complex ones otherwise (Krein collisions, PT-symmetric families: one equation more than unknowns)
     real = len(free) == 1 and real_family and abs(lam.imag) <= 1e-12 * max(1.0, abs(lam))
@@ -281,10 +281,10 @@ def locate_ep(
         v = v - np.vdot(c, v) * u
     else:
         u, v, _, c = _start_vectors(family.matrix(lam, values), family.dlam(lam, values), real)
-    return _newton(system, values, free, u, v, lam, c, tol, max_iter)
+    return jordan_newton(system, values, free, u, v, lam, c, tol, max_iter)
 
 
-def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> ExceptionalPoint:
+def jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> ExceptionalPoint:
     values = dict(values)
     x = np.concatenate([system.pack(u, v, lam), [values[k] for k in free]])
     start = np.array([*(values[k] for k in free), lam.real, lam.imag])
@@ -351,4 +351,4 @@ def _newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> 
         if abs(np.vdot(c, u)) < 0.3 * np.linalg.norm(c) * np.linalg.norm(u):  # re-choose c before it loses u
             c = u / np.vdot(u, u)
             x[: system.size] = system.pack(u, v - np.vdot(c, v) * u, lam)
-    return _finish(system, x, values, free, c, len(history) - 1, history, status, message)
+    return ep_record(system, x, values, free, c, len(history) - 1, history, status, message)

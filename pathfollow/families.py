@@ -366,19 +366,19 @@ class PolynomialFamily:
 
     def matrix(self, lam: complex, values: Mapping[str, float]):
         """``L(lam)`` (complex; sparse CSR when any coefficient is sparse)."""
-        return _polynomial([c.value(values) for c in self.coefficients], lam)
+        return horner([c.value(values) for c in self.coefficients], lam)
 
     def dlam(self, lam: complex, values: Mapping[str, float]):
         """``dL/dlam``."""
         mats = [c.value(values) for c in self.coefficients]
-        return _polynomial([j * A for j, A in enumerate(mats)][1:], lam)
+        return horner([j * A for j, A in enumerate(mats)][1:], lam)
 
     def dlam2(self, lam: complex, values: Mapping[str, float]):
         """``d^2 L/dlam^2``."""
         mats = [c.value(values) for c in self.coefficients]
         if self.degree < 2:
-            return 0 * _polynomial(mats[:1], lam)
-        return _polynomial([j * (j - 1) * A for j, A in enumerate(mats)][2:], lam)
+            return 0 * horner(mats[:1], lam)
+        return horner([j * (j - 1) * A for j, A in enumerate(mats)][2:], lam)
 
     def dlam_dparam(self, name: str, lam: complex, values: Mapping[str, float]):
         """``d^2 L/(dlam d(name))``."""
@@ -417,8 +417,8 @@ class PolynomialFamily:
     def evaluate(self, lam: complex, values: Mapping[str, float], param: str):
         """``(L, dL/dlam, dL/dparam)`` at ``lam``, each coefficient evaluated once."""
         mats = self.matrices(values)
-        L = _polynomial(mats, lam)
-        L_lam = _polynomial([j * A for j, A in enumerate(mats)][1:], lam)
+        L = horner(mats, lam)
+        L_lam = horner([j * A for j, A in enumerate(mats)][1:], lam)
         return L, L_lam, self.dparam(param, lam, values)
 
 
@@ -554,7 +554,7 @@ class NonlinearFamily:
         return None if self._krein is None else self._krein(lam, u, values)
 
 
-def _polynomial(mats: list, lam: complex):
+def horner(mats: list, lam: complex):
     """``sum_j lam^j mats[j]`` by Horner's rule."""
     total = mats[-1] * (1.0 + 0j)
     for A in reversed(mats[:-1]):

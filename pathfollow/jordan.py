@@ -26,7 +26,7 @@ _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _SPARSE = 100  # families of this many degrees of freedom or more get sparse Jacobians
 
 
-def _norm(A) -> float:
+def norm1(A) -> float:
     """1-norm of a dense or sparse matrix."""
     return float(abs(A).sum(axis=0).max()) if sp.issparse(A) else float(np.abs(A).sum(axis=0).max())
 
@@ -113,7 +113,7 @@ class JordanSystem:
     def norms(self, x: np.ndarray, values: Mapping[str, float]) -> tuple[float, float]:
         """The 1-norms of ``L`` and ``L_lam`` at ``x``."""
         lam = self.unpack(x)[2]
-        return _norm(self.family.matrix(lam, values)), _norm(self.family.dlam(lam, values))
+        return norm1(self.family.matrix(lam, values)), norm1(self.family.dlam(lam, values))
 
     def relative_residual(
         self,
@@ -129,7 +129,7 @@ class JordanSystem:
         if R is None:
             L, L1 = self.family.matrix(lam, values), self.family.dlam(lam, values)
             chain = np.r_[L @ u, L @ v + L1 @ u]
-            norms = _norm(L), _norm(L1)
+            norms = norm1(L), norm1(L1)
         else:
             m = 2 * n + 2
             chain = R[: 2 * n] if self.real else R[: 2 * n] + 1j * R[m : m + 2 * n]

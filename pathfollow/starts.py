@@ -15,7 +15,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .eigenbranch import _clusters, degenerate_slopes
+from .eigenbranch import clusters, degenerate_slopes
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
 
@@ -181,7 +181,7 @@ def _companion(mats, sparse: bool):
 def smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):
     """Replace the eigenvector bases of multiple eigenvalues by those that continue smoothly."""
     U = U.copy()
-    for cluster in _clusters(lam, tol):
+    for cluster in clusters(lam, tol):
         pairs = degenerate_slopes(family, param, values, complex(np.mean(lam[cluster])))
         for idx, (u, _) in zip(cluster, pairs):
             U[:, idx] = u

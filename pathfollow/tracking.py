@@ -49,14 +49,14 @@ from tqdm.auto import tqdm
 from .branchep import BranchEP
 from .eigenbranch import (
     EigenBranch,
-    _clusters,
-    _continuous_phase,
+    clusters,
+    continuous_phase,
     degenerate_slopes,
     follow_eigenvalue,
     rounding_scale,
 )
 from .errors import InvalidInputError, PathfollowError
-from .families import PolynomialFamily, _polynomial
+from .families import PolynomialFamily, horner
 
 __all__ = ["track_branches", "EigenpairCorrector"]
 
@@ -173,7 +173,7 @@ class _At:
         entries = self.entries
         if self.band is not None and entries is not None:
             return self.band.factor(entries, sigma ** np.arange(self.d + 1), self.n)
-        L = _polynomial(self.mats, sigma)
+        L = horner(self.mats, sigma)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error", sla.LinAlgWarning)
@@ -457,7 +457,7 @@ def track_branches(
 
     lam0 = np.array([complex(lam) for lam, _ in starts])
     branches = [_Branch(lam, u, grid[0]) for lam, u in starts]
-    for cluster in _clusters(lam0, 1e-7):
+    for cluster in clusters(lam0, 1e-7):
         _leave_multiple(family, param, {**values, param: grid[0]}, [branches[i] for i in cluster])
     # the tolerance of the arclength method: a unit residual down to rounding in ||L||
     lam_max = complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0
@@ -628,7 +628,7 @@ def _assemble(family, br: _Branch, label: str) -> EigenBranch:
     p = np.asarray(br.p, dtype=float)
     lam = np.asarray(br.lam, dtype=complex)
     vectors = np.array(br.u, dtype=complex).reshape(len(p), family.n)
-    _continuous_phase(vectors)
+    continuous_phase(vectors)
     krein = np.full(len(p), None, dtype=object)
     return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)
 
