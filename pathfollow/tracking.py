@@ -431,43 +431,108 @@ def track_branches(
     if np.any(side * side[np.argmax(np.abs(side))] < 0):
         raise InvalidInputError(f"p_eval must lie on one side of the start {param} = {p0:g}")
     grid = np.unique(np.r_[p0, wanted])
-    if grid[0] != p0:
-        grid = grid[::-1]
-    values = {k: v for k, v in values.items() if k != param}
-    at_cache: dict[float, _At] = {}
-    band = None
-    if family.sparse:  # the pattern at both ends and in between (where the model is defined there)
-        samples = [family.matrices({**values, param: grid[0]})]
+    tracker = _Tracker(
+        family,
+        param,
+        values,
+        grid if grid[0] == p0 else grid[::-1],
+        starts,
+        max_angle,
+        max_halvings,
+        renew_after,
+        labels,
+        changes,
+    )
+    tracker.run(progress)
+    return tracker.results(wanted)
+
+
+class _Tracker:
+    """The branches of :func:`track_branches`, stepped together from value to value of ``grid``."""
+
+    def __init__(
+        self,
+        family,
+        param: str,
+        values: Mapping[str, float],
+        grid: np.ndarray,
+        starts: Sequence[tuple[complex, np.ndarray]],
+        max_angle: float,
+        max_halvings: int,
+        renew_after: int | None,
+        labels: Sequence[str] | None,
+        changes: Mapping[str, Any],
+    ) -> None:
+        self.family, self.param, self.grid = family, param, grid
+        self.values = {k: v for k, v in values.items() if k != param}
+        self.max_angle, self.max_halvings, self.labels, self.changes = max_angle, max_halvings, labels, dict(changes)
+        self.band = self._band() if family.sparse else None
+        # band LUs are cheap: a fresh shift at every value converges in a solve or two
+        self.renew_after = renew_after if renew_after is not None else (0 if self.band is not None else 3)
+        self.at_cache: dict[float, _At] = {}
+        lam0 = np.array([complex(lam) for lam, _ in starts])
+        self.branches = [_Branch(lam, u, grid[0]) for lam, u in starts]
+        start = {**self.values, param: grid[0]}
+        for cluster in clusters(lam0, 1e-7):
+            _leave_multiple(family, param, start, [self.branches[i] for i in cluster])
+        # the tolerance of the arclength method: a unit residual down to rounding in ||L||
+        lam_max = complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0
+        self.tol = max(1e-10, 1e3 * np.finfo(float).eps * rounding_scale(family, lam_max, start))
+        self.cos_max, self.sin_max = np.cos(max_angle), np.sin(max_angle)
+        self.mac_min = self.cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
+        self.symmetric = _axes(family, start)
+        self.workspace = _Workspace()
+
+    def _band(self) -> _Band | None:
+        """The band LU's layout, from the pattern at both ends and in between (where the model is defined)."""
+        grid, at = self.grid, lambda p: self.family.matrices({**self.values, self.param: float(p)})
+        samples = [at(grid[0])]
         for p in (np.mean(grid[[0, -1]]), grid[-1]):
             try:
-                samples.append(family.matrices({**values, param: float(p)}))
+                samples.append(at(p))
             except PathfollowError:
                 pass
         band = _Band(samples)
-        band = band if band.narrow else None
-    if renew_after is None:  # band LUs are cheap: a fresh shift at every value converges in a solve or two
-        renew_after = 0 if band is not None else 3
+        return band if band.narrow else None
 
-    def at(p: float) -> _At:
-        if p not in at_cache:
-            if len(at_cache) > 64:
-                at_cache.pop(next(iter(at_cache)))
-            at_cache[p] = _At(family, {**values, param: p}, band)
-        return at_cache[p]
+    def at(self, p: float) -> _At:
+        if p not in self.at_cache:
+            if len(self.at_cache) > 64:
+                self.at_cache.pop(next(iter(self.at_cache)))
+            self.at_cache[p] = _At(self.family, {**self.values, self.param: p}, self.band)
+        return self.at_cache[p]
 
-    lam0 = np.array([complex(lam) for lam, _ in starts])
-    branches = [_Branch(lam, u, grid[0]) for lam, u in starts]
-    for cluster in clusters(lam0, 1e-7):
-        _leave_multiple(family, param, {**values, param: grid[0]}, [branches[i] for i in cluster])
-    # the tolerance of the arclength method: a unit residual down to rounding in ||L||
-    lam_max = complex(lam0[np.argmax(np.abs(lam0))]) if len(lam0) else 0.0
-    tol = max(1e-10, 1e3 * np.finfo(float).eps * rounding_scale(family, lam_max, {**values, param: grid[0]}))
-    cos_max, sin_max = np.cos(max_angle), np.sin(max_angle)
-    mac_min = cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
-    symmetric = _axes(family, {**values, param: grid[0]})
-    workspace = _Workspace()
+    def label(self, i: int) -> str:
+        return self.labels[i] if self.labels is not None else f"branch {i}"
 
-    def step(br: _Branch, p_to: float) -> bool:
+    def run(self, progress: bool | None) -> None:
+        grid, branches = self.grid, self.branches
+        for k in tqdm(
+            range(1, len(grid)), desc="tracking", disable=None if progress is None else not progress, leave=False
+        ):
+            p_to = grid[k]
+            lo, hi = sorted((grid[k - 1], p_to))
+            for p in [p for p in self.at_cache if not lo <= p <= hi]:  # (a value's coefficients: ~16 MB at 20k DOF)
+                del self.at_cache[p]
+            active = [i for i, br in enumerate(branches) if br.status == "completed" and br.p[-1] != p_to]
+            for i in active:
+                br = branches[i]
+                if br.handover or not self.step(br, p_to):
+                    br.handover = False
+                    self.hand_over(i, br, k)
+                else:
+                    br.by_arclength = False
+            # two branches on one eigenpair: one of them jumped; redo by arclength those that stepped here
+            done = [i for i in active if branches[i].status == "completed"]
+            for pair in _duplicates([branches[i] for i in done], self.cos_max):
+                for m in (done[pair[0]], done[pair[1]]):
+                    br = branches[m]
+                    if not br.by_arclength:
+                        for seq in (br.p, br.lam, br.u):
+                            seq.pop()
+                        self.hand_over(m, br, k)
+
+    def step(self, br: _Branch, p_to: float) -> bool:
         """Advance ``br`` from its last output value to ``p_to``; False to hand the interval over.
 
         Substeps are dyadic fractions of the interval (values shared by the branches, whose
@@ -480,30 +545,21 @@ def track_branches(
             q = p_to if done + 1 == 2**level else p_from + (p_to - p_from) * (done + 1) / 2**level
             lam_pred, u_pred, spread = br.predict(q)
             lam_last = br.history[-1][1]
-            if level < max_halvings and spread > sin_max:  # the prediction is too uncertain: shorter, unsolved
+            if level < self.max_halvings and spread > self.sin_max:  # too uncertain a prediction: shorter, unsolved
                 level, done = level + 1, 2 * done
                 continue
-            got = None
-            for renew in (br.solve is None, True):  # a failure with an old shift: renew it and retry
-                try:
-                    if renew:
-                        br.solve = at(q).shift(_shift(lam_pred, lam_last))
-                    got = _refine(at(q), lam_pred, u_pred, br.solve, tol, mac_min, workspace=workspace)
-                except PathfollowError:
-                    got = None
-                if got is not None or renew:
-                    break
-            if got is None or abs(np.vdot(u_pred, got[1])) < cos_max:
-                if level == max_halvings:
+            got = self._correct(br, q, lam_pred, u_pred, lam_last)
+            if got is None or abs(np.vdot(u_pred, got[1])) < self.cos_max:
+                if level == self.max_halvings:
                     return False
                 level, done = level + 1, 2 * done
                 continue
             lam, u, solves = got
-            if any(np.logical_and(symmetric, np.not_equal(_on_axes(lam), _on_axes(lam_last)))):
+            if any(np.logical_and(self.symmetric, np.not_equal(_on_axes(lam), _on_axes(lam_last)))):
                 return (
                     False  # an EP on the path (a symmetry axis reached or left): arclength passes it by its convention
                 )
-            if solves > renew_after:  # slow convergence: a shift nearer the branch for the next values
+            if solves > self.renew_after:  # slow convergence: a shift nearer the branch for the next values
                 br.solve = None
             br.accept(q, lam, u, output=q == p_to)
             done += 1
@@ -512,22 +568,37 @@ def track_branches(
                 level, done = level - 1, done // 2
         return True
 
-    def hand_over(i: int, br: _Branch, k: int) -> None:
+    def _correct(self, br: _Branch, q: float, lam_pred: complex, u_pred: np.ndarray, lam_last: complex):
+        """The corrector at ``q`` with the branch's shift, renewed and retried once where it fails."""
+        got = None
+        for renew in (br.solve is None, True):
+            try:
+                if renew:
+                    br.solve = self.at(q).shift(_shift(lam_pred, lam_last))
+                got = _refine(self.at(q), lam_pred, u_pred, br.solve, self.tol, self.mac_min, workspace=self.workspace)
+            except PathfollowError:
+                got = None
+            if got is not None or renew:
+                break
+        return got
+
+    def hand_over(self, i: int, br: _Branch, k: int) -> None:
         """The interval to ``grid[k]`` by arclength continuation; to the next value as well when an EP
         ends it (a branch is never left on an EP, where stepping cannot start)."""
+        grid = self.grid
         p_from, targets = br.p[-1], [grid[k]]
         while True:
             arc = follow_eigenvalue(
-                family,
-                param,
+                self.family,
+                self.param,
                 (p_from, targets[-1]),
                 br.lam[-1],
                 br.u[-1],
-                values,
+                self.values,
                 p_eval=[p_from, *targets],
-                max_angle=max_angle,
-                label=br_label(i),
-                **changes,
+                max_angle=self.max_angle,
+                label=self.label(i),
+                **self.changes,
             )
             tiny = 1e-12 * max(1.0, abs(targets[-1]))
             if (
@@ -547,47 +618,22 @@ def track_branches(
             br.accept(q, complex(lam), u / np.linalg.norm(u), output=True)
         br.history = br.history[-1:]  # no secant across an EP
 
-    def br_label(i: int) -> str:
-        return labels[i] if labels is not None else f"branch {i}"
-
-    for k in tqdm(
-        range(1, len(grid)), desc="tracking", disable=None if progress is None else not progress, leave=False
-    ):
-        p_to = grid[k]
-        lo, hi = sorted((grid[k - 1], p_to))
-        for p in [p for p in at_cache if not lo <= p <= hi]:  # (the coefficients at a value: some 16 MB at 20,000 DOF)
-            del at_cache[p]
-        active = [i for i, br in enumerate(branches) if br.status == "completed" and br.p[-1] != p_to]
-        for i in active:
-            br = branches[i]
-            if br.handover or not step(br, p_to):
-                br.handover = False
-                hand_over(i, br, k)
-            else:
-                br.by_arclength = False
-        # two branches on one eigenpair: one of them jumped; redo by arclength those that stepped here
-        done = [i for i in active if branches[i].status == "completed"]
-        for pair in _duplicates([branches[i] for i in done], cos_max):
-            for m in (done[pair[0]], done[pair[1]]):
-                br = branches[m]
-                if not br.by_arclength:
-                    for seq in (br.p, br.lam, br.u):
-                        seq.pop()
-                    hand_over(m, br, k)
-    out = []
-    for i, br in enumerate(branches):
-        if br.status != "completed":
-            log.warning("%s: %s", br_label(i), br.message)
-        keep = np.flatnonzero(np.isin(br.p, wanted))
-        br.p, br.lam, br.u = [br.p[k] for k in keep], [br.lam[k] for k in keep], [br.u[k] for k in keep]
-        if br.status == "completed":  # in the order asked for, repeats included
-            at_p = {p: k for k, p in enumerate(br.p)}
-            order = [at_p[p] for p in wanted]
-            br.p, br.lam, br.u = [br.p[k] for k in order], [br.lam[k] for k in order], [br.u[k] for k in order]
-        out.append(_assemble(family, br, br_label(i)))
-        br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
-    _krein_signs(family, param, values, out)
-    return out
+    def results(self, wanted: np.ndarray) -> list[EigenBranch]:
+        """Each branch at the values asked for, in their order (repeats included), with its Krein signs."""
+        out = []
+        for i, br in enumerate(self.branches):
+            if br.status != "completed":
+                log.warning("%s: %s", self.label(i), br.message)
+            keep = np.flatnonzero(np.isin(br.p, wanted))
+            br.p, br.lam, br.u = [br.p[k] for k in keep], [br.lam[k] for k in keep], [br.u[k] for k in keep]
+            if br.status == "completed":
+                at_p = {p: k for k, p in enumerate(br.p)}
+                order = [at_p[p] for p in wanted]
+                br.p, br.lam, br.u = [br.p[k] for k in order], [br.lam[k] for k in order], [br.u[k] for k in order]
+            out.append(_assemble(self.family, br, self.label(i)))
+            br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
+        _krein_signs(self.family, self.param, self.values, out)
+        return out
 
 
 def _leave_multiple(family, param: str, values: Mapping[str, float], cluster: list[_Branch]) -> None:
