@@ -593,124 +593,177 @@ def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -
 def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[ExceptionalPoint]:
     """The real EPs :func:`find_eps` returns for a real DP (see its docstring): for each real-EP curve,
     where it crosses the base line ``plane[1] = y0`` or, failing that, where it turns back in ``plane[1]``."""
-    x, y = plane
     uf = dp.unfolding
     assert uf is not None  # (a real DP's curves are followed from its unfolding)
-    y0 = dp.params[y]
     offsets = {k: v for k, v in values.items() if k not in plane}
     Ms = {k: -np.linalg.solve(uf.Q, uf.R[k]) for k in uf.R}
-    shift = sum((Ms[k] * (v - uf.params[k]) for k, v in offsets.items()), np.zeros((2, 2), complex))
-    size_y = np.abs(Ms[y]).max()
     curves = "its EPs form curves of real EPs (a real discriminant), not isolated points"
     dp.note = f"a real double eigenvalue of a real family: {curves}"
-    if size_y == 0:
+    if np.abs(Ms[plane[1]]).max() == 0:
         dp.status = "no_ep_predicted"
-        dp._add_note(f"{y} does not move the two eigenvalues at first order: no curve to follow")
+        dp._add_note(f"{plane[1]} does not move the two eigenvalues at first order: no curve to follow")
         return []
-    L0, L1 = family.matrix(dp.eigenvalue, dp.params), family.dlam(dp.eigenvalue, dp.params)
-    lam_scale = (
-        max(float(np.abs(L0).sum(axis=0).max()) / max(float(np.abs(L1).sum(axis=0).max()), 1e-300), 1e-300)
-        if not sp.issparse(L0)
-        else 1.0
-    )
-    h = float(np.abs(shift).max()) / size_y if np.abs(shift).max() > 0 else 1e-2 * lam_scale / size_y
-    lines = [(0, y0), (1, y0 + h), (-1, y0 - h), (1, y0 + h / 2), (-1, y0 - h / 2)]
-    tol = 1e-7 * (abs(y0) + h + abs(dp.params[x]) + h)
-    out: list[ExceptionalPoint] = []
-    failures: list[str] = []
-    failed_at: list[tuple] = []  # (line, plane[0]) of a failed Newton from a prediction, (None, None) otherwise
-    persisting: list[tuple[dict, float]] = []
-    traced: list[tuple[np.ndarray, np.ndarray]] = []
-    gap_stop = 1e-3 * h * size_y / max(1.0, abs(dp.eigenvalue))  # the geometric gap is ~ size_y * distance to a DP
+    search = _RealCurves(family, dp, plane, values, settings, offsets, Ms)
+    for side, line in search.lines:
+        for pred in search.predictions(side, line):
+            search.follow(side, line, pred)
+    search.conclude()
+    return list(dp.eps)
 
-    def new(ep) -> bool:
-        return not any(abs(ep.params[x] - e.params[x]) + abs(ep.params[y] - e.params[y]) <= tol for e in out)
 
-    curve_settings = settings.updated(ds=h / 20, ds_min=1e-9 * h, ds_max=h / 4, max_steps=400)
-    lam_mid = float(np.real(dp.eigenvalue + np.trace(shift) / 2))
-    size_x = np.abs(Ms[x]).max()
-    for side, line in lines:
-        preds = uf.real_exceptional_points(plane, values, line)
-        if side == 0 and not preds and size_x > 0:
+class _RealCurves:
+    """The real-EP curves of a real DP (:func:`_real_dp_eps`), each followed from a first-order prediction on
+    a line ``plane[1] = const`` near the base line, and what they lead to."""
+
+    def __init__(self, family, dp: DiabolicalPoint, plane, values, settings, offsets, Ms) -> None:
+        uf = dp.unfolding
+        assert uf is not None
+        self.family, self.dp, self.plane, self.values, self.uf, self.offsets = family, dp, plane, values, uf, offsets
+        x, y = plane
+        self.y0 = y0 = dp.params[y]
+        self.shift = sum((Ms[k] * (v - uf.params[k]) for k, v in offsets.items()), np.zeros((2, 2), complex))
+        self.size_x, self.size_y = np.abs(Ms[x]).max(), np.abs(Ms[y]).max()
+        L0, L1 = family.matrix(dp.eigenvalue, dp.params), family.dlam(dp.eigenvalue, dp.params)
+        lam_scale = (
+            max(float(np.abs(L0).sum(axis=0).max()) / max(float(np.abs(L1).sum(axis=0).max()), 1e-300), 1e-300)
+            if not sp.issparse(L0)
+            else 1.0
+        )
+        shift_size = np.abs(self.shift).max()
+        self.h = h = float(shift_size) / self.size_y if shift_size > 0 else 1e-2 * lam_scale / self.size_y
+        self.lines = [(0, y0), (1, y0 + h), (-1, y0 - h), (1, y0 + h / 2), (-1, y0 - h / 2)]
+        self.tol = 1e-7 * (abs(y0) + h + abs(dp.params[x]) + h)
+        self.gap_stop = 1e-3 * h * self.size_y / max(1.0, abs(dp.eigenvalue))  # the gap ~ size_y * distance to a DP
+        self.curve_settings = settings.updated(ds=h / 20, ds_min=1e-9 * h, ds_max=h / 4, max_steps=400)
+        self.lam_mid = float(np.real(dp.eigenvalue + np.trace(self.shift) / 2))
+        self.out: list[ExceptionalPoint] = []
+        self.failures: list[str] = []
+        self.failed_at: list[tuple] = []  # (line, plane[0]) of a failed Newton from a prediction, (None, None) else
+        self.persisting: list[tuple[dict, float]] = []
+        self.traced: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def new(self, ep) -> bool:
+        x, y = self.plane
+        return not any(abs(ep.params[x] - e.params[x]) + abs(ep.params[y] - e.params[y]) <= self.tol for e in self.out)
+
+    def predictions(self, side: int, line: float) -> list[dict]:
+        """First order's real EPs on the line; on the base line, where there are none, Newton's starts at the DP
+        and on either side of it."""
+        x, y = self.plane
+        preds = self.uf.real_exceptional_points(self.plane, self.values, line)
+        if side == 0 and not preds and self.size_x > 0:
             # first order is tangent to the base line at the DP (the rotor's critical speeds: the lines c5
             # cross there) or misses it: whether real EPs lie on it is decided at second order; Newton from the
             # DP and from either side of it, by the change of plane[0] as strong as h in plane[1]
-            dx = h * size_y / size_x
-            preds = [{x: dp.params[x] + k * dx, y: y0, "lambda": lam_mid, "probe": True} for k in (0.0, -1.0, 1.0)]
-        for pred in preds:
-            probe = pred.pop("probe", False)
+            dx = self.h * self.size_y / self.size_x
+            preds = [
+                {x: self.dp.params[x] + k * dx, y: self.y0, "lambda": self.lam_mid, "probe": True}
+                for k in (0.0, -1.0, 1.0)
+            ]
+        return preds
+
+    def follow(self, side: int, line: float, pred: dict) -> None:
+        """Newton from ``pred`` on its line; off the base line, the curve through the EP followed to it."""
+        x, y = self.plane
+        probe = pred.pop("probe", False)
+        if not probe:
+            self.dp.predictions.append(pred)
+        try:
+            ep = locate_ep(self.family, {x: pred[x], "lambda": pred["lambda"]}, (x,), {**self.offsets, y: line})
+        except InvalidInputError as exc:  # the family is not real at the perturbation
+            self.failures.append(str(exc))
+            return
+        if not ep.success:
             if not probe:
-                dp.predictions.append(pred)
-            fixed_line = {**offsets, y: line}
-            try:
-                ep = locate_ep(family, {x: pred[x], "lambda": pred["lambda"]}, (x,), fixed_line)
-            except InvalidInputError as exc:  # the family is not real at the perturbation
-                failures.append(str(exc))
-                continue
-            if not ep.success:
-                if probe:
-                    continue
-                failures.append(
+                self.failures.append(
                     f"Newton from the predicted real EP at {y} = {line:.6g}, {x} = {pred[x]:.6g}: {ep.message}"
                 )
-                failed_at.append((line, pred[x]))
-                continue
-            if side == 0:
-                ep.found_by = "newton"
-                if new(ep):
-                    out.append(ep)
-                continue
-            if any(np.min(np.abs(xs - ep.params[x]) + np.abs(ys - ep.params[y])) <= 1e-6 * h for xs, ys in traced):
-                continue  # on a curve followed already
-            folds: list = []
-            points, ts, status, message = follow_ep(
-                family,
-                ep,
-                lambda t: {**offsets, y: t},
-                {y: 1.0},
-                (line, y0),
-                curve_settings,
-                gap_stop=gap_stop,
-                folds=folds,
-            )
-            if len(points):
-                traced.append((np.array([q.params[x] for q in points]), np.array([q.params[y] for q in points])))
-            if status == "dp" and not folds:  # the curve runs into a DP of the perturbed family, not an EP
-                end = points[-1] if points else ep
-                persisting.append((end.params, float(np.real(end.eigenvalue))))
-            elif folds:  # the curve turns back before the base line: its extremum in plane[1]
-                ep_turn = folds[0][1]
-                ep_turn.found_by = "fold"
-                if ep_turn.success and new(ep_turn):
-                    out.append(ep_turn)
-            elif len(ts) and abs(ts[-1] - y0) <= 1e-12 * max(1.0, abs(y0)) + 1e-9 * h:
-                ep_line = locate_ep(
-                    family, {x: points[-1].params[x], "lambda": points[-1].eigenvalue.real}, (x,), {**offsets, y: y0}
-                )
-                if ep_line.success:
-                    ep_line.found_by = "newton"
-                    if new(ep_line):
-                        out.append(ep_line)
-                else:
-                    failures.append(f"the curve through {y} = {line:.6g} reaches {y} = {y0:.6g} but Newton fails there")
-                    failed_at.append((None, None))
-            else:
-                failures.append(
-                    f"the curve through {y} = {line:.6g}, {x} = {ep.params[x]:.6g} was lost ({status}: {message})"
-                )
-                failed_at.append((None, None))
-    for ep in out:
-        ep.parent = dp
-    dp.eps = sorted(out, key=lambda e: (e.params[y], e.params[x]))
-    if dp.eps:
-        kinds = ", ".join(
-            f"{x} = {e.params[x]:.8g}, {y} = {e.params[y]:.8g} "
-            f"({'turning point' if e.found_by == 'fold' else 'on the base line'})"
-            for e in dp.eps
+                self.failed_at.append((line, pred[x]))
+            return
+        if side == 0:
+            ep.found_by = "newton"
+            if self.new(ep):
+                self.out.append(ep)
+            return
+        if any(
+            np.min(np.abs(xs - ep.params[x]) + np.abs(ys - ep.params[y])) <= 1e-6 * self.h for xs, ys in self.traced
+        ):
+            return  # on a curve followed already
+        self._along(ep, line)
+
+    def _along(self, ep: ExceptionalPoint, line: float) -> None:
+        """The curve through ``ep`` towards the base line: the EP where it crosses it, or where it turns back."""
+        x, y = self.plane
+        y0, offsets = self.y0, self.offsets
+        folds: list = []
+        points, ts, status, message = follow_ep(
+            self.family,
+            ep,
+            lambda t: {**offsets, y: t},
+            {y: 1.0},
+            (line, y0),
+            self.curve_settings,
+            gap_stop=self.gap_stop,
+            folds=folds,
         )
-        dp._add_note(f"returned: the real EPs where each curve crosses {y} = {y0:g} or turns back in {y}: {kinds}")
-    if persisting:
-        end, lam_end = persisting[0]
+        if len(points):
+            self.traced.append((np.array([q.params[x] for q in points]), np.array([q.params[y] for q in points])))
+        if status == "dp" and not folds:  # the curve runs into a DP of the perturbed family, not an EP
+            end = points[-1] if points else ep
+            self.persisting.append((end.params, float(np.real(end.eigenvalue))))
+        elif folds:  # the curve turns back before the base line: its extremum in plane[1]
+            ep_turn = folds[0][1]
+            ep_turn.found_by = "fold"
+            if ep_turn.success and self.new(ep_turn):
+                self.out.append(ep_turn)
+        elif len(ts) and abs(ts[-1] - y0) <= 1e-12 * max(1.0, abs(y0)) + 1e-9 * self.h:
+            guess = {x: points[-1].params[x], "lambda": points[-1].eigenvalue.real}
+            ep_line = locate_ep(self.family, guess, (x,), {**offsets, y: y0})
+            if ep_line.success:
+                ep_line.found_by = "newton"
+                if self.new(ep_line):
+                    self.out.append(ep_line)
+            else:
+                self.failures.append(
+                    f"the curve through {y} = {line:.6g} reaches {y} = {y0:.6g} but Newton fails there"
+                )
+                self.failed_at.append((None, None))
+        else:
+            self.failures.append(
+                f"the curve through {y} = {line:.6g}, {x} = {ep.params[x]:.6g} was lost ({status}: {message})"
+            )
+            self.failed_at.append((None, None))
+
+    def conclude(self) -> None:
+        """The DP's EPs, notes and status."""
+        dp, (x, y), y0 = self.dp, self.plane, self.y0
+        for ep in self.out:
+            ep.parent = dp
+        dp.eps = sorted(self.out, key=lambda e: (e.params[y], e.params[x]))
+        if dp.eps:
+            kinds = ", ".join(
+                f"{x} = {e.params[x]:.8g}, {y} = {e.params[y]:.8g} "
+                f"({'turning point' if e.found_by == 'fold' else 'on the base line'})"
+                for e in dp.eps
+            )
+            dp._add_note(f"returned: the real EPs where each curve crosses {y} = {y0:g} or turns back in {y}: {kinds}")
+        if self.persisting:
+            self._persisting()
+        if not dp.predictions:
+            dp.status = "no_ep_predicted"
+            dp._add_note(
+                f"first order predicts no real-EP curve crossing {y} = {y0:g} or {y0:g} +- {self.h:.3g}: no EP near it"
+            )
+        elif self.failures and not dp.eps:
+            dp.status = "not_found"
+            dp._add_note("; ".join(self.failures))
+        elif self.failures:
+            dp._add_note("also: " + "; ".join(self.failures))
+
+    def _persisting(self) -> None:
+        """Curves that ran into a DP of the perturbed family: located, and what that means for the DP."""
+        dp, (x, y), y0, h, shift, failures = self.dp, self.plane, self.y0, self.h, self.shift, self.failures
+        end, lam_end = self.persisting[0]
         split = shift - np.trace(shift) / 2 * np.eye(2)
         how = (
             f" (at first order it only shifts the double eigenvalue, by {np.real(np.trace(shift)) / 2:.6g}, and "
@@ -718,7 +771,7 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
             if np.abs(split).max() <= 1e-10 * max(np.abs(shift).max(), 1e-300)
             else ""
         )
-        located = _locate_dp(family, {**end}, lam_end, plane)
+        located = _locate_dp(self.family, {**end}, lam_end, self.plane)
         if located is None:
             dp._add_note(
                 f"the real-EP curves run into a DP of the perturbed family near {x} = {end[x]:.6g}, {y} = "
@@ -727,47 +780,38 @@ def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[E
             )
             if not dp.eps and not failures:
                 dp.status = "no_ep_predicted"
-        else:
-            where, lam_dp, _ = located
-            dp.perturbed_dp = {x: where[x], y: where[y], "lambda": lam_dp}
-            text = (
-                f"the real-EP curves run into a DP of the perturbed family at {x} = {where[x]:.10g}, {y} = "
-                f"{where[y]:.6g}, lambda = {lam_dp:.10g}: the fixed perturbation does not split this DP{how}, "
-                "its curves cross there (a DP, not an EP)"
-            )
-            if abs(where[y] - y0) <= 1e-9 * (abs(y0) + h):
-                # the curves cross the base line at the perturbed DP itself: a Newton from a prediction on the base
-                # line as close to it as first order can tell (dx) started at a DP, where no EP is to be found
-                dx = h * size_y / size_x if size_x > 0 else h
-                keep = [
-                    i
-                    for i, (line, px) in enumerate(failed_at)
-                    if not (line is not None and line == y0 and abs(px - where[x]) <= dx)
-                ]
-                failures[:] = [failures[i] for i in keep]
-                text += f", on the base line {y} = {y0:g}"
-                if not dp.eps and not failures:
-                    dp.status = "no_ep_predicted"
-                    text += (
-                        f": no curve crosses {y} = {y0:g} near this DP elsewhere or turns back in {y}, so no real "
-                        "EP unfolds from it"
-                    )
-            elif not dp.eps and not failures:
-                dp.status = "not_found"
+            return
+        where, lam_dp, _ = located
+        dp.perturbed_dp = {x: where[x], y: where[y], "lambda": lam_dp}
+        text = (
+            f"the real-EP curves run into a DP of the perturbed family at {x} = {where[x]:.10g}, {y} = "
+            f"{where[y]:.6g}, lambda = {lam_dp:.10g}: the fixed perturbation does not split this DP{how}, "
+            "its curves cross there (a DP, not an EP)"
+        )
+        if abs(where[y] - y0) <= 1e-9 * (abs(y0) + h):
+            # the curves cross the base line at the perturbed DP itself: a Newton from a prediction on the base
+            # line as close to it as first order can tell (dx) started at a DP, where no EP is to be found
+            dx = h * self.size_y / self.size_x if self.size_x > 0 else h
+            keep = [
+                i
+                for i, (line, px) in enumerate(self.failed_at)
+                if not (line is not None and line == y0 and abs(px - where[x]) <= dx)
+            ]
+            failures[:] = [failures[i] for i in keep]
+            text += f", on the base line {y} = {y0:g}"
+            if not dp.eps and not failures:
+                dp.status = "no_ep_predicted"
                 text += (
-                    f", off the base line {y} = {y0:g}: the curves through it cross {y} = {y0:g} on its other "
-                    "side, but no real EP was found there"
+                    f": no curve crosses {y} = {y0:g} near this DP elsewhere or turns back in {y}, so no real "
+                    "EP unfolds from it"
                 )
-            dp._add_note(text)
-    if not dp.predictions:
-        dp.status = "no_ep_predicted"
-        dp._add_note(f"first order predicts no real-EP curve crossing {y} = {y0:g} or {y0:g} +- {h:.3g}: no EP near it")
-    elif failures and not dp.eps:
-        dp.status = "not_found"
-        dp._add_note("; ".join(failures))
-    elif failures:
-        dp._add_note("also: " + "; ".join(failures))
-    return list(dp.eps)
+        elif not dp.eps and not failures:
+            dp.status = "not_found"
+            text += (
+                f", off the base line {y} = {y0:g}: the curves through it cross {y} = {y0:g} on its other "
+                "side, but no real EP was found there"
+            )
+        dp._add_note(text)
 
 
 def _polish(family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
