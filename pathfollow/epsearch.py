@@ -301,8 +301,43 @@ def find_eps(
     >>> [(ep.status, round(ep.params["Omega"], 4), round(ep.params["kappa"], 4)) for ep in eps]
     [('converged', 0.6601, 0.0162), ('converged', 0.6719, -0.0162)]
     """
-    plane = tuple(plane)
+    plane, fixed, (a, b), (f0, f1) = _checked_search(family, plane, fixed, window)
     check_executor(executor)
+    target = family.resolve(fixed, free=plane)
+    base_values = {**target, plane[1]: 0.0, **{k: 0.0 for k in fixed}}
+    base_values.update({k: float(v) for k, v in (base or {}).items()})
+    base_values = family.resolve({k: v for k, v in base_values.items() if k != plane[0]}, free=plane)
+    others = [k for k in family.params if k not in plane]
+
+    ctx = _Context(family, plane, base_values, target, others, start_amplitude)
+    diagram = campbell(
+        family, plane[0], (a, b), {k: base_values[k] for k in others}, progress=progress, **campbell_options
+    )
+    dps = _diabolical_points(family, diagram, plane, base_values, (a, b), (f0, f1))
+    _predict(ctx, dps)
+    # The work per DP (Newton from each prediction, its verification, the homotopies; a real DP's curves) is
+    # done by pure functions of the DP, looked up in ``done`` when computed ahead on an executor, else computed
+    # here when first needed: the loop is the same either way, so the result is too.
+    done = _ahead(ctx, dps, verify, executor) if executor is not None else {}
+    attribution = _Attribution(ctx, dps, done, 1.0 + max(abs(a), abs(b)))
+    for j in progress_bar(range(len(dps)), desc="EPs from DPs", unit="DP", progress=progress):
+        attribution.dp(j, verify)
+    for dp in dps:
+        if dp.kind == "complex" and dp.status == "ok" and len(dp.eps) + len(dp.vanished) < len(dp.predictions):
+            dp.status = "not_found"
+            if not dp.note:
+                dp.note = (
+                    f"{len(dp.predictions) - len(dp.eps)} of {len(dp.predictions)} predicted EPs not found "
+                    "(Newton converged to EPs attributed to other DPs)"
+                )
+    return EPSearch(
+        attribution.found, dps, attribution.flagged, plane, fixed, base_values, diagram, attribution.real_found
+    )
+
+
+def _checked_search(family, plane, fixed, window) -> tuple[tuple[str, ...], dict, tuple[float, float], tuple]:
+    """``(plane, fixed, (a, b), (f0, f1))`` of a :func:`find_eps` call, or a clear error."""
+    plane = tuple(plane)
     if len(plane) != 2 or plane[0] == plane[1] or any(k not in family.params for k in plane):
         raise InvalidInputError(
             f"plane must name two different parameters of the family {list(family.params)}, got {plane!r}"
@@ -321,32 +356,23 @@ def find_eps(
     f0, f1 = (float(v) for v in window.get("frequency", (-np.inf, np.inf)))
     if not a < b or not f0 <= f1:
         raise InvalidInputError(f"window ranges must be increasing, got {dict(window)}")
-    target = family.resolve(fixed, free=plane)
-    base_values = {**target, plane[1]: 0.0, **{k: 0.0 for k in fixed}}
-    base_values.update({k: float(v) for k, v in (base or {}).items()})
-    base_values = family.resolve({k: v for k, v in base_values.items() if k != plane[0]}, free=plane)
-    others = [k for k in family.params if k not in plane]
+    return plane, fixed, (a, b), (f0, f1)
 
-    ctx = _Context(family, plane, base_values, target, others, start_amplitude)
-    path, rate = ctx.path, ctx.rate
-    diagram = campbell(
-        family, plane[0], (a, b), {k: base_values[k] for k in others}, progress=progress, **campbell_options
-    )
-    dps = _diabolical_points(family, diagram, plane, base_values, (a, b), (f0, f1))
 
-    scale = 1.0 + max(abs(a), abs(b))
-    perturbed = [k for k in others if rate[k] != 0]
+def _predict(ctx: _Context, dps: list[DiabolicalPoint]) -> None:
+    """Each DP's first-order unfolding and predicted EPs (a real DP's curves are followed later)."""
+    family, plane = ctx.family, ctx.plane
+    perturbed = [k for k in ctx.others if ctx.rate[k] != 0]
     for dp in dps:
-        lam0 = dp.eigenvalue
         try:
-            dp.unfolding = unfold(family, dp.params, lam0)
+            dp.unfolding = unfold(family, dp.params, dp.eigenvalue)
         except PathfollowError as exc:
             dp.status, dp.note = "not_unfolded", str(exc)
             continue
         if dp.unfolding.is_real([*plane, *perturbed]):
             dp.kind = "real"
-            continue  # its curves are followed below
-        dp.predictions = dp.unfolding.exceptional_points(plane, path(1.0))
+            continue
+        dp.predictions = dp.unfolding.exceptional_points(plane, ctx.path(1.0))
         if not dp.predictions:
             dp.status = "no_ep_predicted"
             H = dp.unfolding.form(plane)
@@ -357,81 +383,74 @@ def find_eps(
                 else "the first-order EP conditions have no real solution (N/D < 0 in eq. cf1): no EP"
             )
 
-    # The work per DP (Newton from each prediction, its verification, the homotopies; a real DP's curves) is
-    # done by pure functions of the DP, looked up in ``done`` when computed ahead on an executor, else computed
-    # here when first needed: the loop below is the same either way, so the result is too.
-    done = _ahead(ctx, dps, verify, executor) if executor is not None else {}
 
-    def newton(j: int, i: int) -> ExceptionalPoint:
-        return (
-            done.pop(("newton", j, i))
-            if ("newton", j, i) in done
-            else locate_ep(family, dps[j].predictions[i], plane, path(1.0))
-        )
+class _Attribution:
+    """The EPs of each DP in turn: Newton from its predictions, each EP attributed to its parent DP (by
+    continuation to zero amplitude, with ``verify``), the homotopy where Newton fails or finds another DP's
+    EP; the work looked up in ``done`` where computed ahead (:func:`_ahead`)."""
 
-    def parent_of(j: int, i: int, ep: ExceptionalPoint) -> DiabolicalPoint | None:
-        k = done.pop(("parent", j, i)) if ("parent", j, i) in done else _parent_index(ctx, dps, ep)
-        return None if k is None else dps[k]
+    def __init__(self, ctx: _Context, dps: list[DiabolicalPoint], done: dict, scale: float) -> None:
+        self.ctx, self.dps, self.done, self.scale = ctx, dps, done, scale
+        self.found: list[ExceptionalPoint] = []
+        self.flagged: list[ExceptionalPoint] = []
+        self.real_found: list[ExceptionalPoint] = []
 
-    def homotopy(j: int, i: int) -> ExceptionalPoint | None:
-        ep, notes, vanished = done.pop(("homotopy", j, i)) if ("homotopy", j, i) in done else _homotopy(ctx, dps[j], i)
+    def newton(self, j: int, i: int) -> ExceptionalPoint:
+        if ("newton", j, i) in self.done:
+            return self.done.pop(("newton", j, i))
+        return locate_ep(self.ctx.family, self.dps[j].predictions[i], self.ctx.plane, self.ctx.path(1.0))
+
+    def parent_of(self, j: int, i: int, ep: ExceptionalPoint) -> DiabolicalPoint | None:
+        key = ("parent", j, i)
+        k = self.done.pop(key) if key in self.done else _parent_index(self.ctx, self.dps, ep)
+        return None if k is None else self.dps[k]
+
+    def homotopy(self, j: int, i: int) -> ExceptionalPoint | None:
+        key = ("homotopy", j, i)
+        ep, notes, vanished = self.done.pop(key) if key in self.done else _homotopy(self.ctx, self.dps[j], i)
         for note in notes:
-            dps[j]._add_note(note)
-        dps[j].vanished += vanished
+            self.dps[j]._add_note(note)
+        self.dps[j].vanished += vanished
         return ep
 
-    found: list[ExceptionalPoint] = []
-    flagged: list[ExceptionalPoint] = []
-    real_found: list[ExceptionalPoint] = []
-
-    def known(ep: ExceptionalPoint) -> bool:
+    def known(self, ep: ExceptionalPoint) -> bool:
+        plane = self.ctx.plane
         return any(
-            sum(abs(ep.params[k] - e.params[k]) for k in plane) + abs(ep.eigenvalue - e.eigenvalue) <= 1e-8 * scale
-            for e in found + flagged
+            sum(abs(ep.params[k] - e.params[k]) for k in plane) + abs(ep.eigenvalue - e.eigenvalue) <= 1e-8 * self.scale
+            for e in self.found + self.flagged
         )
 
-    bar = progress_bar(dps, desc="EPs from DPs", unit="DP", progress=progress)
-    for j, dp in enumerate(bar):
+    def dp(self, j: int, verify: bool) -> None:
+        dp = self.dps[j]
         if dp.kind == "real":
-            if ("real", j) in done:  # computed on a copy of the DP: take its results
-                vars(dp).update(vars(done.pop(("real", j))))
-                for ep in dp.eps:
-                    ep.parent = dp
-                real_found += dp.eps
+            if ("real", j) in self.done:  # computed on a copy of the DP: take its results
+                vars(dp).update(vars(self.done.pop(("real", j))))
+                for real_ep in dp.eps:
+                    real_ep.parent = dp
+                self.real_found += dp.eps
             else:
-                real_found += _real_dp_eps(family, dp, plane, path(1.0), _SETTINGS)
-            continue
+                self.real_found += _real_dp_eps(self.ctx.family, dp, self.ctx.plane, self.ctx.path(1.0), _SETTINGS)
+            return
         for i in range(len(dp.predictions)):
-            ep = newton(j, i)
-            parent = dp
-            if ep.success and not known(ep) and verify:
-                parent = parent_of(j, i, ep)
+            ep: ExceptionalPoint | None = self.newton(j, i)
+            if ep is not None and ep.success and not self.known(ep) and verify:
+                parent = self.parent_of(j, i, ep)
                 if parent is not dp:
                     if parent is None:
                         ep.message += "; its continuation to zero amplitude reaches no DP in the window"
-                        flagged.append(ep)
+                        self.flagged.append(ep)
                     else:
                         ep.parent = parent
                         parent.eps.append(ep)
-                        found.append(ep)
+                        self.found.append(ep)
                     ep = None  # this prediction's own EP is still to be found
-            if ep is None or not ep.success or known(ep):
-                ep = homotopy(j, i)
-                if ep is None or not ep.success or known(ep):
+            if ep is None or not ep.success or self.known(ep):
+                ep = self.homotopy(j, i)
+                if ep is None or not ep.success or self.known(ep):
                     continue
             ep.parent = dp
             dp.eps.append(ep)
-            found.append(ep)
-    bar.close()
-    for dp in dps:
-        if dp.kind == "complex" and dp.status == "ok" and len(dp.eps) + len(dp.vanished) < len(dp.predictions):
-            dp.status = "not_found"
-            if not dp.note:
-                dp.note = (
-                    f"{len(dp.predictions) - len(dp.eps)} of {len(dp.predictions)} predicted EPs not found "
-                    "(Newton converged to EPs attributed to other DPs)"
-                )
-    return EPSearch(found, dps, flagged, plane, fixed, base_values, diagram, real_found)
+            self.found.append(ep)
 
 
 _SETTINGS = ContinuationSettings(
