@@ -91,88 +91,40 @@ def follow_ep(
     With a list ``folds``, the located turning points of ``t`` (``settings.detect_folds``) are
     appended to it as ``(t, ExceptionalPoint)``.
     """
-    free = ep.free
-    real = len(free) == 1
-    system = JordanSystem(family, real)
-    names = list(free)
+    curve = _CurveEquations(family, ep, path, rate)
+    system, free = curve.system, ep.free
     u, v, lam = ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue
     X = np.r_[system.pack(u, v, lam), [ep.params[k] for k in free]]
     t0, t1 = t_span
-    direction = 1 if t1 > t0 else -1
-    lo, hi = min(t_span), max(t_span)
-    c = [u / np.vdot(u, u)]  # (the update hook renews it)
-
-    def values_at(x, tt):
-        out = dict(path(tt))
-        out.update({k: float(p) for k, p in zip(free, x[system.size :])})
-        return out
-
-    # the equations relative to the size of L along the path (the continuation's tolerances are absolute):
-    # s depends on t alone, so on solutions (R = 0) the tangent of R / s is exact
-    frozen = {k: float(ep.params[k]) for k in free}
-
-    def scale(tt):
-        values = {**path(tt), **frozen}
-        return max(norm1(family.matrix(lam, values)), norm1(family.dlam(lam, values)), 1e-300)
-
-    def F(x, tt):
-        return system.evaluate(x, values_at(x, tt), c[0], ())[0] / scale(tt)
-
-    def jac(x, tt):
-        values = values_at(x, tt)
-        dvalues = rate(tt) if callable(rate) else rate
-        extra = [k for k in dvalues if dvalues[k] != 0]
-        R, Jw, Jp = system.evaluate(x, values, c[0], names + extra)
-        Fx = (
-            sp.hstack([Jw, sp.csc_matrix(Jp[:, : len(free)])], format="csc")
-            if sp.issparse(Jw)
-            else np.hstack([Jw, Jp[:, : len(free)]])
-        )
-        Ft = Jp[:, len(free) :] @ np.array([dvalues[k] for k in extra]) if extra else np.zeros(R.size)
-        s = scale(tt)
-        return Fx / s, Ft / s
-
-    def renormalise(run):
-        uu, vv, ll = system.unpack(run.x[: system.size])
-        new = renormalised(c[0], uu)
-        if new is None:
-            return None
-        c[0] = new  # (u keeps c^H u = 1; v is moved to c^H v = 0 along u, which keeps it a Jordan vector)
-        return np.r_[system.pack(uu, vv - np.vdot(new, vv) * uu, ll), run.x[system.size :]]
 
     def reaches_dp(run) -> bool:
         uu, _, ll = system.unpack(run.x[: system.size])
-        values = values_at(run.x, run.p)
+        values = curve.values_at(run.x, run.p)
         return left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)[1] < gap_stop
 
     try:
         run = Continuation(
-            F,
+            curve.F,
             X,
             t0,
-            (lo, hi),
-            jac=jac,
+            (min(t_span), max(t_span)),
+            jac=curve.jac,
             settings=settings,
             callback=reaches_dp,
-            update=renormalise,
-            direction=direction,
+            update=curve.renormalise,
+            direction=1 if t1 > t0 else -1,
             weights=_weights(system, len(free)),
         )
     except PathfollowError as exc:
         return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
     branch = run.run()
-    points = [
-        ep_record(system, x, values_at(x, tt), free, c[0], 0, [], "converged", "") for x, tt in zip(branch.x, branch.p)
-    ]
+    points = [curve.record(x, tt) for x, tt in zip(branch.x, branch.p)]
     if folds is not None:
-        for sp_ in branch.special_points:
-            if sp_.kind == "fold" and sp_.status == "located":
-                folds.append(
-                    (
-                        float(sp_.p),
-                        ep_record(system, sp_.x, values_at(sp_.x, sp_.p), free, c[0], 0, [], "converged", ""),
-                    )
-                )
+        folds += [
+            (float(q.p), curve.record(q.x, q.p))
+            for q in branch.special_points
+            if q.kind == "fold" and q.status == "located"
+        ]
     if branch.status == "callback":
         status, message = "dp", "the double eigenvalue becomes semisimple: the EP curve reaches a DP"
     elif branch.status == "completed":
@@ -180,6 +132,59 @@ def follow_ep(
     else:
         status, message = branch.status, branch.message
     return points, np.asarray(branch.p, dtype=float), status, message
+
+
+class _CurveEquations:
+    """The Jordan-chain system along an EP curve: the non-free parameters ``path(t)`` (``d/dt = rate``), the
+    equations relative to the size of ``L`` along the path, the normalisation renewed by the update hook."""
+
+    def __init__(self, family: Family, ep: ExceptionalPoint, path, rate) -> None:
+        self.family, self.free, self.path, self.rate = family, ep.free, path, rate
+        self.system = JordanSystem(family, len(ep.free) == 1)
+        self.lam = ep.eigenvalue
+        self.c = ep.eigenvector / np.vdot(ep.eigenvector, ep.eigenvector)
+        self.frozen = {k: float(ep.params[k]) for k in ep.free}
+
+    def values_at(self, x: np.ndarray, t: float) -> dict[str, float]:
+        out = dict(self.path(t))
+        out.update({k: float(p) for k, p in zip(self.free, x[self.system.size :])})
+        return out
+
+    def scale(self, t: float) -> float:
+        """(The continuation's tolerances are absolute; ``s`` depends on ``t`` alone, so on solutions (R = 0)
+        the tangent of ``R / s`` is exact.)"""
+        values = {**self.path(t), **self.frozen}
+        fam = self.family
+        return max(norm1(fam.matrix(self.lam, values)), norm1(fam.dlam(self.lam, values)), 1e-300)
+
+    def F(self, x: np.ndarray, t: float) -> np.ndarray:
+        return self.system.evaluate(x, self.values_at(x, t), self.c, ())[0] / self.scale(t)
+
+    def jac(self, x: np.ndarray, t: float):
+        n_free = len(self.free)
+        dvalues = self.rate(t) if callable(self.rate) else self.rate
+        extra = [k for k in dvalues if dvalues[k] != 0]
+        R, Jw, Jp = self.system.evaluate(x, self.values_at(x, t), self.c, list(self.free) + extra)
+        Fx = (
+            sp.hstack([Jw, sp.csc_matrix(Jp[:, :n_free])], format="csc")
+            if sp.issparse(Jw)
+            else np.hstack([Jw, Jp[:, :n_free]])
+        )
+        Ft = Jp[:, n_free:] @ np.array([dvalues[k] for k in extra]) if extra else np.zeros(R.size)
+        s = self.scale(t)
+        return Fx / s, Ft / s
+
+    def renormalise(self, run) -> np.ndarray | None:
+        system = self.system
+        uu, vv, ll = system.unpack(run.x[: system.size])
+        new = renormalised(self.c, uu)
+        if new is None:
+            return None
+        self.c = new  # (u keeps c^H u = 1; v is moved to c^H v = 0 along u, which keeps it a Jordan vector)
+        return np.r_[system.pack(uu, vv - np.vdot(new, vv) * uu, ll), run.x[system.size :]]
+
+    def record(self, x: np.ndarray, t: float) -> ExceptionalPoint:
+        return ep_record(self.system, x, self.values_at(x, t), self.free, self.c, 0, [], "converged", "")
 
 
 def _weights(system: JordanSystem, n_free: int) -> np.ndarray:
