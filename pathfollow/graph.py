@@ -138,54 +138,63 @@ def singularity_graph(
             g.add_edge(dp_ids[id(ep.parent)], node, key="unfolds_to", kind="unfolds_to")
     eps = list(search)
     if cuts and eps:
-        if cut_window is None:  # the window and every EP, with a margin
-            xs, ys = ([ep.params[k] for ep in eps] for k in plane)
-            lo, hi = window[plane[0]] if window and plane[0] in window else search.campbell.span
-            a, b = min(*xs, lo), max(*xs, hi)
-            span = max(abs(y) for y in ys) or 1.0
-            cut_window = {plane[0]: (a - 0.1 * (b - a), b + 0.1 * (b - a)), plane[1]: (-2 * span, 2 * span)}
-        for ep in progress_bar(eps, desc="branch cuts", unit="EP", progress=progress):
-            for cut in branch_cuts(family, ep, plane, cut_window, others=eps):
-                a = ep_ids[id(ep)]
-                b = ep_ids[id(cut.end)] if cut.end is not None else a
-                key = f"{cut.kind}_{cut.coincide}"
-                if cut.kind == "segment" and (g.has_edge(b, a, key) or g.has_edge(a, b, key)):
-                    continue  # the same segment, found from its other end
-                g.add_edge(
-                    a,
-                    b,
-                    key=key,
-                    kind="branch_cut" if cut.kind == "segment" else "ray",
-                    coincide=cut.coincide,
-                    params={k: np.asarray(v) for k, v in cut.params.items()},
-                    eigenvalues=np.asarray(cut.eigenvalues),
-                    status=cut.status,
-                    message=cut.message,
-                )
+        _add_cuts(g, family, search, eps, ep_ids, window, cut_window, progress)
     if track is not None:
-        param, end = track
-        for ep in eps:
-            curve = track_ep(family, ep, param, (ep.params[param], float(end)))
+        _add_ep_curves(g, family, eps, ep_ids, dp_ids, track)
+    return add_stability_boundary(g, boundary) if boundary is not None else g
+
+
+def _add_cuts(g, family, search, eps, ep_ids, window, cut_window, progress) -> None:
+    """The branch cuts of every EP: an edge to the EP a segment ends at (once), a loop for a ray."""
+    plane = tuple(search.plane)
+    if cut_window is None:  # the window and every EP, with a margin
+        xs, ys = ([ep.params[k] for ep in eps] for k in plane)
+        lo, hi = window[plane[0]] if window and plane[0] in window else search.campbell.span
+        a, b = min(*xs, lo), max(*xs, hi)
+        span = max(abs(y) for y in ys) or 1.0
+        cut_window = {plane[0]: (a - 0.1 * (b - a), b + 0.1 * (b - a)), plane[1]: (-2 * span, 2 * span)}
+    for ep in progress_bar(eps, desc="branch cuts", unit="EP", progress=progress):
+        for cut in branch_cuts(family, ep, plane, cut_window, others=eps):
             a = ep_ids[id(ep)]
-            target = a
-            # it ends at its parent when it reaches the DP's coordinates
-            if curve.status == "dp" and curve.endpoint is not None and ep.parent is not None:
-                gap = max(abs(curve.endpoint[k] - ep.parent.params[k]) for k in curve.endpoint)
-                target = (
-                    dp_ids[id(ep.parent)] if gap <= 1e-3 * (1 + max(abs(v) for v in curve.endpoint.values())) else a
-                )
+            b = ep_ids[id(cut.end)] if cut.end is not None else a
+            key = f"{cut.kind}_{cut.coincide}"
+            if cut.kind == "segment" and (g.has_edge(b, a, key) or g.has_edge(a, b, key)):
+                continue  # the same segment, found from its other end
             g.add_edge(
                 a,
-                target,
-                key=f"ep_curve_{param}",
-                kind="ep_curve",
-                param=param,
-                params={k: np.asarray(v) for k, v in curve.params.items()},
-                eigenvalues=np.asarray(curve.eigenvalue),
-                status=curve.status,
-                message=curve.message,
+                b,
+                key=key,
+                kind="branch_cut" if cut.kind == "segment" else "ray",
+                coincide=cut.coincide,
+                params={k: np.asarray(v) for k, v in cut.params.items()},
+                eigenvalues=np.asarray(cut.eigenvalues),
+                status=cut.status,
+                message=cut.message,
             )
-    return add_stability_boundary(g, boundary) if boundary is not None else g
+
+
+def _add_ep_curves(g, family, eps, ep_ids, dp_ids, track) -> None:
+    """Each EP's curve in ``track = (param, end)``: an edge to its parent DP where it ends there, else a loop."""
+    param, end = track
+    for ep in eps:
+        curve = track_ep(family, ep, param, (ep.params[param], float(end)))
+        a = ep_ids[id(ep)]
+        target = a
+        # it ends at its parent when it reaches the DP's coordinates
+        if curve.status == "dp" and curve.endpoint is not None and ep.parent is not None:
+            gap = max(abs(curve.endpoint[k] - ep.parent.params[k]) for k in curve.endpoint)
+            target = dp_ids[id(ep.parent)] if gap <= 1e-3 * (1 + max(abs(v) for v in curve.endpoint.values())) else a
+        g.add_edge(
+            a,
+            target,
+            key=f"ep_curve_{param}",
+            kind="ep_curve",
+            param=param,
+            params={k: np.asarray(v) for k, v in curve.params.items()},
+            eigenvalues=np.asarray(curve.eigenvalue),
+            status=curve.status,
+            message=curve.message,
+        )
 
 
 def add_stability_boundary(g: nx.MultiDiGraph, boundary, tol: float = 1e-6) -> nx.MultiDiGraph:
