@@ -117,6 +117,34 @@ def _describe(own: Mapping[str, Any]) -> str:
     return text if len(text) <= 300 else text[:297] + "..."
 
 
+def _calls(executor, fn: Callable, args, kwargs, tasks, inputs) -> list[tuple[Any, ...]]:
+    """What to submit per task: on threads a copy of everything (same process, nothing pickled), elsewhere the
+    pickled task and the common part (the family goes to each dask worker once, scattered, not per task)."""
+    if isinstance(executor, ThreadPoolExecutor):
+        return [
+            (_run_copy, fn, copy.deepcopy(tuple(args)), copy.deepcopy(dict(kwargs)), copy.deepcopy(task))
+            for task in tasks
+        ]
+    common = _dumps((fn, tuple(args), dict(kwargs)), "the family or the options")
+    if type(executor).__module__.split(".")[0] == "distributed" and callable(getattr(executor, "scatter", None)):
+        common = executor.scatter(common, broadcast=True)
+    return [(_run_task, common, _dumps(task, f"task {i} ({_describe(inputs[i])})")) for i, task in enumerate(tasks)]
+
+
+def _submitted(submit: Callable, call: tuple):
+    """``submit(*call)``, a future; a clear error where the executor cannot take it."""
+    try:
+        future = submit(*call)
+    except (RuntimeError, TypeError, AttributeError) as exc:  # shut down, or not an executor after all
+        raise InvalidInputError(
+            f"executor.submit failed ({type(exc).__name__}: {exc}): pass a running "
+            "concurrent.futures Executor or dask distributed.Client, or None"
+        ) from exc
+    if not callable(getattr(future, "result", None)):
+        raise InvalidInputError(f"executor.submit returned {future!r:.80}, not a future with .result()")
+    return future
+
+
 def run_tasks(
     fn: Callable,
     args: Sequence,
@@ -155,33 +183,11 @@ def run_tasks(
                     failure(i, type(exc).__qualname__, str(exc), traceback.format_exc(), exc)
                 bar.update()
             return out
-        if isinstance(executor, ThreadPoolExecutor):  # same process: a copy of everything per task, nothing pickled
-            calls: list[tuple[Any, ...]] = [
-                (_run_copy, fn, copy.deepcopy(tuple(args)), copy.deepcopy(dict(kwargs)), copy.deepcopy(task))
-                for task in tasks
-            ]
-        else:
-            common = _dumps((fn, tuple(args), dict(kwargs)), "the family or the options")
-            if type(executor).__module__.split(".")[0] == "distributed" and callable(
-                getattr(executor, "scatter", None)
-            ):
-                common = executor.scatter(common, broadcast=True)  # the family goes to each worker once, not per task
-            calls = [
-                (_run_task, common, _dumps(task, f"task {i} ({_describe(inputs[i])})")) for i, task in enumerate(tasks)
-            ]
-        futures, done = [], False
+        futures: list = []
+        done = False
         try:
-            for call in calls:
-                try:
-                    future = submit(*call)
-                except (RuntimeError, TypeError, AttributeError) as exc:  # shut down, or not an executor after all
-                    raise InvalidInputError(
-                        f"executor.submit failed ({type(exc).__name__}: {exc}): pass a running "
-                        "concurrent.futures Executor or dask distributed.Client, or None"
-                    ) from exc
-                if not callable(getattr(future, "result", None)):
-                    raise InvalidInputError(f"executor.submit returned {future!r:.80}, not a future with .result()")
-                futures.append(future)
+            for call in _calls(executor, fn, args, kwargs, tasks, inputs):
+                futures.append(_submitted(submit, call))
             out = []
             for i, future in enumerate(futures):
                 try:
