@@ -37,7 +37,7 @@ mass correction.
 from __future__ import annotations
 
 import numbers
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -142,41 +142,7 @@ def from_ross(
         if not np.all(np.isfinite(A)):
             raise InvalidInputError(f"the ROSS rotor's {name} has NaN or inf entries at Omega = 0")
 
-    keep = np.arange(n)
-    if dofs is not None:
-        if isinstance(dofs, str) or not all(isinstance(d, str) for d in dofs):
-            raise InvalidInputError(
-                f"dofs must be a sequence of DOF kinds such as ('x', 'y', 'alpha', 'beta'), got {dofs!r:.60}"
-            )
-        unknown = [d for d in dofs if d not in ROSS_DOF]
-        if unknown:
-            raise InvalidInputError(f"dofs has unknown kinds {unknown}; ROSS's are {list(ROSS_DOF)}")
-        kinds = [label.rsplit("_", 1)[0] for label in labels]
-        keep = np.array([i for i, kind in enumerate(kinds) if kind in dofs], dtype=int)
-        drop = np.array([i for i, kind in enumerate(kinds) if kind not in dofs], dtype=int)
-        if not len(keep):
-            raise InvalidInputError(f"dofs={tuple(dofs)} keeps none of the rotor's DOFs")
-        probes = [("at Omega = 0", (M0, K0, C0, G))]
-        if varying:  # also where the bearing tables end
-            ends = sorted(
-                {
-                    float(f)
-                    for b in rotor.bearing_elements
-                    if getattr(b, "frequency", None) is not None
-                    for f in (np.min(b.frequency), np.max(b.frequency))
-                }
-            )
-            probes += [(f"at Omega = {f:g}", (*evaluate(f), G)) for f in ends]
-        for where, mats in probes:
-            for name, A in zip(("M", "K", "C", "G"), mats):
-                block = np.abs(A[np.ix_(keep, drop)]).max(initial=0.0) + np.abs(A[np.ix_(drop, keep)]).max(initial=0.0)
-                if block > 1e-12 * max(np.abs(A).max(), 1e-300):
-                    i, j = np.unravel_index(np.argmax(np.abs(A[np.ix_(keep, drop)])), (len(keep), len(drop)))
-                    raise InvalidInputError(
-                        f"dofs={tuple(dofs)} drops DOFs coupled to kept ones: {name}[{labels[keep[i]]}, "
-                        f"{labels[drop[j]]}] = {A[keep[i], drop[j]]:g} {where}; keep them too (dofs=None keeps all)"
-                    )
-
+    keep = np.arange(n) if dofs is None else _kept(rotor, dofs, labels, (M0, K0, C0, G), varying, evaluate)
     full = len(keep) == n
     select = (lambda A: A) if full else (lambda A: A[np.ix_(keep, keep)])
     form = (lambda A: sp.csr_matrix(select(A))) if sparse else (lambda A: np.ascontiguousarray(select(A)))
@@ -207,3 +173,41 @@ def from_ross(
     family.parts = {name: form(A) for name, A in (("M", M0), ("K", K0), ("C", C0), ("G", G))}
     family.dofs = tuple(labels[i] for i in keep)
     return family
+
+
+def _kept(rotor, dofs, labels: Sequence[str], mats0: tuple, varying: bool, evaluate: Callable) -> np.ndarray:
+    """The indices of the DOFs of the kinds ``dofs``; an error where a dropped DOF couples to a kept one (at
+    Omega = 0 and, for speed-dependent bearings, where their tables end)."""
+    if isinstance(dofs, str) or not all(isinstance(d, str) for d in dofs):
+        raise InvalidInputError(
+            f"dofs must be a sequence of DOF kinds such as ('x', 'y', 'alpha', 'beta'), got {dofs!r:.60}"
+        )
+    unknown = [d for d in dofs if d not in ROSS_DOF]
+    if unknown:
+        raise InvalidInputError(f"dofs has unknown kinds {unknown}; ROSS's are {list(ROSS_DOF)}")
+    kinds = [label.rsplit("_", 1)[0] for label in labels]
+    keep = np.array([i for i, kind in enumerate(kinds) if kind in dofs], dtype=int)
+    drop = np.array([i for i, kind in enumerate(kinds) if kind not in dofs], dtype=int)
+    if not len(keep):
+        raise InvalidInputError(f"dofs={tuple(dofs)} keeps none of the rotor's DOFs")
+    probes = [("at Omega = 0", mats0)]
+    if varying:  # also where the bearing tables end
+        ends = sorted(
+            {
+                float(f)
+                for b in rotor.bearing_elements
+                if getattr(b, "frequency", None) is not None
+                for f in (np.min(b.frequency), np.max(b.frequency))
+            }
+        )
+        probes += [(f"at Omega = {f:g}", (*evaluate(f), mats0[3])) for f in ends]
+    for where, mats in probes:
+        for name, A in zip(("M", "K", "C", "G"), mats):
+            block = np.abs(A[np.ix_(keep, drop)]).max(initial=0.0) + np.abs(A[np.ix_(drop, keep)]).max(initial=0.0)
+            if block > 1e-12 * max(np.abs(A).max(), 1e-300):
+                i, j = np.unravel_index(np.argmax(np.abs(A[np.ix_(keep, drop)])), (len(keep), len(drop)))
+                raise InvalidInputError(
+                    f"dofs={tuple(dofs)} drops DOFs coupled to kept ones: {name}[{labels[keep[i]]}, "
+                    f"{labels[drop[j]]}] = {A[keep[i], drop[j]]:g} {where}; keep them too (dofs=None keeps all)"
+                )
+    return keep
