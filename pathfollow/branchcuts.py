@@ -272,7 +272,7 @@ def branch_cuts(
 
 
 def _trace(
-    family,
+    family: Family,
     ep: ExceptionalPoint,
     plane,
     xs: tuple[float, float],

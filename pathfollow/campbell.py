@@ -20,7 +20,7 @@ from .crossings import DiagramAnalysis
 from .eigenbranch import EigenBranch, EigenSystem, continuous_phase, follow_eigenvalue, newton_at_fixed_p
 from .eigsweep import krein_signs, sweep_dense
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning
-from .families import PolynomialFamily
+from .families import Family, PolynomialFamily
 from .progress import progress_bar
 from .settings import ContinuationSettings
 from .starts import has_rigid_body_modes, initial_eigenpairs, lowest_modes, smooth_start, without_rigid_body_modes
@@ -54,7 +54,9 @@ class CampbellDiagram(DiagramAnalysis):
     ([2.0, 2.04939015], 2.04939015)
     """
 
-    def __init__(self, family, param: str, span, fixed: Mapping[str, float], branches: list[EigenBranch]) -> None:
+    def __init__(
+        self, family: Family, param: str, span, fixed: Mapping[str, float], branches: list[EigenBranch]
+    ) -> None:
         self.family, self.param, self.span, self.fixed = family, param, tuple(span), dict(fixed)
         self.branches = branches
         self._crossings = None
@@ -423,7 +425,7 @@ def _checked_p_eval(p_eval, a: float, b: float) -> np.ndarray:
     return q
 
 
-def _arclength(family, param, values, span, p_eval, starts, progress=None, **options) -> list[EigenBranch]:
+def _arclength(family: Family, param, values, span, p_eval, starts, progress=None, **options) -> list[EigenBranch]:
     a, b = span
     fixed = {k: v for k, v in values.items() if k != param}
     if progress is not None:
@@ -434,13 +436,13 @@ def _arclength(family, param, values, span, p_eval, starts, progress=None, **opt
     ]
 
 
-def _track(family, param, values, span, p_eval, starts, **options) -> list[EigenBranch]:
+def _track(family: Family, param, values, span, p_eval, starts, **options) -> list[EigenBranch]:
     if p_eval is None:
         raise InvalidInputError('method="track" needs p_eval (the values to track the branches to)')
     return track_branches(family, param, values, span[0], p_eval, starts, **options)
 
 
-def _eig(family, param, values, span, p_eval, window, progress=None, **options) -> list[EigenBranch]:
+def _eig(family: Family, param, values, span, p_eval, window, progress=None, **options) -> list[EigenBranch]:
     if not isinstance(family, PolynomialFamily):
         raise InvalidInputError('method="eig" needs a polynomial family; use method="arclength"')
     if family.degree * family.n > _EIG_LIMIT:
@@ -486,7 +488,7 @@ _METHODS: dict[str, tuple[Callable[..., list[EigenBranch]], frozenset[str]]] = {
 
 
 def campbell(
-    family,
+    family: Family,
     param: str,
     span: tuple[float, float],
     fixed: Mapping[str, float] | None = None,
@@ -575,7 +577,7 @@ def campbell(
         raise InvalidInputError(f"n_modes must be a positive integer, got {n_modes!r}")
     if method == "auto":  # chosen by size: every eigenvalue of a small model, shift-invert tracking of a large one
         polynomial = isinstance(family, PolynomialFamily)
-        small = polynomial and family.degree * family.n <= _EIG_LIMIT
+        small = isinstance(family, PolynomialFamily) and family.degree * family.n <= _EIG_LIMIT
         method = (
             "eig"
             if small and start is None and k is None

@@ -514,7 +514,7 @@ def _through_ep(system, run, branch, lam, lam_before, settings, direction):
     return None
 
 
-def _assemble(family, param, values, segments, p_eval, eps, status, message, label) -> EigenBranch:
+def _assemble(family: Family, param, values, segments, p_eval, eps, status, message, label) -> EigenBranch:
     if p_eval is not None:
         p, lams, us, status, message = _dense(segments, np.asarray(p_eval, dtype=float), status, message)
     else:
@@ -630,7 +630,7 @@ def newton_at_fixed_p(
     return _fixed_p_corrector(system).newton(np.r_[x, p], e_p, p, max_iter=max_iter, guard=guard)[0]
 
 
-def _off_degenerate_start(family, system, param, values, p0, lam0, u0, settings, direction, span, reach=1e-5):
+def _off_degenerate_start(family: Family, system, param, values, p0, lam0, u0, settings, direction, span, reach=1e-5):
     """Two points, at ``p0`` and ``reach`` of the span beyond, for a start on a semisimple multiple eigenvalue.
 
     The eigenvalue's first-order slope comes from the degenerate perturbation problem;

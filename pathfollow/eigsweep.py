@@ -33,6 +33,7 @@ from scipy.optimize import linear_sum_assignment
 from .branchep import BranchEP, refine
 from .eigenbranch import clusters, degenerate_slopes
 from .errors import InvalidInputError, PathfollowError
+from .families import PolynomialFamily
 from .progress import progress_bar
 
 __all__ = ["sweep_dense", "krein_signs"]
@@ -41,7 +42,7 @@ __all__ = ["sweep_dense", "krein_signs"]
 class Coefficients:
     """The dense coefficient matrices of a polynomial family at any values of one parameter."""
 
-    def __init__(self, family, param: str, values: Mapping[str, float]) -> None:
+    def __init__(self, family: PolynomialFamily, param: str, values: Mapping[str, float]) -> None:
         self.family, self.param, self.values = family, param, dict(values)
         self.n, self.d = family.n, family.degree
         self.terms = family.expansion(param, values)
@@ -189,7 +190,7 @@ def _match(
 
 
 def sweep_dense(
-    family,
+    family: PolynomialFamily,
     param: str,
     values: Mapping[str, float],
     p_eval: ArrayLike,
@@ -260,7 +261,7 @@ def _unsymmetric(lam: np.ndarray, p: np.ndarray, eps: list[BranchEP]) -> list[in
     return bad
 
 
-def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
+def _sweep(family: PolynomialFamily, param, values, p_eval, max_depth, margin, progress, rigid):
     """One predictor-corrector sweep (:func:`sweep_dense` without the symmetry check)."""
     coefs = Coefficients(family, param, values)
     lam_all, U_all = spectra(coefs, p_eval)
@@ -340,7 +341,9 @@ def _sweep(family, param, values, p_eval, max_depth, margin, progress, rigid):
     return lam[keep], U[keep], eps, failure
 
 
-def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: float, sample) -> list[BranchEP]:
+def _path_eps(
+    family: PolynomialFamily, param, values, p, lam: np.ndarray, U: np.ndarray, scale: float, sample
+) -> list[BranchEP]:
     """The EPs between output values, refined; the two branches' tails swapped (in place) where the matching
     passed an EP against the arclength convention."""
     band = 1e-8 * scale
@@ -372,7 +375,7 @@ def _path_eps(family, param, values, p, lam: np.ndarray, U: np.ndarray, scale: f
     return found + _bubbles(family, param, values, p, lam, U, on, scale, sample)
 
 
-def _beside(family, param, values, p, lam, U, on, ep: BranchEP, found) -> BranchEP | None:
+def _beside(family: PolynomialFamily, param, values, p, lam, U, on, ep: BranchEP, found) -> BranchEP | None:
     """For an EP exactly at an output value ``p[k]``, a second EP of the same pair between ``p[k]`` and a
     neighbour: where the discriminant there has not the sign that ``D ~ 4 gamma (p - p_EP)`` (``gamma`` the
     EP's splitting coefficient) gives it just beside the EP. Refined; the pair's order reversed across the two."""
@@ -431,7 +434,7 @@ def _reverse_order(lam, U, on, before: int, after: int, i: int, j: int) -> None:
         on[:, after:, [i, j]] = on[:, after:, [j, i]]
 
 
-def _bubbles(family, param, values, p, lam, U, on, scale, sample) -> list[BranchEP]:
+def _bubbles(family: PolynomialFamily, param, values, p, lam, U, on, scale, sample) -> list[BranchEP]:
     """Pairs of EPs between two values: a pair on one axis at both (or off it, mirror images) whose
     discriminant ``D = (lam_i - lam_j)^2`` changes sign and back in between. Candidates are where a parabola
     through three values around the interval dips through zero; the spectrum at its vertex
@@ -501,7 +504,7 @@ def _bubbles(family, param, values, p, lam, U, on, scale, sample) -> list[Branch
     return found
 
 
-def _ep_between(family, param, values, p, lam, U, on, k, i, j, found) -> BranchEP | None:
+def _ep_between(family: PolynomialFamily, param, values, p, lam, U, on, k, i, j, found) -> BranchEP | None:
     """The EP of branches ``i, j`` between ``p[k]`` and ``p[k + 1]``: the zero of the discriminant
     ``(lam_i - lam_j)^2`` (linear there) as the estimate, Newton on the Jordan chain, the columns past it
     re-matched (:func:`_rematch`) and the convention applied (the branches' tails exchanged in place where
@@ -548,7 +551,9 @@ def _ep_between(family, param, values, p, lam, U, on, k, i, j, found) -> BranchE
     return ep
 
 
-def krein_signs(family, param: str, values: Mapping[str, float], p: np.ndarray, lam: np.ndarray, U: np.ndarray):
+def krein_signs(
+    family: PolynomialFamily, param: str, values: Mapping[str, float], p: np.ndarray, lam: np.ndarray, U: np.ndarray
+):
     """Krein signs ``sign Im(u^H L_lam u)`` of the imaginary eigenvalues of a gyroscopic family (an object
     array ``(N, m)``, None elsewhere), all at once."""
     out = np.full(lam.shape, None, dtype=object)

@@ -15,6 +15,7 @@ from .epcurves import follow_ep
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, jordan_newton, locate_ep
 from .executors import check_executor, run_tasks
+from .families import Family
 from .jordan import JordanSystem
 from .progress import progress_bar
 from .settings import ContinuationSettings
@@ -191,7 +192,7 @@ class EPSearch(list):
 
 
 def find_eps(
-    family,
+    family: Family,
     plane: Sequence[str],
     fixed: Mapping[str, float] | None = None,
     window: Mapping[str, tuple[float, float]] | None = None,
@@ -335,7 +336,7 @@ def find_eps(
     )
 
 
-def _checked_search(family, plane, fixed, window) -> tuple[tuple[str, ...], dict, tuple[float, float], tuple]:
+def _checked_search(family: Family, plane, fixed, window) -> tuple[tuple[str, ...], dict, tuple[float, float], tuple]:
     """``(plane, fixed, (a, b), (f0, f1))`` of a :func:`find_eps` call, or a clear error."""
     plane = tuple(plane)
     if len(plane) != 2 or plane[0] == plane[1] or any(k not in family.params for k in plane):
@@ -572,7 +573,7 @@ def _ahead(ctx: _Context, dps: list[DiabolicalPoint], verify: bool, executor) ->
     return done
 
 
-def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -> list[DiabolicalPoint]:
+def _diabolical_points(family: Family, diagram, plane, base_values, span, frequencies) -> list[DiabolicalPoint]:
     """The DPs of the base diagram in the window: its crossings, and double eigenvalues on the window's
     edges that no crossing reports (two branches starting or ending together)."""
     a, b = span
@@ -609,7 +610,7 @@ def _diabolical_points(family, diagram, plane, base_values, span, frequencies) -
     return sorted(dps, key=lambda d: (d.params[plane[0]], d.eigenvalue.imag, d.eigenvalue.real))
 
 
-def _real_dp_eps(family, dp: DiabolicalPoint, plane, values, settings) -> list[ExceptionalPoint]:
+def _real_dp_eps(family: Family, dp: DiabolicalPoint, plane, values, settings) -> list[ExceptionalPoint]:
     """The real EPs :func:`find_eps` returns for a real DP (see its docstring): for each real-EP curve,
     where it crosses the base line ``plane[1] = y0`` or, failing that, where it turns back in ``plane[1]``."""
     uf = dp.unfolding
@@ -634,7 +635,7 @@ class _RealCurves:
     """The real-EP curves of a real DP (:func:`_real_dp_eps`), each followed from a first-order prediction on
     a line ``plane[1] = const`` near the base line, and what they lead to."""
 
-    def __init__(self, family, dp: DiabolicalPoint, plane, values, settings, offsets, Ms) -> None:
+    def __init__(self, family: Family, dp: DiabolicalPoint, plane, values, settings, offsets, Ms) -> None:
         uf = dp.unfolding
         assert uf is not None
         self.family, self.dp, self.plane, self.values, self.uf, self.offsets = family, dp, plane, values, uf, offsets
@@ -833,7 +834,7 @@ class _RealCurves:
         dp._add_note(text)
 
 
-def _polish(family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
+def _polish(family: Family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
     """Newton at full amplitude from the end of a homotopy (its iterations and residual history)."""
     system = JordanSystem(family, False)
     u = point.eigenvector
@@ -842,7 +843,7 @@ def _polish(family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
     return jordan_newton(system, start, plane, u, point.generalized_eigenvector, point.eigenvalue, c, 1e-13, 30)
 
 
-def _locate_dp(family, values: Mapping[str, float], lam: float, plane, tol: float = 1e-12, max_iter: int = 30):
+def _locate_dp(family: Family, values: Mapping[str, float], lam: float, plane, tol: float = 1e-12, max_iter: int = 30):
     """A real DP of the family near ``(values, lam)``: a real ``lam`` and ``plane`` values where ``L(lam)`` has a
     two-dimensional null space. Returns ``(params, lam, gap)`` (the relative second singular value) or None when
     Gauss-Newton does not converge.

@@ -10,6 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .errors import InvalidInputError
+from .families import Family
 from .jordan import JordanSystem, norm1
 from .linalg import BORDERED_ORDERING, BORDERED_PIVOTING, Factorization, least_squares, null_space
 from .results import Result
@@ -189,7 +190,7 @@ def ep_record(system: JordanSystem, x, values, free, c, iterations, history, sta
 
 
 def locate_ep(
-    family,
+    family: Family,
     guess: Mapping[str, Any],
     free: Sequence[str],
     fixed: Mapping[str, float] | None = None,

@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
-from .families import PolynomialFamily
+from .families import Family, PolynomialFamily
 
 __all__ = ["JordanSystem"]
 
@@ -44,7 +44,7 @@ class JordanSystem:
         blocks from the family's derivative matrices (no function to build: cheaper for a few solves).
     """
 
-    def __init__(self, family, real: bool, traced: bool = True) -> None:
+    def __init__(self, family: Family, real: bool, traced: bool = True) -> None:
         self.family, self.real, self.n = family, bool(real), family.n
         self.names = tuple(family.params)
         self._casadi = None
@@ -141,7 +141,7 @@ class JordanSystem:
         return float(max(r1, r2))
 
 
-def _casadi_function(family, real: bool) -> ca.Function | None:
+def _casadi_function(family: Family, real: bool) -> ca.Function | None:
     """``(x, p, c) -> (R, dR/dx, dR/dp)`` for a polynomial family with traceable real coefficients."""
     if not isinstance(family, PolynomialFamily):
         return None

@@ -17,7 +17,7 @@ import scipy.sparse.linalg as spla
 
 from .eigenbranch import clusters, degenerate_slopes
 from .errors import InvalidInputError, PathfollowError
-from .families import PolynomialFamily
+from .families import Family, PolynomialFamily
 
 __all__ = ["initial_eigenpairs", "lowest_modes", "has_rigid_body_modes", "without_rigid_body_modes", "smooth_start"]
 
@@ -29,7 +29,7 @@ _DENSE_LIMIT = 200
 all)."""
 
 
-def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bool):
+def lowest_modes(family: Family, values: Mapping[str, float], n_modes: int, k_needed: bool):
     """``(window, k, shift, (lam, U))`` selecting the ``n_modes`` lowest positive frequencies at ``values``:
     every eigenvalue of a dense family, else the ones nearest a small negative shift (``K`` may be singular:
     rigid-body modes), more of them until the ``n_modes``-th frequency and a gap above it are in; the
@@ -62,13 +62,16 @@ def lowest_modes(family, values: Mapping[str, float], n_modes: int, k_needed: bo
     return (tol, upper), (k if (arpack and k_needed) else None), (shift if arpack else 0.0), (lam[inside], U[:, inside])
 
 
-def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0):
+def initial_eigenpairs(
+    family: Family, values: Mapping[str, float], window=None, k: int | None = None, shift: complex = 0.0
+):
     """Eigenpairs of a polynomial family at ``values``: all (dense), in a frequency window, or ``k`` nearest
     ``shift``."""
     if not isinstance(family, PolynomialFamily):
-        if getattr(family, "guesses", None) is None:
+        guesses = getattr(family, "guesses", None)
+        if guesses is None:
             raise InvalidInputError("this family has no eigenvalue guesses: pass start=[(lam, u), ...] to campbell")
-        return _refined_guesses(family, values, family.guesses(values, window))
+        return _refined_guesses(family, values, guesses(values, window))
     mats = family.matrices(values)
     n, d = family.n, family.degree
     if (family.sparse and d * n > _DENSE_LIMIT) or k is not None:  # (ARPACK; a small sparse model is solved dense)
@@ -100,7 +103,7 @@ def initial_eigenpairs(family, values: Mapping[str, float], window=None, k: int 
     return lam[order], U[:, order]
 
 
-def has_rigid_body_modes(family, values) -> bool:
+def has_rigid_body_modes(family: PolynomialFamily, values) -> bool:
     """Whether a small polynomial family has eigenvalues at 0 at ``values`` (a singular ``K``)."""
     mats = family.matrices(values)
     K = np.asarray(mats[0].toarray() if sp.issparse(mats[0]) else mats[0])
@@ -108,7 +111,7 @@ def has_rigid_body_modes(family, values) -> bool:
     return bool(s[-1] <= 1e-10 * max(s[0], 1e-300))
 
 
-def without_rigid_body_modes(family, values, lam: np.ndarray, U: np.ndarray):
+def without_rigid_body_modes(family: Family, values, lam: np.ndarray, U: np.ndarray):
     """The start without the eigenvalues at 0 of a singular ``K`` (rigid-body modes: a double zero eigenvalue,
     defective, that no branch can follow; by rounding it splits into ``+-sqrt(eps)`` times the model's
     frequencies), with a log message saying how many were left out."""
@@ -126,7 +129,7 @@ def _norm1(A) -> float:
     return float(abs(A).sum(axis=0).max()) if sp.issparse(A) else float(np.abs(A).sum(axis=0).max())
 
 
-def _refined_guesses(family, values, guesses, tol: float = 1e-10):
+def _refined_guesses(family: Family, values, guesses, tol: float = 1e-10):
     """Eigenpairs of a nonlinear family from approximate eigenvalues (multiple ones repeated).
 
     Guesses that converge onto an eigenvalue found already are dropped. Each guess is refined by Newton on ``det
@@ -178,7 +181,7 @@ def _companion(mats, sparse: bool):
     return np.block(A_blocks), np.block(B_blocks)
 
 
-def smooth_start(family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):
+def smooth_start(family: Family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):
     """Replace the eigenvector bases of multiple eigenvalues by those that continue smoothly."""
     U = U.copy()
     for cluster in clusters(lam, tol):

@@ -173,7 +173,7 @@ def eigenvalue_surfaces(
     return EigenvalueSurfaces(tuple(plane), x, y, out, fixed, status, "; ".join(failures))
 
 
-def _by_sweeps(family, plane, x, y, center, fixed, sheets, i0, j0) -> EigenvalueSurfaces:
+def _by_sweeps(family: Family, plane, x, y, center, fixed, sheets, i0, j0) -> EigenvalueSurfaces:
     """The sheets by :func:`sweep_dense` along the column ``x[i0]`` and every row, both ways from the
     start node, each row's branches matched to the column's at ``x[i0]`` (eigenvalue and eigenvector)."""
 

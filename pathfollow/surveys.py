@@ -128,15 +128,15 @@ def _tasks(named: Mapping[str, Any], per_task, reserved: Sequence[str]) -> tuple
     return tasks, inputs
 
 
-def _find_eps_task(family, plane, fixed=None, window=None, **options):
+def _find_eps_task(family: Family, plane, fixed=None, window=None, **options):
     return find_eps(family, plane, fixed, window, **options)
 
 
-def _graph_task(family, plane, fixed=None, window=None, **options):
+def _graph_task(family: Family, plane, fixed=None, window=None, **options):
     return singularity_graph(family, plane, fixed, window, **options)
 
 
-def _campbell_task(family, param, span, fixed=None, over=None, **options):
+def _campbell_task(family: Family, param, span, fixed=None, over=None, **options):
     return campbell(family, param, span, {**(fixed or {}), **(over or {})}, **options)
 
 

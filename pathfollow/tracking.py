@@ -56,7 +56,7 @@ from .eigenbranch import (
     rounding_scale,
 )
 from .errors import InvalidInputError, PathfollowError
-from .families import PolynomialFamily, horner
+from .families import Family, PolynomialFamily, horner
 
 __all__ = ["track_branches", "EigenpairCorrector"]
 
@@ -137,7 +137,7 @@ class _Band:
 class _At:
     """A polynomial family at one parameter value: its coefficients stacked for block products."""
 
-    def __init__(self, family, values: Mapping[str, float], band: _Band | None) -> None:
+    def __init__(self, family: PolynomialFamily, values: Mapping[str, float], band: _Band | None) -> None:
         self.mats = family.matrices(values)
         self.n, self.d = family.n, family.degree
         # complex, for products with complex vectors without casting each time
@@ -330,7 +330,7 @@ def _shift(lam_pred: complex, lam_last: complex) -> complex:
     return lam_last + 1e-6 * max(1.0, abs(lam_last)) * (1 + 1j)
 
 
-def _axes(family, values: Mapping[str, float]) -> tuple[bool, bool]:
+def _axes(family: PolynomialFamily, values: Mapping[str, float]) -> tuple[bool, bool]:
     """Which of (the real, the imaginary) axis eigenvalues can reach or leave only at an EP: the real one of a
     real family (its spectrum is closed under conjugation), the imaginary one too if it is gyroscopic (closed
     under ``lam -> -conj(lam)``); both for a family with complex coefficients, which may be PT-symmetric (its
@@ -405,7 +405,7 @@ class _Branch:
 # one BLAS thread: the products here are small, and more threads only spin (and fight any other process)
 @threadpool_limits.wrap(limits=1, user_api="blas")
 def track_branches(
-    family,
+    family: Family,
     param: str,
     values: Mapping[str, float],
     p0: float,
@@ -636,7 +636,7 @@ class _Tracker:
         return out
 
 
-def _leave_multiple(family, param: str, values: Mapping[str, float], cluster: list[_Branch]) -> None:
+def _leave_multiple(family: Family, param: str, values: Mapping[str, float], cluster: list[_Branch]) -> None:
     """Branches starting on one multiple eigenvalue: each gets one of the eigenvectors that continue
     smoothly and its first-order slope (the degenerate perturbation problem), assigned by MAC; where
     that problem does not resolve them, their first interval goes to arclength continuation."""
@@ -669,7 +669,7 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
     return out
 
 
-def _assemble(family, br: _Branch, label: str) -> EigenBranch:
+def _assemble(family: Family, br: _Branch, label: str) -> EigenBranch:
     """The branch's result, its Krein signs still to be set (:func:`_krein_signs`)."""
     p = np.asarray(br.p, dtype=float)
     lam = np.asarray(br.lam, dtype=complex)
@@ -679,7 +679,7 @@ def _assemble(family, br: _Branch, label: str) -> EigenBranch:
     return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)
 
 
-def _krein_signs(family, param: str, values: Mapping[str, float], branches: list[EigenBranch]) -> None:
+def _krein_signs(family: Family, param: str, values: Mapping[str, float], branches: list[EigenBranch]) -> None:
     """Every branch's Krein signs, value by value (the family evaluated once per value for all the branches;
     branch by branch, a callable coefficient would run once per branch and value)."""
     for q in dict.fromkeys(float(x) for b in branches for x in b.p):
