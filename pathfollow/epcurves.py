@@ -100,7 +100,8 @@ def follow_ep(
     def reaches_dp(run) -> bool:
         uu, _, ll = system.unpack(run.x[: system.size])
         values = curve.values_at(run.x, run.p)
-        return left_and_gap(family.matrix(ll, values), family.dlam(ll, values), ll, uu)[1] < gap_stop
+        L, L1, L2 = family.matrix(ll, values), family.dlam(ll, values), family.dlam2(ll, values)
+        return left_and_gap(L, L1, L2, ll, uu)[1] < gap_stop
 
     try:
         run = Continuation(

@@ -9,10 +9,11 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from .borderedep import bordered_newton
 from .errors import InvalidInputError
 from .families import Family
 from .jordan import JordanSystem, norm1
-from .linalg import BORDERED_ORDERING, BORDERED_PIVOTING, Factorization, least_squares, null_space
+from .linalg import BORDERED_ORDERING, BORDERED_PIVOTING, Factorization, least_squares, null_space, real_direction
 from .results import Result
 
 __all__ = ["ExceptionalPoint", "locate_ep"]
@@ -114,7 +115,7 @@ def _start_vectors(L, L1, real: bool):
         left, _, right = np.linalg.svd(L)
         u, w = right[-1].conj(), left[:, -1]
     if real:
-        u, w = _real_direction(u), _real_direction(w)
+        u, w = real_direction(u), real_direction(w)
     c = u / np.vdot(u, u)
     rhs = np.append(-(L1 @ u), 0.0)
     if sp.issparse(L):
@@ -131,19 +132,13 @@ def _start_vectors(L, L1, real: bool):
     return u, (v.real if real else v), w, c
 
 
-def _real_direction(z: np.ndarray) -> np.ndarray:
-    """The real vector closest to ``z`` up to a phase."""
-    k = int(np.argmax(np.abs(z)))
-    z = (z * np.exp(-1j * np.angle(z[k]))).real
-    return z / np.linalg.norm(z)
-
-
-def left_and_gap(L, L1, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
+def left_and_gap(L, L1, L2, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
     """The unit left null vector ``w`` of ``L`` and ``(gap, floor)``: the second smallest singular value of
     ``L`` (for sparse ``L``, the smallest of the bordered ``[[L, s w], [s u^H, 0]]``) over
-    ``s = max(1, |lam|) |L_lam u| / |u|``, which makes it a relative distance in eigenvalue units (zero at
-    a DP); ``floor`` is the noise level. One SVD when ``L`` is dense."""
-    scale = max(1.0, abs(lam)) * np.linalg.norm(L1 @ u) / np.linalg.norm(u)
+    ``s = max(1, |lam|) (|L_lam u| + |lam| |L_lamlam u|) / |u|``, which makes it a relative distance in
+    eigenvalue units (zero at a DP; the second derivative keeps ``s`` positive where ``L_lam u`` vanishes, as
+    at the EP of ``lam^2 + c lam + k``); ``floor`` is the noise level. One SVD when ``L`` is dense."""
+    scale = max(1.0, abs(lam)) * (np.linalg.norm(L1 @ u) + abs(lam) * np.linalg.norm(L2 @ u)) / np.linalg.norm(u)
     if not sp.issparse(L):
         left, s, _ = np.linalg.svd(L)
         return left[:, -1], float(s[-2] / scale), float(s[-1] / scale)
@@ -163,7 +158,7 @@ def ep_record(system: JordanSystem, x, values, free, c, iterations, history, sta
     u, v, lam = system.unpack(x)
     L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
     residual = history[-1] if history else system.relative_residual(x, values)  # (the last one is at x)
-    w, gap, floor = left_and_gap(L, L1, lam, u)
+    w, gap, floor = left_and_gap(L, L1, L2, lam, u)
     defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
     denominator = np.vdot(w, L1 @ v + 0.5 * (L2 @ u))
     with np.errstate(all="ignore"):  # (infinite at a DP, where the denominator vanishes)
@@ -272,13 +267,38 @@ def locate_ep(
     real = len(free) == 1 and real_family and abs(lam.imag) <= 1e-12 * max(1.0, abs(lam))
     if real:
         lam = complex(lam.real)
+    u = np.asarray(guess["eigenvector"], dtype=complex) if "eigenvector" in guess else None
+    v = guess.get("generalized_eigenvector")
+    return refine_ep(family, values, free, u, None if v is None else np.asarray(v), lam, real, tol, max_iter, traced)
+
+
+def refine_ep(
+    family: Family,
+    values: Mapping[str, float],
+    free: Sequence[str],
+    u: np.ndarray | None,
+    v: np.ndarray | None,
+    lam: complex,
+    real: bool,
+    tol: float = 1e-13,
+    max_iter: int = 30,
+    traced: bool = True,
+) -> ExceptionalPoint:
+    """Newton to the EP from ``lam`` at ``values`` (the eigenvector ``u`` and generalised vector ``v`` when
+    known): on the minimally augmented system (:mod:`pathfollow.borderedep`, one LU of size ``n + 1`` a step)
+    for a sparse family, on the Jordan-chain system (:class:`~pathfollow.jordan.JordanSystem`) for a dense one."""
+    if u is not None and real:
+        u = real_direction(u)
+    if family.sparse:
+        end = bordered_newton(family, values, free, u, lam, real, tol, max_iter)
+        system = JordanSystem(family, real, traced=False)
+        x = np.r_[system.pack(end.u, end.v, end.lam), [end.values[k] for k in free]]
+        iterations = len(end.history) - 1
+        return ep_record(system, x, end.values, free, end.c, iterations, end.history, end.status, end.message)
     system = JordanSystem(family, real, traced=traced)
-    if "eigenvector" in guess:  # (the generalised vector solves a linear equation: Newton's first step finds it)
-        u = np.asarray(guess["eigenvector"], dtype=complex)
-        u = _real_direction(u) if real else u
+    if u is not None:  # (the generalised vector solves a linear equation: Newton's first step finds it)
         c = u / np.vdot(u, u)
-        v = np.asarray(guess.get("generalized_eigenvector", np.zeros_like(u)))
-        v = v.real if real else v.astype(complex)
+        v = np.zeros_like(u) if v is None else (v.real if real else v.astype(complex))
         v = v - np.vdot(c, v) * u
     else:
         u, v, _, c = _start_vectors(family.matrix(lam, values), family.dlam(lam, values), real)
@@ -291,7 +311,7 @@ def jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_ite
     start = np.array([*(values[k] for k in free), lam.real, lam.imag])
     reach = 100 * (1 + np.abs(start).max())  # Newton running off this far from the guess has diverged
     history: list[float] = []
-    previous = np.inf
+    previous = moved = np.inf  # the last step: its norm, and its largest part in (lam, p) relative to them
     status, message = "not_converged", f"Newton did not converge in {max_iter} iterations"
     for it in range(max_iter + 1):
         for k, p in zip(free, x[system.size :]):
@@ -303,10 +323,12 @@ def jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_ite
         if not np.all(np.isfinite(R)):
             status, message = "diverged", "the residual became non-finite"
             break
-        if history[-1] <= tol:
+        # a small relative residual alone is no proof: in SI units (stiffness 1e12 beside masses of one) it is
+        # 1e-12 a thousandth away from the EP; the last step in (lam, p), which shrinks quadratically, must be small
+        if history[-1] <= tol and moved <= 1e-7:
             status, message = "converged", "residual below tolerance"
             break
-        if len(history) > 1 and 0.5 * history[-2] <= history[-1] <= 1e-10:  # no longer decreasing: rounding
+        if len(history) > 1 and 0.5 * history[-2] <= history[-1] <= 1e-10 and moved <= 1e-7:  # rounding
             status, message = "converged", "residual at rounding level"
             break
         if it == max_iter:
@@ -327,14 +349,17 @@ def jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_ite
             break
         step = float(np.linalg.norm(dx))
         if it >= 3 and step > 2 * previous and history[-1] > history[-2]:
-            if history[-1] <= 1e-10:  # rounding noise, not divergence
+            if history[-1] <= 1e-10 and moved <= 1e-7:  # rounding noise, not divergence
                 status, message = "converged", "residual at rounding level"
             else:
                 status, message = "diverged", "Newton corrections grew: the guess is too far from an EP"
             break
         x = x + dx
         previous = step
-        lam_now = system.unpack(x)[2]
+        lam_now, d_lam = system.unpack(x)[2], system.unpack(dx)[2]
+        moved = max(
+            abs(d_lam) / max(1.0, abs(lam_now)), *(abs(dx[system.size :]) / np.maximum(1.0, abs(x[system.size :])))
+        )
         if np.abs(np.append(x[system.size :], (lam_now.real, lam_now.imag)) - start).max() > reach:
             status, message = "diverged", "Newton ran far from the guess (no EP near it)"
             values.update(zip(free, map(float, x[system.size :])))

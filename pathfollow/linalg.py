@@ -410,6 +410,13 @@ def least_squares(J, b: np.ndarray) -> np.ndarray:
     return Factorization(augmented).solve(np.r_[b, np.zeros(k)])[m:]
 
 
+def real_direction(z: np.ndarray) -> np.ndarray:
+    """The real unit vector closest to ``z`` up to a phase."""
+    k = int(np.argmax(np.abs(z)))
+    z = (z * np.exp(-1j * np.angle(z[k]))).real
+    return z / np.linalg.norm(z)
+
+
 def null_vector(A, transpose: bool = False, iterations: int = 3) -> np.ndarray:
     """Unit vector spanning the (numerical) null space of a square, nearly singular matrix.
 
@@ -432,15 +439,22 @@ def null_vector(A, transpose: bool = False, iterations: int = 3) -> np.ndarray:
 def null_space(A, k: int, transpose: bool = False, iterations: int = 4) -> np.ndarray:
     """Orthonormal basis ``(n, k)`` of the ``k``-dimensional numerical null space of ``A``
     (of ``A^H`` with ``transpose``): the SVD when dense, block inverse iteration on a sparse LU otherwise."""
+    return null_spaces(A, k, iterations)[1 if transpose else 0]
+
+
+def null_spaces(A, k: int, iterations: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """The bases of :func:`null_space` of ``A`` and of ``A^H`` from one SVD or one sparse LU."""
     if not sp.issparse(A):
         u, _, vh = np.linalg.svd(A)
-        return u[:, -k:] if transpose else vh[-k:].conj().T
+        return vh[-k:].conj().T, u[:, -k:]
     n = A.shape[0]
-    A = sp.csc_matrix(A.conj().T if transpose else A)
+    A = sp.csc_matrix(A)
     lu = Factorization(A)
     if lu.singular:
         lu = Factorization(A + 1e-13 * spla.norm(A, 1) * sp.identity(n, format="csc"))
-    V = np.cos(np.outer(np.arange(1, n + 1), np.arange(1, k + 1)) * 0.7).astype(A.dtype)
-    for _ in range(iterations):
-        V = np.linalg.qr(np.column_stack([lu.solve(V[:, j]) for j in range(k)]))[0]
-    return V
+    start = np.cos(np.outer(np.arange(1, n + 1), np.arange(1, k + 1)) * 0.7).astype(A.dtype)
+    V, W = start, start
+    for _ in range(iterations):  # (A^H y = x is y = conj(A^-T conj(x)))
+        V = np.linalg.qr(lu.solve(V))[0]
+        W = np.linalg.qr(lu.solve(W.conj(), transpose=True).conj())[0]
+    return V, W
