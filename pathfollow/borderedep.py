@@ -34,10 +34,10 @@ import numpy as np
 import scipy.sparse as sp
 
 from .families import Family
-from .jordan import norm1
+from .jordan import chain_norms, chain_residual, norm1
 from .linalg import BORDERED_ORDERING, BORDERED_PIVOTING, Factorization, null_spaces, real_direction
 
-__all__ = ["BorderedNewton", "bordered_newton"]
+__all__ = ["BorderedChain", "BorderedNewton", "border_scale", "borders", "bordered_newton", "renewed_borders"]
 
 
 @dataclass
@@ -61,10 +61,11 @@ def _adj(X: np.ndarray) -> np.ndarray:
     return np.array([[X[1, 1], -X[0, 1]], [-X[1, 0], X[0, 0]]])
 
 
-class _Chain:
-    """The bordered solves at one point ``(lam, values)``: ``f = det G``, its derivatives, and the Jordan chain."""
+class BorderedChain:
+    """The bordered solves at one point ``(lam, values)`` with borders ``b``, ``c``: ``f = det G`` and its
+    derivatives in ``lam`` and the parameters ``names``, and the Jordan chain."""
 
-    def __init__(self, family: Family, lam: complex, values: Mapping[str, float], b, c, free: Sequence[str]) -> None:
+    def __init__(self, family: Family, lam: complex, values: Mapping[str, float], b, c, names: Sequence[str]) -> None:
         self.L, self.L1 = family.matrix(lam, values), family.dlam(lam, values)
         n = self.L.shape[0]
         B = sp.bmat([[self.L, b], [c.conj().T, None]], format="csc")
@@ -76,7 +77,7 @@ class _Chain:
         E[n:] = np.eye(2)
         Y, Z = lu.solve(E), lu.solve(E, transpose=True)
         V, W = Y[:n], Z[:n]  # L V = -b G, W^T L = -G h^T
-        self.V, self.G = V, Y[n:]
+        self.V, self.W, self.G = V, W, Y[n:]
         L1V = self.L1 @ V
         self.G_lam = -W.T @ L1V
         Y = lu.solve(-np.r_[L1V, np.zeros((2, 2))])
@@ -88,7 +89,7 @@ class _Chain:
         self.f_lam = np.trace(adj @ self.G_lam)
         self.f_ll = 2 * np.linalg.det(self.G_lam) + np.trace(adj @ G_ll)
         self.f_p, self.f_lp = [], []
-        for k in free:
+        for k in names:
             Lp = family.dparam(k, lam, values)
             LpV = Lp @ V
             G_p = -W.T @ LpV
@@ -114,6 +115,33 @@ class _Chain:
         return np.r_[F.real, F.imag], np.r_[J.real, J.imag]
 
 
+def borders(family: Family, lam: complex, values: Mapping[str, float], u: np.ndarray | None, real: bool):
+    """``(b, c)``: the two-dimensional left and right near-null spaces of ``L`` at ``(lam, values)`` (``u``
+    first among the right ones, when given), ``b`` in units of ``L`` so that ``B`` is balanced."""
+    L = family.matrix(lam, values)
+    right, left = null_spaces(L, 2)
+    if u is not None:
+        right = np.linalg.qr(np.column_stack([u, right]))[0][:, :2]
+    if real:
+        right, left = (np.linalg.qr(np.column_stack([real_direction(x) for x in X.T]))[0] for X in (right, left))
+    return border_scale(family, lam, values, right) * left, right
+
+
+def border_scale(family: Family, lam: complex, values: Mapping[str, float], right: np.ndarray) -> float:
+    """The border's size: ``|L|`` per row, or ``|L' u|`` where that is larger."""
+    L = family.matrix(lam, values)
+    return max(norm1(L) / L.shape[0], float(np.linalg.norm(family.dlam(lam, values) @ right[:, 0])))
+
+
+def renewed_borders(chain: BorderedChain, scale: float, real: bool):
+    """Borders from a chain's own ``V`` and ``W`` (the near-null spaces where it was evaluated), for the next
+    point of a curve: no new factorisation."""
+    right, left = chain.V, chain.W.conj()
+    if real:
+        right, left = right.real, left.real
+    return scale * np.linalg.qr(left)[0], np.linalg.qr(right)[0]
+
+
 def bordered_newton(
     family: Family,
     values: Mapping[str, float],
@@ -131,14 +159,7 @@ def bordered_newton(
     1e-10. One free parameter: a real EP of a real
     family (``real``: real unknowns, a square system) or a codimension-one complex EP (Gauss-Newton)."""
     values, free = dict(values), tuple(free)
-    L = family.matrix(lam, values)
-    right, left = null_spaces(L, 2)
-    if u is not None:
-        right = np.linalg.qr(np.column_stack([u, right]))[0][:, :2]
-    if real:
-        right, left = (np.linalg.qr(np.column_stack([real_direction(x) for x in X.T]))[0] for X in (right, left))
-    scale = max(norm1(L) / L.shape[0], float(np.linalg.norm(family.dlam(lam, values) @ right[:, 0])))
-    b, c = scale * left, right  # (b in units of L: B is balanced)
+    b, c = borders(family, lam, values, u, real)
     k = 1 if real else 2  # real unknowns of lam
     z = np.array([lam.real, *([] if real else [lam.imag]), *(values[p] for p in free)])
     reach = 100 * (1 + np.abs(z).max())  # Newton running off this far from the guess has diverged
@@ -146,14 +167,14 @@ def bordered_newton(
     history: list[float] = []
     steps: list[float] = []  # the Newton steps' largest parts, each relative to |lam| or its parameter
     status, message = "not_converged", f"Newton did not converge in {max_iter} iterations"
-    norms = norm1(L), norm1(family.dlam(lam, values))
+    norms = chain_norms(family, lam, values)
     for it in range(max_iter + 1):
-        chain = _Chain(family, lam, values, b, c, free)
+        chain = BorderedChain(family, lam, values, b, c, free)
         if chain.singular:
             status, message = "diverged", "the bordered matrix is singular here (the borders lost the null vectors)"
             break
         uj, vj = chain.jordan_chain()
-        history.append(_relative_residual(chain.L, chain.L1, uj, vj, norms))
+        history.append(chain_residual(chain.L @ uj, chain.L @ vj + chain.L1 @ uj, uj, vj, norms))
         if steps and steps[-1] <= tol:
             status, message = "converged", "Newton step below tolerance"
             break
@@ -178,19 +199,9 @@ def bordered_newton(
             status, message = "diverged", "Newton ran far from the guess (no EP near it)"
             break
     if chain.singular:
-        return BorderedNewton(
-            right[:, 0], np.zeros_like(right[:, 0]), lam, values, right[:, 0], history, status, message
-        )
+        return BorderedNewton(c[:, 0], np.zeros_like(c[:, 0]), lam, values, c[:, 0], history, status, message)
     if status == "converged" and history[-1] > 1e-10:
         status, message = "not_converged", f"{message}, but the chain's relative residual is {history[-1]:.1e}"
     uj, vj = chain.jordan_chain()
     cj = uj / np.vdot(uj, uj)
     return BorderedNewton(uj, vj - np.vdot(cj, vj) * uj, lam, values, cj, history, status, message)
-
-
-def _relative_residual(L, L1, u: np.ndarray, v: np.ndarray, norms: tuple[float, float]) -> float:
-    """``max(|L u| / (|L| |u|), |L v + L' u| / (|L| |v| + |L'| |u|))`` in 1-norms (as
-    :meth:`~pathfollow.jordan.JordanSystem.relative_residual`)."""
-    nL, n1 = norms
-    nu, nv = np.abs(u).sum(), np.abs(v).sum()
-    return float(max(np.abs(L @ u).sum() / (nL * nu), np.abs(L @ v + L1 @ u).sum() / (nL * nv + n1 * nu)))

@@ -9,9 +9,10 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from .borderedep import BorderedChain, border_scale, borders, renewed_borders
 from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
-from .exceptional import ExceptionalPoint, ep_record, jordan_newton, left_and_gap
+from .exceptional import ExceptionalPoint, ep_record, left_and_gap, refine_ep
 from .families import Family
 from .jordan import JordanSystem, norm1
 from .results import Result
@@ -91,30 +92,25 @@ def follow_ep(
     With a list ``folds``, the located turning points of ``t`` (``settings.detect_folds``) are
     appended to it as ``(t, ExceptionalPoint)``.
     """
-    curve = _CurveEquations(family, ep, path, rate)
-    system, free = curve.system, ep.free
-    u, v, lam = ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue
-    X = np.r_[system.pack(u, v, lam), [ep.params[k] for k in free]]
     t0, t1 = t_span
-
-    def reaches_dp(run) -> bool:
-        uu, _, ll = system.unpack(run.x[: system.size])
-        values = curve.values_at(run.x, run.p)
-        L, L1, L2 = family.matrix(ll, values), family.dlam(ll, values), family.dlam2(ll, values)
-        return left_and_gap(L, L1, L2, ll, uu)[1] < gap_stop
-
+    curve: _CurveEquations | _BorderedCurveEquations
     try:
+        if family.sparse:
+            curve = _BorderedCurveEquations(family, ep, path, rate, t0)
+            settings = settings.updated(newton_tol=max(settings.newton_tol, curve.floor))
+        else:
+            curve = _CurveEquations(family, ep, path, rate)
         run = Continuation(
             curve.F,
-            X,
+            curve.start,
             t0,
             (min(t_span), max(t_span)),
             jac=curve.jac,
             settings=settings,
-            callback=reaches_dp,
+            callback=lambda run: curve.gap(run.x, run.p) < gap_stop,
             update=curve.renormalise,
             direction=1 if t1 > t0 else -1,
-            weights=_weights(system, len(free)),
+            weights=curve.weights,
         )
     except PathfollowError as exc:
         return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
@@ -145,6 +141,15 @@ class _CurveEquations:
         self.lam = ep.eigenvalue
         self.c = ep.eigenvector / np.vdot(ep.eigenvector, ep.eigenvector)
         self.frozen = {k: float(ep.params[k]) for k in ep.free}
+        u, v = ep.eigenvector, ep.generalized_eigenvector
+        self.start = np.r_[self.system.pack(u, v, ep.eigenvalue), [ep.params[k] for k in ep.free]]
+        self.weights = _weights(self.system, len(ep.free))
+
+    def gap(self, x: np.ndarray, t: float) -> float:
+        """The geometric gap at ``x`` (:func:`~pathfollow.exceptional.left_and_gap`): zero at a DP."""
+        u, _, lam = self.system.unpack(x[: self.system.size])
+        values, fam = self.values_at(x, t), self.family
+        return left_and_gap(fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values), lam, u)[1]
 
     def values_at(self, x: np.ndarray, t: float) -> dict[str, float]:
         out = dict(self.path(t))
@@ -186,6 +191,94 @@ class _CurveEquations:
 
     def record(self, x: np.ndarray, t: float) -> ExceptionalPoint:
         return ep_record(self.system, x, self.values_at(x, t), self.free, self.c, 0, [], "converged", "")
+
+
+class _BorderedCurveEquations:
+    """The minimally augmented system of :mod:`pathfollow.borderedep` along an EP curve of a sparse family:
+    unknowns ``(Re lam[, Im lam], free parameters)``, equations ``(f, f_lam)`` (rows scaled to relative
+    displacements of the unknowns), the borders renewed from the last point's null spaces by the update hook.
+    Each evaluation is one LU of size ``n + 2``, where the Jordan-chain system factors one of ``4n + 4``."""
+
+    floor = 1e-9  # the Newton target: f = det G is evaluated to about 1e-10 relative on stiff FE models
+
+    def __init__(self, family: Family, ep: ExceptionalPoint, path, rate, t0: float) -> None:
+        self.family, self.free, self.path, self.rate = family, ep.free, path, rate
+        self.real = len(ep.free) == 1
+        self.k = 1 if self.real else 2  # real unknowns of lam
+        self.system = JordanSystem(family, self.real, traced=False)  # (for the records)
+        lam = ep.eigenvalue
+        self.start = np.r_[lam.real, [] if self.real else [lam.imag], [ep.params[k] for k in ep.free]]
+        self.weights = np.ones(self.start.size + 1)
+        self.b, self.c = borders(family, lam, ep.params, ep.eigenvector, self.real)
+        self.border_size = border_scale(family, lam, ep.params, self.c)
+        self._cache: tuple | None = None
+        self.rows = self._rows(self.chain(self.start, t0))
+
+    def lam_of(self, x: np.ndarray) -> complex:
+        return complex(x[0]) if self.real else complex(x[0], x[1])
+
+    def values_at(self, x: np.ndarray, t: float) -> dict[str, float]:
+        out = dict(self.path(t))
+        out.update({k: float(p) for k, p in zip(self.free, x[self.k :])})
+        return out
+
+    def _rates(self, t: float) -> dict[str, float]:
+        dvalues = self.rate(t) if callable(self.rate) else self.rate
+        return {k: float(r) for k, r in dvalues.items() if r != 0}
+
+    def chain(self, x: np.ndarray, t: float) -> BorderedChain:
+        """The bordered solves at ``(x, t)``, for the free and the moving parameters (the last one cached)."""
+        key = (x.tobytes(), float(t), id(self.b))
+        if self._cache is None or self._cache[0] != key:
+            names = [*self.free, *self._rates(t)]
+            chain = BorderedChain(self.family, self.lam_of(x), self.values_at(x, t), self.b, self.c, names)
+            if chain.singular:
+                raise PathfollowError("the bordered matrix of the EP curve is singular here")
+            self._cache = (key, chain)
+        return self._cache[1]
+
+    def _rows(self, chain: BorderedChain) -> np.ndarray:
+        """Row weights that make ``(f, f_lam)`` relative displacements: each row over its derivatives' sizes,
+        a column weighed by its unknown's size."""
+        _, J = chain.system(self.real)
+        size = np.maximum(1.0, np.abs(np.r_[[abs(self.lam_of(self.start))] * self.k, self.start[self.k :]]))
+        J = J[:, : self.start.size] * size[None, :]
+        return 1.0 / np.maximum(np.abs(J).max(axis=1), 1e-300)
+
+    def F(self, x: np.ndarray, t: float) -> np.ndarray:
+        return self.chain(x, t).system(self.real)[0] * self.rows
+
+    def jac(self, x: np.ndarray, t: float):
+        F, J = self.chain(x, t).system(self.real)
+        m = self.start.size
+        rates = np.array(list(self._rates(t).values()))
+        Ft = J[:, m:] @ rates if rates.size else np.zeros(F.size)
+        return J[:, :m] * self.rows[:, None], Ft * self.rows
+
+    def renormalise(self, run) -> np.ndarray | None:
+        """New borders from the accepted point's null spaces (and row weights for them): the equations change."""
+        chain = self.chain(run.x, run.p)
+        self.b, self.c = renewed_borders(chain, self.border_size, self.real)
+        self.rows = self._rows(self.chain(run.x, run.p))
+        return np.array(run.x, dtype=float)
+
+    def jordan(self, x: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The Jordan chain ``(u, v)`` at ``x`` normalised by ``c = u / (u^H u)``, and ``c``."""
+        u, v = self.chain(x, t).jordan_chain()
+        if self.real:
+            u, v = u.real, v.real
+        c = u / np.vdot(u, u)
+        return u, v - np.vdot(c, v) * u, c
+
+    def gap(self, x: np.ndarray, t: float) -> float:
+        u, _, _ = self.jordan(x, t)
+        lam, values, fam = self.lam_of(x), self.values_at(x, t), self.family
+        return left_and_gap(fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values), lam, u)[1]
+
+    def record(self, x: np.ndarray, t: float) -> ExceptionalPoint:
+        u, v, c = self.jordan(x, t)
+        X = np.r_[self.system.pack(u, v, self.lam_of(x)), x[self.k :]]
+        return ep_record(self.system, X, self.values_at(x, t), self.free, c, 0, [], "converged", "")
 
 
 def _weights(system: JordanSystem, n_free: int) -> np.ndarray:
@@ -262,12 +355,9 @@ def track_ep(
     base[param] = a
     start = ep
     if ep.params[param] != a:
-        system = JordanSystem(family, len(ep.free) == 1)
         values = {**base, **{k: ep.params[k] for k in ep.free}}
-        c = ep.eigenvector / np.vdot(ep.eigenvector, ep.eigenvector)
-        start = jordan_newton(
-            system, values, ep.free, ep.eigenvector, ep.generalized_eigenvector, ep.eigenvalue, c, 1e-13, 30
-        )
+        u, v = ep.eigenvector, ep.generalized_eigenvector
+        start = refine_ep(family, values, ep.free, u, v, ep.eigenvalue, len(ep.free) == 1)
         if not start.success:
             raise PathfollowError(f"the EP could not be corrected at {param} = {a}: {start.message}")
     width = abs(b - a)

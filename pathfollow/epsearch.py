@@ -13,10 +13,9 @@ import scipy.sparse as sp
 from .campbell import campbell
 from .epcurves import follow_ep
 from .errors import InvalidInputError, PathfollowError
-from .exceptional import ExceptionalPoint, jordan_newton, locate_ep
+from .exceptional import ExceptionalPoint, locate_ep, refine_ep
 from .executors import check_executor, run_tasks
 from .families import Family
-from .jordan import JordanSystem
 from .progress import progress_bar
 from .settings import ContinuationSettings
 from .unfolding import Unfolding, unfold
@@ -836,11 +835,8 @@ class _RealCurves:
 
 def _polish(family: Family, point: ExceptionalPoint, plane, values) -> ExceptionalPoint:
     """Newton at full amplitude from the end of a homotopy (its iterations and residual history)."""
-    system = JordanSystem(family, False)
-    u = point.eigenvector
-    c = u / np.vdot(u, u)
     start = {**values, **{k: point.params[k] for k in plane}}
-    return jordan_newton(system, start, plane, u, point.generalized_eigenvector, point.eigenvalue, c, 1e-13, 30)
+    return refine_ep(family, start, plane, point.eigenvector, point.generalized_eigenvector, point.eigenvalue, False)
 
 
 def _locate_dp(family: Family, values: Mapping[str, float], lam: float, plane, tol: float = 1e-12, max_iter: int = 30):

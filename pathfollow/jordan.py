@@ -20,7 +20,7 @@ import scipy.sparse as sp
 
 from .families import Family, PolynomialFamily
 
-__all__ = ["JordanSystem"]
+__all__ = ["JordanSystem", "chain_norms", "chain_residual"]
 
 _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _SPARSE = 100  # families of this many degrees of freedom or more get sparse Jacobians
@@ -111,9 +111,8 @@ class JordanSystem:
         return np.r_[r.real, r.imag], Jw, np.r_[P.real, P.imag]
 
     def norms(self, x: np.ndarray, values: Mapping[str, float]) -> tuple[float, float]:
-        """The 1-norms of ``L`` and ``L_lam`` at ``x``."""
-        lam = self.unpack(x)[2]
-        return norm1(self.family.matrix(lam, values)), norm1(self.family.dlam(lam, values))
+        """The scales of :func:`chain_residual` at ``x``."""
+        return chain_norms(self.family, self.unpack(x)[2], values)
 
     def relative_residual(
         self,
@@ -122,23 +121,34 @@ class JordanSystem:
         R: np.ndarray | None = None,
         norms: tuple[float, float] | None = None,
     ) -> float:
-        """``max(|L u| / (|L| |u|), |L v + L_lam u| / (|L| |v| + |L_lam| |u|))`` in 1-norms; from the residual
-        ``R`` of :meth:`evaluate` and the ``norms`` of :meth:`norms` when given (no matrix evaluated)."""
+        """:func:`chain_residual` at ``x``; from the residual ``R`` of :meth:`evaluate` and the ``norms`` of
+        :meth:`norms` when given (no matrix evaluated)."""
         u, v, lam = self.unpack(x)
         n = self.n
         if R is None:
             L, L1 = self.family.matrix(lam, values), self.family.dlam(lam, values)
             chain = np.r_[L @ u, L @ v + L1 @ u]
-            norms = norm1(L), norm1(L1)
+            norms = chain_norms(self.family, lam, values)
         else:
             m = 2 * n + 2
             chain = R[: 2 * n] if self.real else R[: 2 * n] + 1j * R[m : m + 2 * n]
         assert norms is not None  # (given with R, computed without it)
-        nL, n1 = norms
-        nu, nv = np.abs(u).sum(), np.abs(v).sum()
-        r1 = np.abs(chain[:n]).sum() / (nL * nu)
-        r2 = np.abs(chain[n:]).sum() / (nL * nv + n1 * nu)
-        return float(max(r1, r2))
+        return chain_residual(chain[:n], chain[n:], u, v, norms)
+
+
+def chain_norms(family: Family, lam: complex, values: Mapping[str, float]) -> tuple[float, float]:
+    """``(|L|, max(|L_lam|, |lam| |L_lamlam|))`` in 1-norms: the second keeps the chain's second equation
+    scaled where ``L_lam`` vanishes at the EP (``lam^2 + c lam + k`` at ``lam = -c/2``)."""
+    L1, L2 = family.dlam(lam, values), family.dlam2(lam, values)
+    return norm1(family.matrix(lam, values)), max(norm1(L1), abs(lam) * norm1(L2))
+
+
+def chain_residual(first: np.ndarray, second: np.ndarray, u: np.ndarray, v: np.ndarray, norms) -> float:
+    """The Jordan chain's relative residual ``max(|L u| / (|L| |u|), |L v + L' u| / (|L| |v| + |L'| |u|))`` in
+    1-norms, from ``first = L u``, ``second = L v + L' u`` and the scales ``norms`` of :func:`chain_norms`."""
+    nL, n1 = norms
+    nu, nv = np.abs(u).sum(), np.abs(v).sum()
+    return float(max(np.abs(first).sum() / (nL * nu), np.abs(second).sum() / (nL * nv + n1 * nu)))
 
 
 def _casadi_function(family: Family, real: bool) -> ca.Function | None:

@@ -140,3 +140,24 @@ def test_eigenvalues_split_like_the_square_root_of_the_distance_from_the_rotor_e
         splits.append(abs(pair[0] - pair[1]))
     slope = np.polyfit(np.log(offsets), np.log(splits), 1)[0]
     assert abs(slope - 0.5) <= 0.05
+
+
+@pytest.mark.parametrize("free", [("c",), ("c", "g")])
+def test_an_ep_curve_of_a_sparse_family_follows_the_closed_form(free):
+    """The chain's stiffness scaled by ``s``: the threshold of mode ``j`` is ``c = 2 sqrt(s mu_j)``, ``g = 0``,
+    ``lam = -sqrt(s mu_j)``; traced in ``s`` on the minimally augmented system (real unknowns with one free
+    parameter, complex ones with two)."""
+    M, K, mu = chain(700)
+    fam = pf.QuadraticFamily(M, lambda c=0.0, g=0.0: (c + 1j * g) * M, lambda s=1.0: s * K)
+    j = 2
+    guess = {"c": 2 * np.sqrt(mu[j]) * 1.001, "g": 0.0, "lambda": -np.sqrt(mu[j]) * 0.999}
+    fixed = {"s": 1.0, **({} if "g" in free else {"g": 0.0})}
+    ep = pf.locate_ep(fam, {k: guess[k] for k in (*free, "lambda")}, free, fixed)
+    assert ep.success, ep.message
+    curve = pf.track_ep(fam, ep, "s", (1.0, 2.5))
+    assert curve.status == "completed", curve.message
+    s = curve.params["s"]
+    assert s[-1] == pytest.approx(2.5, abs=1e-12) and len(s) >= 5
+    assert np.all(np.abs(curve.params["c"] - 2 * np.sqrt(s * mu[j])) <= 1e-8 * curve.params["c"])
+    assert np.all(np.abs(curve.eigenvalue + np.sqrt(s * mu[j])) <= 1e-8 * np.sqrt(s * mu[j]))
+    assert np.all(curve.residual <= 1e-10)
