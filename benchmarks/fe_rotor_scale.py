@@ -20,10 +20,13 @@ Measured in one run, on the same matrices:
 * memory: the ``tracemalloc`` peak of pathfollow's run at two sizes, against the matrices' nnz and the
   output (the branches' eigenvectors, ``modes x speeds x n`` complex numbers).
 * EPs: those the diagram records on its path, then the EPs in the (Omega, asym) plane unfolding from the
-  DP of the isotropic undamped rotor at the veering: ``pf.find_eps`` (the base diagram and the DP included)
-  and ``pf.locate_ep`` from each first-order prediction, seconds per EP; each EP verified by its residual
-  and geometric gap (defective), and independently by ARPACK at its parameters (the two eigenvalues nearest
-  it split symmetrically about it, by the square root of the rounding). At 2,000 DOF and at the full size.
+  DP of the isotropic undamped rotor at the veering: ``pf.find_eps`` (the base diagram and the DP included;
+  ``verify=False``: the check of each EP's parent DP by continuation in the perturbation's amplitude is
+  timed at 2,000 DOF) and ``pf.locate_ep`` from each first-order prediction (a sparse family: Newton on the
+  doubly bordered system of :mod:`pathfollow.borderedep`, one LU of size n + 2 a step), seconds per EP;
+  each EP verified by its residual and geometric gap (defective), and independently by ARPACK at its
+  parameters (the two eigenvalues nearest it split symmetrically about it, by the square root of the
+  rounding, and their mean is it). At 2,000 DOF and at the full size.
 * ROSS (where ``ross`` imports): ``run_campbell`` against pathfollow on the same geometry as a ROSS rotor of
   300 elements (1,806 DOF, six per node), ``from_ross`` of it, at the same speeds (``--ross-speeds`` of them,
   10 by default: ROSS takes some 20 s per speed); frequencies compared.
@@ -144,22 +147,19 @@ def ep_report(rotor) -> None:
     family = rotor.family()
     window = {"Omega": (1000.0, 1100.0), "frequency": (200.0, 260.0)}
     t0 = time.perf_counter()
-    search = pf.find_eps(
-        family,
-        ("Omega", "asym"),
-        {"damping": 1.0},
-        window,
-        base={"asym": 1.0, "damping": 0.0},
-        verify=False,
-        progress=False,
-        n_modes=4,
-        p_eval=np.linspace(1000.0, 1100.0, 11),
+    options = dict(
+        base={"asym": 1.0, "damping": 0.0}, verify=False, progress=False, n_modes=4, p_eval=np.linspace(1000, 1100, 11)
     )
+    search = pf.find_eps(family, ("Omega", "asym"), {"damping": 1.0}, window, **options)
     t_search = time.perf_counter() - t0
     print(
         f"EPs in the (Omega, asym) plane at {rotor.ndof} DOF: find_eps {t_search:.2f} s for {len(search)} EP(s) "
         f"({t_search / max(len(search), 1):.2f} s/EP, base diagram and DP included): {search.message}"
     )
+    if rotor.ndof <= 2000:
+        t0 = time.perf_counter()
+        checked = pf.find_eps(family, ("Omega", "asym"), {"damping": 1.0}, window, **{**options, "verify": True})
+        print(f"  find_eps(verify=True): {time.perf_counter() - t0:.2f} s: {checked.message}")
     for dp in search.diabolical_points:
         for guess in dp.predictions:
             t0 = time.perf_counter()

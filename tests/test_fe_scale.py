@@ -110,3 +110,32 @@ def test_locate_ep_from_a_nearby_guess_on_the_sparse_family(ep_search):
     assert again.success and again.defective
     assert abs(again.params["Omega"] - ep.params["Omega"]) <= 1e-6 * ep.params["Omega"]
     assert abs(again.eigenvalue - ep.eigenvalue) <= 1e-8 * abs(ep.eigenvalue)
+
+
+def test_arclength_branches_do_not_depend_on_the_unit_of_force():
+    """The undamped isotropic rotor in newtons and in micronewtons (every matrix times 1e6): the same branches
+    and crossings. In micronewtons the eigenpair system's stiffness rows are 1e18 beside its normalisation row,
+    its bordered matrix's condition number 1e-23, yet the start is regular (its tangent is unique)."""
+    base = fe_rotor.scale_rotor(49).family()
+    fixed = {"asym": 1.0, "damping": 0.0}
+
+    def in_units(factor: float):
+        def parts(Omega):
+            return base.matrices(base.resolve({**fixed, "Omega": Omega}))
+
+        return pf.QuadraticFamily(
+            factor * parts(0.0)[2],
+            lambda Omega=0.0: factor * parts(Omega)[1],
+            lambda Omega=0.0: factor * parts(Omega)[0],
+        )
+
+    speeds = np.linspace(1000.0, 1100.0, 6)
+    diagrams = [
+        pf.campbell(in_units(f), "Omega", (1000.0, 1100.0), p_eval=speeds, n_modes=4, method="arclength")
+        for f in (1.0, 1e6)
+    ]
+    for cd in diagrams:
+        assert cd.success and len(cd.branches) == 4, cd.message
+    newtons, micro = (np.array([br.eigenvalue for br in cd.branches]) for cd in diagrams)
+    assert np.all(np.abs(newtons - micro) <= 1e-9 * np.abs(newtons))
+    assert [round(c.p, 6) for c in diagrams[0].crossings] == [round(c.p, 6) for c in diagrams[1].crossings]
