@@ -170,10 +170,8 @@ class Continuation:
                 ) from exc
         iterations = 0
         if np.max(np.abs(r0)) > self.settings.newton_tol:
-            e_p = np.zeros_like(X0)
-            e_p[-1] = 1.0
             try:
-                X0, iterations, _ = self.corrector.newton(X0, e_p, p0)
+                X0, iterations, _ = self.corrector.newton_at_p(X0[:-1], p0)
             except StepFailure as exc:
                 raise InvalidInputError(
                     f"x0 is not close enough to a solution of F(x, p0) = 0 (max|F| = {np.max(np.abs(r0)):.3g}); "
@@ -394,10 +392,8 @@ class Continuation:
 
     def _on_bound(self, P: Point, bound: float) -> Point:
         """P moved onto ``p = bound`` exactly (it is there to the location tolerance already)."""
-        e_p = np.zeros_like(P.X)
-        e_p[-1] = 1.0
         try:
-            X, iterations, residual = self.corrector.newton(np.r_[P.X[:-1], bound], e_p, bound)
+            X, iterations, residual = self.corrector.newton_at_p(P.X[:-1], bound)
             X[-1] = bound
             return self.corrector.point(X, P.t, P.iterations + iterations, residual, events=False)
         except StepFailure:

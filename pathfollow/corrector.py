@@ -218,6 +218,13 @@ class Corrector:
             norm_r = norm_new
         raise StepFailure(f"Newton did not converge in {max_iter} iterations (residual {norm_r:.3g}, target {tol:.3g})")
 
+    def newton_at_p(self, x: np.ndarray, p: float, max_iter: int | None = None, guard: bool = True):
+        """:meth:`newton` at fixed ``p`` from ``x`` (the border row ``e_p``, ``c = p``); returns
+        ``(X, iterations, max|F|)``, ``X = (x, p)``."""
+        e_p = np.zeros(x.size + 1)
+        e_p[-1] = 1.0
+        return self.newton(np.r_[x, p], e_p, p, max_iter=max_iter, guard=guard)
+
     def point(
         self, X: np.ndarray, t_prev: np.ndarray, iterations: int = 0, residual: float | None = None, events: bool = True
     ) -> Point:

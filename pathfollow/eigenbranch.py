@@ -570,10 +570,8 @@ def _dense(segments, p_eval: np.ndarray, status: str, message: str):
             else:
                 guess = _hermite(seg_x[i0], seg_x[i1], None if seg_t is None else (seg_t[i0], seg_t[i1]), p1 - p0, w)
                 corr = correctors.setdefault(id(system), _fixed_p_corrector(system))
-                e_p = np.zeros(guess.size + 1)
-                e_p[-1] = 1.0
                 try:
-                    X = corr.newton(np.r_[guess, pv], e_p, pv, max_iter=20)[0]
+                    X = corr.newton_at_p(guess, pv, max_iter=20)[0]
                 except StepFailure as exc:
                     X = _on_semisimple(system, guess, pv)  # exactly at a DP the fixed-p system is singular
                     if X is None:
@@ -625,9 +623,7 @@ def newton_at_fixed_p(
     system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20, guard: bool = True
 ) -> np.ndarray:
     """Newton on the eigenpair system at fixed ``p`` from ``x``; returns ``(x, p)``."""
-    e_p = np.zeros(x.size + 1)
-    e_p[-1] = 1.0
-    return _fixed_p_corrector(system).newton(np.r_[x, p], e_p, p, max_iter=max_iter, guard=guard)[0]
+    return _fixed_p_corrector(system).newton_at_p(x, p, max_iter=max_iter, guard=guard)[0]
 
 
 def _off_degenerate_start(family: Family, system, param, values, p0, lam0, u0, settings, direction, span, reach=1e-5):
