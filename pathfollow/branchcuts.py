@@ -20,6 +20,7 @@ from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint
 from .families import Family
+from .linalg import bordered, real_form
 from .results import Result
 from .settings import ContinuationSettings
 
@@ -125,13 +126,7 @@ class _CutSystem:
         g = np.zeros(2 * m + 1)
         g[n], g[m + n] = d2.imag, d2.real
         g[2 * n + 1], g[m + 2 * n + 1] = -d2.imag, -d2.real
-        if sparse:
-            top = sp.bmat([[A.real, -A.imag, Py.real[:, None]], [A.imag, A.real, Py.imag[:, None]]])
-            J = sp.vstack([top, sp.csr_matrix(g[None, :])], format="csc")
-        else:
-            top = np.block([[A.real, -A.imag, Py.real[:, None]], [A.imag, A.real, Py.imag[:, None]]])
-            J = np.vstack([top, g[None, :]])
-        return J, np.r_[Px.real, Px.imag, 0.0]
+        return bordered(real_form(A), np.r_[Py.real, Py.imag], g), np.r_[Px.real, Px.imag, 0.0]
 
 
 def _start(ep: ExceptionalPoint, plane, sign: int, separation: float):

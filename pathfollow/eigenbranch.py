@@ -31,7 +31,7 @@ from .continuation import Continuation, other_branch_start, renormalised
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .families import Family
-from .linalg import null_space
+from .linalg import null_space, real_form
 from .results import Result
 from .settings import ContinuationSettings
 from .system import System
@@ -74,7 +74,9 @@ class EigenSystem:
         cr, ci = self.c.real, self.c.imag
         Fp = np.zeros(2 * n + 2)
         Fp[:n], Fp[n : 2 * n] = b.real, b.imag
-        if sp.issparse(L):  # one COO assembly of [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]]
+        # sparse: one COO assembly of [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]], every border
+        # entry kept (real_form of each block and bmat would convert each block and drop the border's zeros)
+        if sp.issparse(L):
             L = L.tocoo()
             i, j, v = L.row, L.col, L.data
             dense_rows, idx = np.arange(2 * n), np.arange(n)
@@ -106,15 +108,7 @@ class EigenSystem:
                 ]
             )
             return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
-        Fx = np.zeros((2 * n + 2, 2 * n + 2))
-        Fx[:n, :n], Fx[:n, n : 2 * n], Fx[n : 2 * n, :n], Fx[n : 2 * n, n : 2 * n] = L.real, -L.imag, L.imag, L.real
-        Fx[:n, 2 * n], Fx[n : 2 * n, 2 * n], Fx[:n, 2 * n + 1], Fx[n : 2 * n, 2 * n + 1] = (
-            a.real,
-            a.imag,
-            -a.imag,
-            a.real,
-        )
-        Fx[2 * n, :n], Fx[2 * n, n : 2 * n], Fx[2 * n + 1, :n], Fx[2 * n + 1, n : 2 * n] = cr, ci, -ci, cr
+        Fx = np.block([[real_form(L), real_form(a[:, None])], [real_form(self.c.conj()[None, :]), np.zeros((2, 2))]])
         return Fx, Fp
 
 

@@ -15,6 +15,7 @@ __all__ = [
     "BorderedFactorization",
     "factor_bordered",
     "bordered",
+    "real_form",
     "null_vector",
     "least_squares",
     "StructuredJacobian",
@@ -48,6 +49,14 @@ def bordered(Fx, Fp: np.ndarray, row: np.ndarray):
     if sp.issparse(Fx):
         return sp.bmat([[Fx, Fp[:, None]], [row[None, :-1], row[-1:, None]]], format="csc")
     return np.block([[Fx, Fp[:, None]], [row[None, :]]])
+
+
+def real_form(A):
+    """``[[Re A, -Im A], [Im A, Re A]]``: the complex ``A`` as a real matrix acting on ``(Re z, Im z)``
+    (sparse CSC when ``A`` is sparse)."""
+    if sp.issparse(A):
+        return sp.bmat([[A.real, -A.imag], [A.imag, A.real]], format="csc")
+    return np.block([[A.real, -A.imag], [A.imag, A.real]])
 
 
 def _permutation_parity(perm: np.ndarray) -> int:
