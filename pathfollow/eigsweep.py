@@ -34,6 +34,7 @@ from .branchep import BranchEP, refine
 from .eigenbranch import clusters, degenerate_slopes
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
+from .linalg import companion_matrix
 from .progress import progress_bar
 
 __all__ = ["sweep_dense", "krein_signs"]
@@ -106,10 +107,7 @@ def spectra(coefs: Coefficients, ps: np.ndarray):
             raise PathfollowError(coefs.failure)
         _check_lead(mats[:, d], coefs, ps)
         lower = -np.linalg.solve(mats[:, d], np.concatenate(list(mats[:, :d].transpose(1, 0, 2, 3)), axis=2))
-    A = np.zeros((len(lower), d * n, d * n), dtype=lower.dtype)
-    A[:, : (d - 1) * n, n:] = np.eye((d - 1) * n)
-    A[:, (d - 1) * n :] = lower
-    lam, Z = np.linalg.eig(A)  # (real arrays when every eigenvalue is real)
+    lam, Z = np.linalg.eig(companion_matrix(lower))  # (real arrays when every eigenvalue is real)
     lam, U = lam.astype(complex, copy=False), Z[:, :n].astype(complex, copy=False)
     return lam, U / np.linalg.norm(U, axis=1, keepdims=True)
 

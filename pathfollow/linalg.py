@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -16,6 +17,8 @@ __all__ = [
     "factor_bordered",
     "bordered",
     "real_form",
+    "companion_pencil",
+    "companion_matrix",
     "null_vector",
     "least_squares",
     "StructuredJacobian",
@@ -57,6 +60,33 @@ def real_form(A):
     if sp.issparse(A):
         return sp.bmat([[A.real, -A.imag], [A.imag, A.real]], format="csc")
     return np.block([[A.real, -A.imag], [A.imag, A.real]])
+
+
+def companion_pencil(mats, sparse: bool = False):
+    """First companion linearisation ``A z = lam B z`` of ``sum_j lam^j mats[j]``,
+    ``z = (u, lam u, ..., lam^(d-1) u)`` (CSR matrices with ``sparse``, else dense arrays)."""
+    d, n = len(mats) - 1, mats[0].shape[0]
+    to = (lambda M: sp.csr_matrix(M)) if sparse else (lambda M: M.toarray() if sp.issparse(M) else np.asarray(M))
+    I = sp.identity(n, format="csr") if sparse else np.eye(n)
+    Z: Any = None if sparse else np.zeros((n, n))  # (an empty block of sp.bmat, zeros of np.block)
+    A_blocks: list[list[Any]] = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
+    A_blocks.append([-to(mats[j]) for j in range(d)])
+    B_blocks: list[list[Any]] = [
+        [(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)] for i in range(d)
+    ]
+    if sparse:
+        return sp.bmat(A_blocks, format="csr"), sp.bmat(B_blocks, format="csr")
+    return np.block(A_blocks), np.block(B_blocks)
+
+
+def companion_matrix(lower: np.ndarray) -> np.ndarray:
+    """The companion matrices ``(..., d n, d n)`` of monic matrix polynomials from their last block rows
+    ``lower = -A_d^{-1} [A_0 ... A_{d-1}]``, ``(..., n, d n)`` (identities on the block superdiagonal above)."""
+    n, dn = lower.shape[-2:]
+    A = np.zeros((*lower.shape[:-2], dn, dn), dtype=lower.dtype)
+    A[..., : dn - n, n:] = np.eye(dn - n)
+    A[..., dn - n :, :] = lower
+    return A
 
 
 def _permutation_parity(perm: np.ndarray) -> int:

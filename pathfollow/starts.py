@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -18,6 +17,7 @@ import scipy.sparse.linalg as spla
 from .eigenbranch import clusters, degenerate_slopes
 from .errors import InvalidInputError, PathfollowError
 from .families import Family, PolynomialFamily
+from .linalg import companion_pencil
 
 __all__ = ["initial_eigenpairs", "lowest_modes", "has_rigid_body_modes", "without_rigid_body_modes", "smooth_start"]
 
@@ -75,7 +75,7 @@ def initial_eigenpairs(
     mats = family.matrices(values)
     n, d = family.n, family.degree
     if (family.sparse and d * n > _DENSE_LIMIT) or k is not None:  # (ARPACK; a small sparse model is solved dense)
-        A, B = _companion(mats, sparse=True)
+        A, B = companion_pencil(mats, sparse=True)
         k = k or min(20, d * n - 2)
         # complex operators: for a real family ARPACK would otherwise take the real part of the
         # shift-inverted operator and return eigenvalues near conj(shift) as well
@@ -93,7 +93,7 @@ def initial_eigenpairs(
             log.info("the shift %s is an eigenvalue; shifting to %s", shift, moved)
             lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=moved, v0=v0)
     else:
-        A, B = _companion(mats, sparse=False)
+        A, B = companion_pencil(mats)
         lam, Z = sla.eig(A, B)
     keep = np.isfinite(lam)
     if window is not None:
@@ -163,22 +163,6 @@ def _refined_guesses(family: Family, values, guesses, tol: float = 1e-10):
     U = np.array(vectors).T.reshape(family.n, -1)
     order = np.lexsort((found.real, found.imag))
     return found[order], U[:, order]
-
-
-def _companion(mats, sparse: bool):
-    """First companion linearisation ``A z = lam B z``, ``z = (u, lam u, ..., lam^(d-1) u)``."""
-    d, n = len(mats) - 1, mats[0].shape[0]
-    to = (lambda M: sp.csr_matrix(M)) if sparse else (lambda M: M.toarray() if sp.issparse(M) else np.asarray(M))
-    I = sp.identity(n, format="csr") if sparse else np.eye(n)
-    Z: Any = None if sparse else np.zeros((n, n))  # (an empty block of sp.bmat, zeros of np.block)
-    A_blocks: list[list[Any]] = [[(I if j == i + 1 else Z) for j in range(d)] for i in range(d - 1)]
-    A_blocks.append([-to(mats[j]) for j in range(d)])
-    B_blocks: list[list[Any]] = [
-        [(I if (i == j and i < d - 1) else (to(mats[d]) if i == j else Z)) for j in range(d)] for i in range(d)
-    ]
-    if sparse:
-        return sp.bmat(A_blocks, format="csr"), sp.bmat(B_blocks, format="csr")
-    return np.block(A_blocks), np.block(B_blocks)
 
 
 def smooth_start(family: Family, param, values, lam: np.ndarray, U: np.ndarray, tol: float):

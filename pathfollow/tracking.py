@@ -57,6 +57,7 @@ from .eigenbranch import (
 )
 from .errors import InvalidInputError, PathfollowError
 from .families import Family, PolynomialFamily, horner
+from .linalg import companion_matrix, companion_pencil
 
 __all__ = ["track_branches", "EigenpairCorrector"]
 
@@ -204,20 +205,14 @@ def _projected_eig(G: np.ndarray):
             q = -0.5 * (b + root if (b.conjugate() * root).real >= 0 else b - root)  # no cancellation
             return np.array([q / a, c / q if q != 0 else 0j]), np.ones((1, 2), dtype=complex)
     big = 1e8 * max(1.0, float(np.abs(G).max()))
-    A = np.zeros((d * k, d * k), dtype=complex)
-    np.fill_diagonal(A[: (d - 1) * k, k:], 1.0)
     # LAPACK directly: numpy's checks cost more than these tiny problems
     _, _, X, info = lapack.zgesv(G[d], np.concatenate(G[:d], axis=1))
     if info == 0:
-        A[(d - 1) * k :] = -X
-        theta, _, Z, info = lapack.zgeev(A, compute_vl=0)
+        theta, _, Z, info = lapack.zgeev(companion_matrix(-X), compute_vl=0)
         if info == 0 and np.isfinite(theta).all() and np.abs(theta).max() < big:
             return theta, Z[:k]
     # a (nearly) singular projected leading coefficient: the generalised problem, finite eigenvalues
-    A[(d - 1) * k :] = -np.concatenate(G[:d], axis=1)
-    B = np.eye(d * k, dtype=complex)
-    B[(d - 1) * k :, (d - 1) * k :] = G[d]
-    theta, Z = sla.eig(A, B, check_finite=False)
+    theta, Z = sla.eig(*companion_pencil(G), check_finite=False)
     keep = np.isfinite(theta)
     return theta[keep], Z[:k, keep]
 
