@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from .branchep import BranchEP
 from .corrector import StepFailure
 from .crossings import DiagramAnalysis
-from .eigenbranch import EigenBranch, EigenSystem, continuous_phase, follow_eigenvalue, newton_at_fixed_p
+from .eigenbranch import EigenBranch, EigenSystem, eigen_branch, follow_eigenvalue, newton_at_fixed_p
 from .eigsweep import krein_signs, sweep_dense
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning
 from .families import Family, PolynomialFamily
@@ -456,7 +456,7 @@ def _eig(family: Family, param, values, span, p_eval, window, progress=None, **o
         family, param, values, grid, progress=progress, rigid=has_rigid_body_modes(family, values), **options
     )
     grid = grid[: len(lam)]
-    krein = krein_signs(family, param, values, grid, lam, U)
+    krein = krein_signs(family, param, values, grid, lam, U)  # batched over the sweep (not set_krein_signs' per point)
     inside = (
         np.ones(lam.shape[1], dtype=bool)
         if window is None
@@ -472,9 +472,8 @@ def _eig(family: Family, param, values, span, p_eval, window, progress=None, **o
                 p, z = np.insert(p, k, ep.p), np.insert(z, k, ep.eigenvalue)
                 u = np.insert(u, k, ep.point.eigenvector / np.linalg.norm(ep.point.eigenvector), axis=0)
                 kr = np.concatenate([kr[:k], np.array([None], dtype=object), kr[k:]])
-        continuous_phase(u)
         status = "completed" if failure is None else "failed"
-        branches.append(EigenBranch(p, z, u, kr, mine, status, failure or "", f"branch {len(branches)}"))
+        branches.append(eigen_branch(p, z, u, kr, mine, status, failure or "", f"branch {len(branches)}"))
     return branches
 
 

@@ -520,15 +520,30 @@ def _assemble(family: Family, param, values, segments, p_eval, eps, status, mess
                 p.append(float(pv))
                 lams.append(lam)
                 us.append(u)
-    p = np.asarray(p, dtype=float)
     vectors = np.array([u / np.linalg.norm(u) for u in us], dtype=complex).reshape(-1, family.n)
+    branch = eigen_branch(p, lams, vectors, None, eps, status, message, label)
+    set_krein_signs(family, param, values, [branch])
+    return branch
+
+
+def eigen_branch(p, lam, vectors: np.ndarray, krein, eps, status: str, message: str, label: str) -> EigenBranch:
+    """The :class:`EigenBranch` of these points: ``p`` and ``lam`` as float and complex arrays, the unit
+    eigenvectors ``(m, n)`` rotated to a continuous phase (in place, :func:`continuous_phase`); ``krein``
+    None leaves every sign unset (for :func:`set_krein_signs`)."""
+    p = np.asarray(p, dtype=float)
     continuous_phase(vectors)
-    lam_arr = np.array(lams, dtype=complex)
-    krein = np.array(
-        [family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam_arr, vectors)],
-        dtype=object,
-    )
-    return EigenBranch(p, lam_arr, vectors, krein, eps, status, message, label)
+    krein = np.full(len(p), None, dtype=object) if krein is None else krein
+    return EigenBranch(p, np.asarray(lam, dtype=complex), vectors, krein, eps, status, message, label)
+
+
+def set_krein_signs(family: Family, param: str, values: Mapping[str, float], branches: list[EigenBranch]) -> None:
+    """Every branch's Krein signs, value by value (the family evaluated once per value for all the branches;
+    branch by branch, a callable coefficient would run once per branch and value)."""
+    for q in dict.fromkeys(float(x) for b in branches for x in b.p):
+        at = {**values, param: q}
+        for b in branches:
+            for k in np.flatnonzero(b.p == q):
+                b.krein[k] = family.krein(complex(b.eigenvalue[k]), b.eigenvector[k], at)
 
 
 def continuous_phase(vectors: np.ndarray) -> None:

@@ -50,10 +50,11 @@ from .branchep import BranchEP
 from .eigenbranch import (
     EigenBranch,
     clusters,
-    continuous_phase,
     degenerate_slopes,
+    eigen_branch,
     follow_eigenvalue,
     rounding_scale,
+    set_krein_signs,
 )
 from .errors import InvalidInputError, PathfollowError
 from .families import Family, PolynomialFamily, horner
@@ -625,9 +626,10 @@ class _Tracker:
                 at_p = {p: k for k, p in enumerate(br.p)}
                 order = [at_p[p] for p in wanted]
                 br.p, br.lam, br.u = [br.p[k] for k in order], [br.lam[k] for k in order], [br.u[k] for k in order]
-            out.append(_assemble(self.family, br, self.label(i)))
+            vectors = np.array(br.u, dtype=complex).reshape(len(br.p), self.family.n)
+            out.append(eigen_branch(br.p, br.lam, vectors, None, br.eps, br.status, br.message, self.label(i)))
             br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
-        _krein_signs(self.family, self.param, self.values, out)
+        set_krein_signs(self.family, self.param, self.values, out)
         return out
 
 
@@ -662,26 +664,6 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
         if abs(np.vdot(branches[i].u[-1], branches[j].u[-1])) >= cos_max:
             out.append((int(i), int(j)))
     return out
-
-
-def _assemble(family: Family, br: _Branch, label: str) -> EigenBranch:
-    """The branch's result, its Krein signs still to be set (:func:`_krein_signs`)."""
-    p = np.asarray(br.p, dtype=float)
-    lam = np.asarray(br.lam, dtype=complex)
-    vectors = np.array(br.u, dtype=complex).reshape(len(p), family.n)
-    continuous_phase(vectors)
-    krein = np.full(len(p), None, dtype=object)
-    return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)
-
-
-def _krein_signs(family: Family, param: str, values: Mapping[str, float], branches: list[EigenBranch]) -> None:
-    """Every branch's Krein signs, value by value (the family evaluated once per value for all the branches;
-    branch by branch, a callable coefficient would run once per branch and value)."""
-    for q in dict.fromkeys(float(x) for b in branches for x in b.p):
-        at = {**values, param: q}
-        for b in branches:
-            for k in np.flatnonzero(b.p == q):
-                b.krein[k] = family.krein(complex(b.eigenvalue[k]), b.eigenvector[k], at)
 
 
 _CONTROLLER: list = []
