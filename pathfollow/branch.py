@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InvalidInputError
+from .errors import InvalidInputError, read_checked
 from .results import Result, record
 
 __all__ = ["SpecialPoint", "Branch"]
@@ -235,9 +235,9 @@ class Branch(Result):
         if self.eigenvalues is not None:
             arrays["eigenvalues_real"], arrays["eigenvalues_imag"] = self.eigenvalues.real, self.eigenvalues.imag
         if path.suffix == ".json":
-            meta["arrays"] = {a: _encode(v) for a, v in arrays.items()}
+            meta["arrays"] = {a: _array_to_json(v) for a, v in arrays.items()}
             for entry, q in zip(meta["special_points"], self.special_points):
-                entry["x"], entry["tangent"] = _encode(q.x), _encode(q.tangent)
+                entry["x"], entry["tangent"] = _array_to_json(q.x), _array_to_json(q.tangent)
             path.write_text(json.dumps(meta))
         elif path.suffix == ".npz":
             sp_x = np.array([q.x for q in self.special_points]).reshape(-1, self.x.shape[1])
@@ -272,27 +272,7 @@ class Branch(Result):
             raise InvalidInputError(f"cannot load a branch from {path.suffix!r}; use a .npz or .json file")
         if not path.is_file():
             raise InvalidInputError(f"no branch file {str(path)!r}")
-        try:
-            return cls._read(path)
-        except InvalidInputError as exc:
-            raise InvalidInputError(f"{str(path)!r} is not a readable pathfollow branch: {exc}") from None
-        except (
-            KeyError,
-            IndexError,
-            TypeError,
-            ValueError,
-            AttributeError,
-            OverflowError,
-            EOFError,
-            OSError,
-            RecursionError,
-            SyntaxError,
-            zipfile.BadZipFile,
-        ) as exc:  # truncated, foreign or hand-edited
-            raise InvalidInputError(
-                f"{str(path)!r} is not a readable pathfollow branch ({type(exc).__name__}: {str(exc):.200}); "
-                "is it complete and written by Branch.save?"
-            ) from None
+        return read_checked(cls._read, path, "branch", "Branch.save", (EOFError, zipfile.BadZipFile))
 
     @classmethod
     def _read(cls, path: Path) -> Branch:
@@ -300,9 +280,9 @@ class Branch(Result):
             meta = _checked_meta(json.loads(path.read_text()))
             if not isinstance(meta.get("arrays"), dict):
                 raise InvalidInputError("no 'arrays' table")
-            arrays = {a: _decode(v) for a, v in meta["arrays"].items() if a in (*_ARRAYS, *_EIGENVALUES)}
-            sp_x = [_decode(e["x"]) for e in meta["special_points"]]
-            sp_t = [_decode(e["tangent"]) for e in meta["special_points"]]
+            arrays = {a: _array_from_json(v) for a, v in meta["arrays"].items() if a in (*_ARRAYS, *_EIGENVALUES)}
+            sp_x = [_array_from_json(e["x"]) for e in meta["special_points"]]
+            sp_t = [_array_from_json(e["tangent"]) for e in meta["special_points"]]
         else:
             with np.load(path, allow_pickle=False) as data:
                 meta = _checked_meta(json.loads(str(data["meta"])))
@@ -418,14 +398,16 @@ def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
     return bool(np.array_equal(a, b, equal_nan=True))
 
 
-def _encode(a: np.ndarray) -> dict[str, Any]:
-    """Exact JSON form of a float or integer array (floats by ``float.hex``)."""
+def _array_to_json(a: np.ndarray) -> dict[str, Any]:
+    """Exact JSON form of a float or integer array (floats by ``float.hex``: the branch ``.json`` format of version 1,
+    kept so that its files load; not graphio's attribute encoding)."""
     a = np.asarray(a)
     values = [float(v).hex() for v in a.ravel()] if a.dtype.kind == "f" else a.ravel().tolist()
     return {"dtype": a.dtype.str, "shape": list(a.shape), "values": values}
 
 
-def _decode(d: dict[str, Any]) -> np.ndarray:
+def _array_from_json(d: dict[str, Any]) -> np.ndarray:
+    """The array written by :func:`_array_to_json`, checked."""
     if (
         not isinstance(d, dict)
         or not isinstance(d.get("values"), list)

@@ -1,6 +1,10 @@
-"""The exceptions pathfollow raises; all derive from :class:`PathfollowError`."""
+"""The exceptions pathfollow raises; all derive from :class:`PathfollowError`. (And :func:`read_checked`, which
+turns a malformed file's errors into one that names the file.)"""
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 __all__ = ["PathfollowError", "InvalidInputError", "SingularStartError", "PathfollowWarning"]
 
@@ -62,3 +66,33 @@ class PathfollowWarning(UserWarning):
     >>> print(caught[0].category.__name__, br.status, round(br.p[-1], 6))
     PathfollowWarning failed 1.5
     """
+
+
+T = TypeVar("T")
+
+_MALFORMED: tuple[type[Exception], ...] = (
+    KeyError,
+    IndexError,
+    TypeError,
+    ValueError,
+    AttributeError,
+    OverflowError,
+    RecursionError,
+    OSError,
+    SyntaxError,  # np.dtype(",")
+)
+"""What reading a truncated, foreign or hand-edited file raises, besides the errors of the reader's format."""
+
+
+def read_checked(read: Callable[[Any], T], path, what: str, writer: str, errors: tuple[type[Exception], ...] = ()) -> T:
+    """``read(path)``, its failures on a malformed file (``InvalidInputError``, the common ones, ``errors``) an
+    :class:`InvalidInputError` that names the file, the ``what`` it is not and the ``writer`` it should come from."""
+    try:
+        return read(path)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{str(path)!r} is not a readable pathfollow {what}: {exc}") from None
+    except _MALFORMED + errors as exc:
+        raise InvalidInputError(
+            f"{str(path)!r} is not a readable pathfollow {what} ({type(exc).__name__}: {str(exc):.200}); "
+            f"is it complete and written by {writer}?"
+        ) from None

@@ -18,7 +18,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from .errors import InvalidInputError
+from .errors import InvalidInputError, read_checked
 
 __all__ = ["write_graph", "read_graph"]
 
@@ -34,8 +34,9 @@ _CLASSES = {
 """The networkx class for ``(directed, multigraph)``."""
 
 
-def _encode(v: Any) -> Any:
-    """A JSON-ready value that :func:`_decode` turns back into ``v``."""
+def _attribute_to_json(v: Any) -> Any:
+    """A JSON-ready value that :func:`_attribute_from_json` turns back into ``v`` (arrays inline, tagged: the graph
+    files' own format, not :meth:`Result.save`'s tree with the arrays beside it)."""
     if v is None or isinstance(v, (bool, str)):
         return v
     if isinstance(v, np.bool_):
@@ -54,26 +55,27 @@ def _encode(v: Any) -> Any:
             out["im"] = v.imag.ravel().tolist()
         return out
     if isinstance(v, tuple):
-        return {_TAG: "tuple", "items": [_encode(x) for x in v]}
+        return {_TAG: "tuple", "items": [_attribute_to_json(x) for x in v]}
     if isinstance(v, list):
-        return [_encode(x) for x in v]
+        return [_attribute_to_json(x) for x in v]
     if isinstance(v, dict):
         if all(isinstance(k, str) for k in v) and _TAG not in v:
-            return {k: _encode(x) for k, x in v.items()}
-        return {_TAG: "dict", "items": [[_encode(k), _encode(x)] for k, x in v.items()]}
+            return {k: _attribute_to_json(x) for k, x in v.items()}
+        return {_TAG: "dict", "items": [[_attribute_to_json(k), _attribute_to_json(x)] for k, x in v.items()]}
     raise InvalidInputError(
         f"cannot write an attribute of type {type(v).__name__}: use numbers, strings, arrays, lists or dicts"
     )
 
 
-def _decode(v: Any) -> Any:
+def _attribute_from_json(v: Any) -> Any:
+    """The attribute value written by :func:`_attribute_to_json`."""
     if isinstance(v, list):
-        return [_decode(x) for x in v]
+        return [_attribute_from_json(x) for x in v]
     if not isinstance(v, dict):
         return v
     tag = v.get(_TAG)
     if tag is None:
-        return {k: _decode(x) for k, x in v.items()}
+        return {k: _attribute_from_json(x) for k, x in v.items()}
     if tag == "complex":
         return complex(v["re"], v["im"])
     if tag == "ndarray":
@@ -84,9 +86,9 @@ def _decode(v: Any) -> Any:
         data.real, data.imag = v["re"], v["im"]  # (re + 1j * im would turn an infinite im into nan + inf j)
         return data.reshape(v["shape"])
     if tag == "tuple":
-        return tuple(_decode(x) for x in v["items"])
+        return tuple(_attribute_from_json(x) for x in v["items"])
     if tag == "dict":
-        return {_decode(k): _decode(x) for k, x in v["items"]}
+        return {_attribute_from_json(k): _attribute_from_json(x) for k, x in v["items"]}
     raise InvalidInputError(f"unknown encoded value {tag!r} in the graph file")
 
 
@@ -99,7 +101,11 @@ def _plain(v: str) -> bool:
 
 
 def _id(n: Any) -> str:
-    return n if isinstance(n, str) and _plain(n) and not _ID_UNSAFE.search(n) else _PREFIX + json.dumps(_encode(n))
+    return (
+        n
+        if isinstance(n, str) and _plain(n) and not _ID_UNSAFE.search(n)
+        else _PREFIX + json.dumps(_attribute_to_json(n))
+    )
 
 
 def _to_graphml(v: Any) -> Any:
@@ -108,11 +114,11 @@ def _to_graphml(v: Any) -> Any:
         return v
     if isinstance(v, np.generic) and v.dtype.kind in "biuf":
         return v.item()
-    return _PREFIX + json.dumps(_encode(v))
+    return _PREFIX + json.dumps(_attribute_to_json(v))
 
 
 def _from_graphml(v: Any) -> Any:
-    return _decode(json.loads(v[len(_PREFIX) :])) if isinstance(v, str) and v.startswith(_PREFIX) else v
+    return _attribute_from_json(json.loads(v[len(_PREFIX) :])) if isinstance(v, str) and v.startswith(_PREFIX) else v
 
 
 def _suffix(path) -> str:
@@ -144,13 +150,17 @@ def write_graph(g: nx.Graph, path) -> None:
             "version": 1,
             "directed": g.is_directed(),
             "multigraph": g.is_multigraph(),
-            "graph": _encode(dict(g.graph)),
-            "nodes": [[_encode(n), _encode(dict(a))] for n, a in g.nodes(data=True)],
+            "graph": _attribute_to_json(dict(g.graph)),
+            "nodes": [[_attribute_to_json(n), _attribute_to_json(dict(a))] for n, a in g.nodes(data=True)],
             "edges": [
-                [_encode(u), _encode(v), _encode(k), _encode(dict(a))] for u, v, k, a in g.edges(keys=True, data=True)
+                [_attribute_to_json(u), _attribute_to_json(v), _attribute_to_json(k), _attribute_to_json(dict(a))]
+                for u, v, k, a in g.edges(keys=True, data=True)
             ]
             if g.is_multigraph()
-            else [[_encode(u), _encode(v), None, _encode(dict(a))] for u, v, a in g.edges(data=True)],
+            else [
+                [_attribute_to_json(u), _attribute_to_json(v), None, _attribute_to_json(dict(a))]
+                for u, v, a in g.edges(data=True)
+            ],
         }
         Path(path).write_text(json.dumps(data, indent=1))
         return
@@ -164,7 +174,7 @@ def write_graph(g: nx.Graph, path) -> None:
         h.add_edge(
             _id(u),
             _id(v),
-            key=f"e{i}" if k is None else _PREFIX + json.dumps(_encode(k)),
+            key=f"e{i}" if k is None else _PREFIX + json.dumps(_attribute_to_json(k)),
             **{key: _to_graphml(x) for key, x in a.items()},
         )
     nx.write_graphml(h, path)
@@ -199,27 +209,8 @@ def read_graph(path) -> nx.Graph:
     suffix = _suffix(path)
     if not Path(path).is_file():
         raise InvalidInputError(f"no graph file {str(path)!r}")
-    try:
-        return _read_json(path) if suffix == ".json" else _read_graphml(path)
-    except InvalidInputError as exc:
-        raise InvalidInputError(f"{str(path)!r} is not a readable pathfollow graph: {exc}") from None
-    except (
-        KeyError,
-        IndexError,
-        TypeError,
-        ValueError,
-        AttributeError,
-        OverflowError,
-        RecursionError,
-        OSError,
-        SyntaxError,
-        ET.ParseError,
-        nx.NetworkXError,
-    ) as exc:  # truncated, foreign or hand-edited (np.dtype(",") is a SyntaxError)
-        raise InvalidInputError(
-            f"{str(path)!r} is not a readable pathfollow graph ({type(exc).__name__}: {str(exc):.200}); "
-            "is it complete and written by pathfollow.write_graph?"
-        ) from None
+    read = _read_json if suffix == ".json" else _read_graphml
+    return read_checked(read, path, "graph", "pathfollow.write_graph", (ET.ParseError, nx.NetworkXError))
 
 
 def _read_json(path) -> nx.Graph:
@@ -234,14 +225,16 @@ def _read_json(path) -> nx.Graph:
     if not all(isinstance(e, list) and len(e) == 4 and isinstance(e[3], dict) for e in data["edges"]):
         raise InvalidInputError("every edge must be [u, v, key, attributes]")
     g = _CLASSES[data["directed"], data["multigraph"]]()
-    g.graph.update(_decode(data["graph"]))
+    g.graph.update(_attribute_from_json(data["graph"]))
     for n, a in data["nodes"]:
-        g.add_node(_decode(n), **_decode(a))
+        g.add_node(_attribute_from_json(n), **_attribute_from_json(a))
     for u, v, k, a in data["edges"]:
         if g.is_multigraph():
-            g.add_edge(_decode(u), _decode(v), key=_decode(k), **_decode(a))
+            g.add_edge(
+                _attribute_from_json(u), _attribute_from_json(v), key=_attribute_from_json(k), **_attribute_from_json(a)
+            )
         else:
-            g.add_edge(_decode(u), _decode(v), **_decode(a))
+            g.add_edge(_attribute_from_json(u), _attribute_from_json(v), **_attribute_from_json(a))
     return g
 
 

@@ -62,7 +62,7 @@ class Result:
         if path.suffix != ".npz":
             raise InvalidInputError(f"{type(self).__name__}.save writes .npz files, got {str(path)!r}")
         arrays: dict[str, Any] = {}  # Any: numpy's savez stub would take a key allow_pickle for its flag
-        meta = json.dumps(_encode(self, arrays))
+        meta = json.dumps(_to_tree(self, arrays))
         np.savez(path, __meta__=np.array(meta), **arrays)
 
     @classmethod
@@ -74,7 +74,7 @@ class Result:
         except (OSError, ValueError) as exc:
             raise InvalidInputError(f"cannot read {str(path)!r} as a saved result (.npz): {exc}") from exc
         try:
-            obj = _decode(json.loads(str(arrays.pop("__meta__"))), arrays)
+            obj = _from_tree(json.loads(str(arrays.pop("__meta__"))), arrays)
         except (KeyError, TypeError, ValueError) as exc:
             raise InvalidInputError(f"{str(path)!r} is not a saved pathfollow result: {exc!r}") from exc
         if not isinstance(obj, cls):
@@ -82,20 +82,21 @@ class Result:
         return obj
 
 
-def _encode(value: Any, arrays: dict[str, np.ndarray]) -> Any:
-    """A JSON-ready tree of ``value``, its arrays moved to ``arrays``."""
+def _to_tree(value: Any, arrays: dict[str, np.ndarray]) -> Any:
+    """A JSON-ready tree of ``value``, its arrays moved to ``arrays`` (the ``.npz`` format of :meth:`Result.save`;
+    graphio's and :meth:`Branch.save`'s JSON encodings are file formats of their own)."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         kind = type(value).__name__
         if _TYPES.get(kind) is not type(value):
             raise InvalidInputError(f"cannot save a {kind}: it is not a registered pathfollow record")
         skip = getattr(value, "_unsaved", ())
         fields = {
-            f.name: _encode(getattr(value, f.name), arrays) for f in dataclasses.fields(value) if f.name not in skip
+            f.name: _to_tree(getattr(value, f.name), arrays) for f in dataclasses.fields(value) if f.name not in skip
         }
         return {"__record__": kind, "fields": fields}
     if isinstance(value, np.ndarray):
         if value.dtype == object:
-            return {"__objects__": _encode(value.ravel().tolist(), arrays), "shape": list(value.shape)}
+            return {"__objects__": _to_tree(value.ravel().tolist(), arrays), "shape": list(value.shape)}
         key = f"a{len(arrays)}"
         arrays[key] = value
         return {"__array__": key}
@@ -108,35 +109,36 @@ def _encode(value: Any, arrays: dict[str, np.ndarray]) -> Any:
     if isinstance(value, (complex, np.complexfloating)):
         return {"__complex__": [float(value.real), float(value.imag)]}
     if isinstance(value, tuple):
-        return {"__tuple__": [_encode(v, arrays) for v in value]}
+        return {"__tuple__": [_to_tree(v, arrays) for v in value]}
     if isinstance(value, list):
-        return [_encode(v, arrays) for v in value]
+        return [_to_tree(v, arrays) for v in value]
     if isinstance(value, dict):
         if not all(isinstance(k, str) for k in value):
             raise InvalidInputError(f"cannot save a dict with keys {list(value)[:3]}: only str keys")
-        return {"__dict__": {k: _encode(v, arrays) for k, v in value.items()}}
+        return {"__dict__": {k: _to_tree(v, arrays) for k, v in value.items()}}
     if value is None or isinstance(value, str):
         return value
     raise InvalidInputError(f"cannot save a value of type {type(value).__name__}")
 
 
-def _decode(tree: Any, arrays: dict[str, np.ndarray]) -> Any:
+def _from_tree(tree: Any, arrays: dict[str, np.ndarray]) -> Any:
+    """The value of a tree written by :func:`_to_tree`."""
     if isinstance(tree, list):
-        return [_decode(v, arrays) for v in tree]
+        return [_from_tree(v, arrays) for v in tree]
     if not isinstance(tree, dict):
         return tree
     if "__record__" in tree:
         cls = _TYPES[tree["__record__"]]
-        fields = {k: _decode(v, arrays) for k, v in tree["fields"].items()}
+        fields = {k: _from_tree(v, arrays) for k, v in tree["fields"].items()}
         return cls(**fields)
     if "__array__" in tree:
         return arrays[tree["__array__"]]
     if "__objects__" in tree:
         out = np.empty(len(tree["__objects__"]), dtype=object)
-        out[:] = _decode(tree["__objects__"], arrays)
+        out[:] = _from_tree(tree["__objects__"], arrays)
         return out.reshape(tree["shape"])
     if "__complex__" in tree:
         return complex(*tree["__complex__"])
     if "__tuple__" in tree:
-        return tuple(_decode(v, arrays) for v in tree["__tuple__"])
-    return {k: _decode(v, arrays) for k, v in tree["__dict__"].items()}
+        return tuple(_from_tree(v, arrays) for v in tree["__tuple__"])
+    return {k: _from_tree(v, arrays) for k, v in tree["__dict__"].items()}
