@@ -128,6 +128,15 @@ def _tasks(named: Mapping[str, Any], per_task, reserved: Sequence[str]) -> tuple
     return tasks, inputs
 
 
+def _run(task, args: tuple, options: Mapping[str, Any], tasks, inputs, executor, progress, desc: str) -> Survey:
+    """``task(*args, **options, **tasks[i])`` for every task on ``executor`` (the tasks draw no bars of their own:
+    ``progress`` is the bar over them), as a :class:`Survey`."""
+    options = {**options, "progress": False}
+    return Survey(
+        run_tasks(task, args, options, tasks, executor=executor, progress=progress, desc=desc, inputs=inputs), inputs
+    )
+
+
 def _find_eps_task(family: Family, plane, fixed=None, window=None, **options):
     return find_eps(family, plane, fixed, window, **options)
 
@@ -190,20 +199,7 @@ def survey_eps(
     {'fixed': {'delta': 0.005, 'nu': 0.01}}
     """
     tasks, inputs = _tasks({"fixed": fixed, "window": window}, per_task, ("family", "plane", "progress"))
-    find_options.pop("progress", None)
-    return Survey(
-        run_tasks(
-            _find_eps_task,
-            (family, tuple(plane)),
-            {**find_options, "progress": False},
-            tasks,
-            executor=executor,
-            progress=progress,
-            desc="find_eps",
-            inputs=inputs,
-        ),
-        inputs,
-    )
+    return _run(_find_eps_task, (family, tuple(plane)), find_options, tasks, inputs, executor, progress, "find_eps")
 
 
 def survey_graphs(
@@ -237,24 +233,12 @@ def survey_graphs(
     [['DP0', 'EP0', 'EP1'], ['DP0', 'EP0', 'EP1']]
     """
     tasks, inputs = _tasks({"fixed": fixed, "window": window}, per_task, ("family", "plane", "progress"))
-    graph_options.pop("progress", None)
     if "search" in graph_options:
         raise InvalidInputError(
             "search= reuses one find_eps result; in a survey give it per task (per_task=[{'search': ...}])"
         )
-    return Survey(
-        run_tasks(
-            _graph_task,
-            (family, tuple(plane)),
-            {**graph_options, "progress": False},
-            tasks,
-            executor=executor,
-            progress=progress,
-            desc="singularity graphs",
-            inputs=inputs,
-        ),
-        inputs,
-    )
+    args = (family, tuple(plane))
+    return _run(_graph_task, args, graph_options, tasks, inputs, executor, progress, "singularity graphs")
 
 
 def campbell_grid(
@@ -324,17 +308,5 @@ def campbell_grid(
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"the values in over must be numbers: {exc}") from exc
     inputs = [t["over"] for t in tasks]
-    campbell_options.pop("progress", None)
-    return Survey(
-        run_tasks(
-            _campbell_task,
-            (family, param, tuple(span), fixed),
-            {**campbell_options, "progress": False},
-            tasks,
-            executor=executor,
-            progress=progress,
-            desc="campbell diagrams",
-            inputs=inputs,
-        ),
-        inputs,
-    )
+    args = (family, param, tuple(span), fixed)
+    return _run(_campbell_task, args, campbell_options, tasks, inputs, executor, progress, "campbell diagrams")
