@@ -62,16 +62,39 @@ def criticality(l1: float | None) -> str:
     return "degenerate (l1 = 0)"
 
 
-def hopf_demos() -> dict[str, HopfDemo]:
-    from problems import brusselator, catalytic, lorenz
+def _brusselator() -> HopfDemo:
+    from problems import brusselator
 
-    def brusselator_hopf(h, A=1.0):
+    def hopf_reference(h, A=1.0):
         return (
             "B = 1 + A^2, omega = A, l1 = -(A^2 + 2) / (2 A (2 A^2 + 1))",
             {"p": 1 + A**2, "omega": A, "l1": -(A**2 + 2) / (2 * A * (2 * A**2 + 1))},
         )
 
-    def lorenz_hopf(h):
+    return HopfDemo(
+        title="Brusselator u' = A - (B + 1) u + u^2 v, v' = B u - u^2 v: equilibria (A, B/A) in B at A = 1",
+        F=lambda x, B, A: brusselator.ode(x, B, A),
+        p="B",
+        q="A",
+        x0=[1.0, 1.0],
+        p0=1.0,
+        q0=1.0,
+        p_span=(1.0, 3.0),
+        q_span=(0.2, 3.0),
+        branch_settings=dict(ds=0.05),
+        curve_settings=dict(ds=0.05, ds_max=0.2),
+        y=1,
+        y_label="v",
+        hopf_reference=hopf_reference,
+        curve_reference=("1 + A^2", lambda A: 1 + A**2),
+        expected={"hopf": 1},
+    )
+
+
+def _lorenz() -> HopfDemo:
+    from problems import lorenz
+
+    def hopf_reference(h):
         r_H, omega = lorenz.hopf()
         return (
             "r_H = sigma (sigma + b + 3) / (sigma - b - 1), omega^2 = 2 sigma b (sigma + 1) / (sigma - b - 1), "
@@ -79,76 +102,75 @@ def hopf_demos() -> dict[str, HopfDemo]:
             {"p": r_H, "omega": omega, "l1": lorenz.first_lyapunov()},
         )
 
+    return HopfDemo(
+        title="Lorenz x' = sigma (y - x), y' = r x - y - x z, z' = x y - b z: the equilibrium C+ in r at "
+        "sigma = 10, b = 8/3",
+        F=lambda x, r, b: lorenz.rhs(x, r, b),
+        p="r",
+        q="b",
+        x0=list(lorenz.equilibrium(1.5)),
+        p0=1.5,
+        q0=lorenz.BETA,
+        p_span=(1.5, 30.0),
+        q_span=(0.2, 6.0),
+        branch_settings=dict(ds=0.5, ds_max=1.0),
+        curve_settings=dict(ds=0.1, ds_max=0.5),
+        y=0,
+        y_label="x",
+        hopf_reference=hopf_reference,
+        curve_reference=("sigma (sigma + b + 3) / (sigma - b - 1)", lambda b: lorenz.hopf(b)[0]),
+        expected={"hopf": 1},
+    )
+
+
+def _catalytic() -> HopfDemo:
+    from problems import catalytic
+
     matcont = catalytic.MATCONT_EQUILIBRIA
 
-    def catalytic_hopf(h):
+    def hopf_reference(h):
         label, q2, c1 = min((m for m in matcont if m[0] == "H"), key=lambda m: abs(m[1] - h.p))
         return f"MatCont manual: q2 = {q2:.6f}, Re c1 = omega l1 = {c1:.6f}", {"p": q2, "omega l1": c1}
 
-    def catalytic_fold(f):
+    def fold_reference(f):
         label, q2, a = min((m for m in matcont if m[0] == "LP"), key=lambda m: abs(m[1] - f.p))
         return f"MatCont manual: q2 = {q2:.6f}", q2
 
-    return {
-        "brusselator": HopfDemo(
-            title="Brusselator u' = A - (B + 1) u + u^2 v, v' = B u - u^2 v: equilibria (A, B/A) in B at A = 1",
-            F=lambda x, B, A: brusselator.ode(x, B, A),
-            p="B",
-            q="A",
-            x0=[1.0, 1.0],
-            p0=1.0,
-            q0=1.0,
-            p_span=(1.0, 3.0),
-            q_span=(0.2, 3.0),
-            branch_settings=dict(ds=0.05),
-            curve_settings=dict(ds=0.05, ds_max=0.2),
-            y=1,
-            y_label="v",
-            hopf_reference=brusselator_hopf,
-            curve_reference=("1 + A^2", lambda A: 1 + A**2),
-            expected={"hopf": 1},
-        ),
-        "lorenz": HopfDemo(
-            title="Lorenz x' = sigma (y - x), y' = r x - y - x z, z' = x y - b z: the equilibrium C+ in r at "
-            "sigma = 10, b = 8/3",
-            F=lambda x, r, b: lorenz.rhs(x, r, b),
-            p="r",
-            q="b",
-            x0=list(lorenz.equilibrium(1.5)),
-            p0=1.5,
-            q0=lorenz.BETA,
-            p_span=(1.5, 30.0),
-            q_span=(0.2, 6.0),
-            branch_settings=dict(ds=0.5, ds_max=1.0),
-            curve_settings=dict(ds=0.1, ds_max=0.5),
-            y=0,
-            y_label="x",
-            hopf_reference=lorenz_hopf,
-            curve_reference=("sigma (sigma + b + 3) / (sigma - b - 1)", lambda b: lorenz.hopf(b)[0]),
-            expected={"hopf": 1},
-        ),
-        "catalytic": HopfDemo(
-            title="catalytic oscillator (MatCont's tutorial model): equilibria in q2 at k = 0.4 from the manual's "
-            "start q2 = 2.204678",
-            F=catalytic.rhs,
-            p="q2",
-            q="k",
-            x0=catalytic.X0,
-            p0=catalytic.Q2_0,
-            q0=catalytic.K0,
-            p_span=(0.5, 2.3),
-            q_span=(0.0, 2.0),
-            branch_settings=dict(ds=0.01, ds_max=0.025, direction=-1),
-            curve_settings=dict(ds=0.005, ds_max=0.01, max_steps=2000),
-            y=0,
-            y_label="x",
-            hopf_reference=catalytic_hopf,
-            fold_reference=catalytic_fold,
-            codim2=catalytic.CODIM2,
-            codim2_source="MatCont manual; 40 digits in tests/test_codim2.py",
-            expected={"hopf": 2, "fold": 2, "cusp": 1, "bogdanov_takens": 2, "bautin": 2},
-        ),
-    }
+    return HopfDemo(
+        title="catalytic oscillator (MatCont's tutorial model): equilibria in q2 at k = 0.4 from the manual's "
+        "start q2 = 2.204678",
+        F=catalytic.rhs,
+        p="q2",
+        q="k",
+        x0=catalytic.X0,
+        p0=catalytic.Q2_0,
+        q0=catalytic.K0,
+        p_span=(0.5, 2.3),
+        q_span=(0.0, 2.0),
+        branch_settings=dict(ds=0.01, ds_max=0.025, direction=-1),
+        curve_settings=dict(ds=0.005, ds_max=0.01, max_steps=2000),
+        y=0,
+        y_label="x",
+        hopf_reference=hopf_reference,
+        fold_reference=fold_reference,
+        codim2=catalytic.CODIM2,
+        codim2_source="MatCont manual; 40 digits in tests/test_codim2.py",
+        expected={"hopf": 2, "fold": 2, "cusp": 1, "bogdanov_takens": 2, "bautin": 2},
+    )
+
+
+_DEMOS: tuple[tuple[str, Callable[[], HopfDemo]], ...] = (
+    ("brusselator", _brusselator),
+    ("lorenz", _lorenz),
+    ("catalytic", _catalytic),
+)
+"""The demos by model name: each built by its function, which imports its model from ``problems`` (pathfollow
+itself does not need them) and holds its references."""
+
+
+def hopf_demos() -> dict[str, HopfDemo]:
+    """The demos by model name (:data:`_DEMOS`)."""
+    return {name: build() for name, build in _DEMOS}
 
 
 def _num(value, fmt: str) -> str:
@@ -169,12 +191,22 @@ class DemoResult:
 def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoResult:
     """Compute and print the demo (stdout); the failures (a branch or curve that did not come out, expected
     points missing) are returned for the exit code."""
+    failures: list[str] = []
+    branch = _branch(demo, max_steps, progress, failures)
+    _print_points(demo, branch, failures)
+    curves, found = _curves(demo, branch, max_steps, progress, failures)
+    _check_counts(demo, branch, curves, found, failures)
+    return DemoResult(branch, curves, failures)
+
+
+def _branch(demo: HopfDemo, max_steps: int | None, progress, failures: list[str]) -> Branch:
+    """The equilibrium branch in ``p`` at ``q0``, its summary printed (how the unstable count changes)."""
     branch_settings = dict(demo.branch_settings)
     if max_steps is not None:
         branch_settings["max_steps"] = max_steps
     G = lambda x, p: demo.F(x, p, demo.q0)
     branch = continuation(G, demo.x0, demo.p0, demo.p_span, stability=True, progress=progress, **branch_settings)
-    p, q = demo.p, demo.q
+    p = demo.p
     print(demo.title)
     print(f"status: {branch.status} - {branch.message}")
     n_unstable = branch.n_unstable
@@ -184,9 +216,14 @@ def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoRes
         f"points: {len(branch)}, {p} in [{branch.p.min():.6g}, {branch.p.max():.6g}]; eigenvalues with Re > 0 along "
         f"the branch (from {p} = {branch.p[0]:.6g}): {' -> '.join(map(str, changes))}"
     )
-    failures = []
     if branch.status not in ("stopped", "completed"):
         failures.append(f"the branch ended with status {branch.status!r}: {branch.message}")
+    return branch
+
+
+def _print_points(demo: HopfDemo, branch: Branch, failures: list[str]) -> None:
+    """The branch's Hopf points and folds, each beside its reference."""
+    p = demo.p
     for h in branch.special_points:
         if h.kind == "hopf":
             omega, l1 = _num(h.frequency, ".12f"), _num(h.lyapunov, ".12g")
@@ -206,6 +243,12 @@ def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoRes
             if demo.fold_reference is not None:
                 text, ref = demo.fold_reference(h)
                 print(f"  reference: {text}; difference {h.p - ref:.2e}")
+
+
+def _curves(demo: HopfDemo, branch: Branch, max_steps: int | None, progress, failures: list[str]):
+    """The fold and Hopf curves through the branch's first fold and Hopf point, both ways, printed with their
+    codimension-two points: ``(curves, found)``, the codimension-two points by kind."""
+    p, q = demo.p, demo.q
     curves: dict[str, list[BifurcationCurve]] = {"fold": [], "hopf": []}
     settings = dict(demo.curve_settings, progress=progress)
     if max_steps is not None:
@@ -229,16 +272,27 @@ def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoRes
             text, p_of_q = demo.curve_reference
             worst = max(float(np.max(np.abs(piece.p - p_of_q(piece.q)))) for piece in pieces)
             print(f"  closed form {p} = {text}: max |difference| along the curve {worst:.2e}")
-        points = sorted((c for piece in pieces for c in piece.special_points), key=lambda c: (c.kind, c.p))
-        if not points:
-            print("  codimension-two points: none")
-        for c in points:
-            found.setdefault(c.kind, []).append(c)
-            print(f"  {c.kind:<16} {p} = {c.p:.12f}  {q} = {c.q:.12f}  {_fmt_data(c.data)}")
-            reference = demo.codim2.get(c.kind, [])
-            if reference:
-                rp, rq, rdata = min(reference, key=lambda r: abs(r[0] - c.p) + abs(r[1] - c.q))
-                print(f"    reference ({demo.codim2_source}): {p} = {rp:.12f}  {q} = {rq:.12f}  {_fmt_data(rdata)}")
+        _print_codim2(demo, pieces, found)
+    return curves, found
+
+
+def _print_codim2(demo: HopfDemo, pieces: list[BifurcationCurve], found: dict[str, list]) -> None:
+    """The codimension-two points of a curve's pieces, each beside its nearest reference (added to ``found``)."""
+    p, q = demo.p, demo.q
+    points = sorted((c for piece in pieces for c in piece.special_points), key=lambda c: (c.kind, c.p))
+    if not points:
+        print("  codimension-two points: none")
+    for c in points:
+        found.setdefault(c.kind, []).append(c)
+        print(f"  {c.kind:<16} {p} = {c.p:.12f}  {q} = {c.q:.12f}  {_fmt_data(c.data)}")
+        reference = demo.codim2.get(c.kind, [])
+        if reference:
+            rp, rq, rdata = min(reference, key=lambda r: abs(r[0] - c.p) + abs(r[1] - c.q))
+            print(f"    reference ({demo.codim2_source}): {p} = {rp:.12f}  {q} = {rq:.12f}  {_fmt_data(rdata)}")
+
+
+def _check_counts(demo: HopfDemo, branch: Branch, curves, found: dict[str, list], failures: list[str]) -> None:
+    """A failure for each kind of point found fewer times than ``demo.expected`` says."""
     counts = {"hopf": len(branch.points("hopf")), "fold": len(branch.points("fold"))}
     for kind, pts in found.items():  # a BT point met by both curves counts once
         counts[kind] = len({(round(c.p, 6), round(c.q, 6)) for c in pts})
@@ -249,7 +303,6 @@ def run_hopf_demo(demo: HopfDemo, *, max_steps: int | None, progress) -> DemoRes
         if counts.get(kind, 0) < n:
             where = "on the branch" if kind in ("hopf", "fold") else "on the curves"
             failures.append(f"expected {n} {kind} point(s) {where}, found {counts.get(kind, 0)}")
-    return DemoResult(branch, curves, failures)
 
 
 def plot_hopf_demo(demo: HopfDemo, result: DemoResult):
