@@ -165,6 +165,27 @@ def rotor_family(
     """
     given = {"M": M, "K": K, "C": C, "G": G, "Kc": Kc}
     parts = {name: _matrix(A, name) for name, A in given.items() if A is not None}
+    _check_parts(parts, symmetric, skew_symmetric, tol)
+    n = parts["M"].shape[0]
+    if sparse is None:
+        sparse = any(sp.issparse(A) for A in parts.values())
+    convert = (lambda A: sp.csr_matrix(A)) if sparse else (lambda A: A.toarray() if sp.issparse(A) else np.array(A))
+    mats = {name: convert(A) for name, A in parts.items()}
+    zero = sp.csr_matrix((n, n)) if sparse else np.zeros((n, n))
+    damping_matrix, stiffness_matrix = _in_omega(mats, zero, scale_damping)
+    family = RotorFamily(mats["M"], damping_matrix, stiffness_matrix, defaults=defaults)
+    family.parts = parts
+    if dofs is not None:
+        dofs = tuple(dofs)
+        if len(dofs) != n or not all(isinstance(d, str) for d in dofs):
+            raise InvalidInputError(f"dofs must name each of the {n} degrees of freedom (strings), got {len(dofs)}")
+        family.dofs = dofs
+    return family
+
+
+def _check_parts(parts: dict, symmetric: Sequence[str], skew_symmetric: Sequence[str], tol: float) -> None:
+    """The matrices all have the shape of ``M``, and those named in ``symmetric`` / ``skew_symmetric`` are so to
+    ``tol`` relative to their largest entry; else an error that says what to check."""
     n = parts["M"].shape[0]
     wrong = {name: A.shape for name, A in parts.items() if A.shape != (n, n)}
     if wrong:
@@ -189,13 +210,12 @@ def rotor_family(
                         f"{name}^T| = {defect:.3g} is {defect / size:.3g} of its largest entry (tol = {tol:g}); "
                         f"check the DOF order and units, or {fix} if that is the model"
                     )
-    if sparse is None:
-        sparse = any(sp.issparse(A) for A in parts.values())
-    convert = (lambda A: sp.csr_matrix(A)) if sparse else (lambda A: A.toarray() if sp.issparse(A) else np.array(A))
-    mats = {name: convert(A) for name, A in parts.items()}
-    zero = sp.csr_matrix((n, n)) if sparse else np.zeros((n, n))
-    Mm, C0, Gm, K0, Kcm = mats["M"], mats.get("C", zero), mats.get("G"), mats["K"], mats.get("Kc")
 
+
+def _in_omega(mats: dict, zero, scale_damping: bool) -> tuple[Any, Any]:
+    """The damping and stiffness coefficients of the quadratic family: functions of ``Omega`` (and ``damping``)
+    where those enter, else constant matrices."""
+    C0, Gm, K0, Kcm = mats.get("C", zero), mats.get("G"), mats["K"], mats.get("Kc")
     damping_matrix: Any  # a function of Omega (and a damping scale), or a constant matrix
     if scale_damping:
         if Gm is None:
@@ -223,14 +243,7 @@ def rotor_family(
             return K0 + Omega * Kcm
     else:
         stiffness_matrix = K0
-    family = RotorFamily(Mm, damping_matrix, stiffness_matrix, defaults=defaults)
-    family.parts = parts
-    if dofs is not None:
-        dofs = tuple(dofs)
-        if len(dofs) != n or not all(isinstance(d, str) for d in dofs):
-            raise InvalidInputError(f"dofs must name each of the {n} degrees of freedom (strings), got {len(dofs)}")
-        family.dofs = dofs
-    return family
+    return damping_matrix, stiffness_matrix
 
 
 # ---------------------------------------------------------------------------------------------- files
