@@ -58,6 +58,7 @@ from .linalg import (
     LowRankUpdate,
     StructuredJacobian,
     bordered,
+    bordered_singular,
 )
 
 __all__ = ["Augmented", "Evaluation", "FoldJacobian", "HopfJacobian"]
@@ -238,9 +239,7 @@ class Augmented:
         n = self.n
         if self.kind == "hopf":
             A = A - 1j * omega * (sp.identity(n, format="csc") if sp.issparse(A) else np.eye(n))
-        if sp.issparse(A):
-            return sp.bmat([[A, self.b[:, None]], [self.c.conj()[None, :], None]], format="csc")
-        return np.block([[A, self.b[:, None]], [self.c.conj()[None, :], np.zeros((1, 1))]])
+        return bordered_singular(A, self.b, self.c)
 
     def _solve_bordered(self, M):
         lu = Factorization(M, BORDERED_ORDERING)

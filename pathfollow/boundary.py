@@ -36,7 +36,7 @@ from .continuation import Continuation, Event
 from .eigsweep import Coefficients, spectra
 from .errors import InvalidInputError, PathfollowError
 from .families import PolynomialFamily
-from .linalg import Factorization
+from .linalg import Factorization, bordered_singular
 from .progress import progress_bar
 
 __all__ = ["BoundaryCurve", "BoundaryPoint", "StabilityBoundary", "stability_boundary"]
@@ -163,11 +163,7 @@ class _Bordered:
     def solve(self, values, lam):
         L = self.family.matrix(lam, values)
         n = L.shape[0]
-        M = (
-            sp.bmat([[L, self.b[:, None]], [self.c.conj()[None, :], None]], format="csc")
-            if sp.issparse(L)
-            else np.block([[L, self.b[:, None]], [self.c.conj()[None, :], np.zeros((1, 1))]])
-        )
+        M = bordered_singular(L, self.b, self.c)
         lu = Factorization(M)
         e = np.zeros(n + 1, dtype=M.dtype)
         e[-1] = 1.0

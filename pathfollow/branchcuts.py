@@ -20,7 +20,7 @@ from .continuation import Continuation, renormalised
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint
 from .families import Family
-from .linalg import bordered, real_form
+from .linalg import bordered, bordered_singular, real_form
 from .results import Result
 from .settings import ContinuationSettings
 
@@ -109,10 +109,7 @@ class _CutSystem:
         blocks, dy, dx = [], [], []
         for u, lam, c in ((u1, l1, self.c[0]), (u2, l2, self.c[1])):
             L, L1 = fam.matrix(lam, v), fam.dlam(lam, v)
-            if sp.issparse(L):
-                blocks.append(sp.bmat([[L, (L1 @ u)[:, None]], [c.conj()[None, :], None]], format="csc"))
-            else:
-                blocks.append(np.block([[L, (L1 @ u)[:, None]], [c.conj()[None, :], np.zeros((1, 1))]]))
+            blocks.append(bordered_singular(L, L1 @ u, c))
             dy.append(np.r_[fam.dparam(self.plane[1], lam, v) @ u, 0])
             dx.append(np.r_[fam.dparam(self.plane[0], lam, v) @ u, 0])
         sparse = sp.issparse(blocks[0])

@@ -16,6 +16,7 @@ __all__ = [
     "BorderedFactorization",
     "factor_bordered",
     "bordered",
+    "bordered_singular",
     "real_form",
     "companion_pencil",
     "companion_matrix",
@@ -52,6 +53,12 @@ def bordered(Fx, Fp: np.ndarray, row: np.ndarray):
     if sp.issparse(Fx):
         return sp.bmat([[Fx, Fp[:, None]], [row[None, :-1], row[-1:, None]]], format="csc")
     return np.block([[Fx, Fp[:, None]], [row[None, :]]])
+
+
+def bordered_singular(A, b: np.ndarray, c: np.ndarray):
+    """``[[A, b], [c^H, 0]]``: a (nearly) singular ``A`` bordered by vectors not orthogonal to its left and right
+    null vectors, which makes it nonsingular (sparse CSC when ``A`` is sparse)."""
+    return bordered(A, b, np.r_[c.conj(), 0.0])
 
 
 def real_form(A):

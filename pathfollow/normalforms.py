@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .derivatives import Derivatives
-from .linalg import Factorization
+from .linalg import Factorization, bordered_singular
 
 __all__ = ["first_lyapunov", "cusp_coefficient", "bogdanov_takens_coefficients"]
 
@@ -26,11 +26,7 @@ def _bordered_solve(A, q: np.ndarray, p: np.ndarray, rhs: np.ndarray) -> np.ndar
     """A solution ``y`` of ``A y = rhs`` for singular ``A`` (right and left null vectors ``q``, ``p``;
     ``<p, rhs> = 0``), the one with ``<q, y> = 0``: from the bordered system ``[[A, p], [q^H, 0]]``."""
     n = len(q)
-    M = (
-        sp.bmat([[A, p[:, None]], [q.conj()[None, :], None]], format="csc")
-        if sp.issparse(A)
-        else np.block([[A, p[:, None]], [q.conj()[None, :], np.zeros((1, 1))]])
-    )
+    M = bordered_singular(A, p, q)
     b = np.r_[rhs, 0.0]
     return Factorization(M).solve(b.astype(np.result_type(M.dtype, b.dtype)))[:n]
 
