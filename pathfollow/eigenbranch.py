@@ -71,45 +71,45 @@ class EigenSystem:
         L, L_lam, L_p = self.family.evaluate(lam, values, self.param)
         a, b = L_lam @ u, L_p @ u
         n = self.n
-        cr, ci = self.c.real, self.c.imag
         Fp = np.zeros(2 * n + 2)
         Fp[:n], Fp[n : 2 * n] = b.real, b.imag
-        # sparse: one COO assembly of [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]], every border
-        # entry kept (real_form of each block and bmat would convert each block and drop the border's zeros)
-        if sp.issparse(L):
-            L = L.tocoo()
-            i, j, v = L.row, L.col, L.data
-            dense_rows, idx = np.arange(2 * n), np.arange(n)
-            rows = np.concatenate(
-                [i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)]
-            )
-            cols = np.concatenate(
-                [
-                    j,
-                    j + n,
-                    j,
-                    j + n,
-                    np.full(2 * n, 2 * n),
-                    np.full(2 * n, 2 * n + 1),
-                    np.r_[idx, idx + n],
-                    np.r_[idx, idx + n],
-                ]
-            )
-            data = np.concatenate(
-                [
-                    v.real,
-                    -v.imag,
-                    v.imag,
-                    v.real,
-                    np.r_[a.real, a.imag],
-                    np.r_[-a.imag, a.real],
-                    np.r_[cr, ci],
-                    np.r_[-ci, cr],
-                ]
-            )
-            return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
-        Fx = np.block([[real_form(L), real_form(a[:, None])], [real_form(self.c.conj()[None, :]), np.zeros((2, 2))]])
-        return Fx, Fp
+        if not sp.issparse(L):
+            ch = self.c.conj()[None, :]
+            return np.block([[real_form(L), real_form(a[:, None])], [real_form(ch), np.zeros((2, 2))]]), Fp
+        # sparse: the real_form blocks in one COO assembly (a bmat of them would convert each block, and drop the
+        # border's zero entries: another LU pattern), [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]]
+        cr, ci = self.c.real, self.c.imag
+        L = L.tocoo()
+        i, j, v = L.row, L.col, L.data
+        dense_rows, idx = np.arange(2 * n), np.arange(n)
+        rows = np.concatenate(
+            [i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)]
+        )
+        cols = np.concatenate(
+            [
+                j,
+                j + n,
+                j,
+                j + n,
+                np.full(2 * n, 2 * n),
+                np.full(2 * n, 2 * n + 1),
+                np.r_[idx, idx + n],
+                np.r_[idx, idx + n],
+            ]
+        )
+        data = np.concatenate(
+            [
+                v.real,
+                -v.imag,
+                v.imag,
+                v.real,
+                np.r_[a.real, a.imag],
+                np.r_[-a.imag, a.real],
+                np.r_[cr, ci],
+                np.r_[-ci, cr],
+            ]
+        )
+        return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
 
 
 @dataclass(eq=False)
