@@ -1,4 +1,5 @@
-"""Bordered matrices and their LU factorisations, dense or sparse."""
+"""Bordered matrices and their LU factorisations, dense or sparse; the real form of a complex matrix and the
+companion linearisation of a matrix polynomial (the shared linear algebra of the eigenvalue code)."""
 
 from __future__ import annotations
 
