@@ -31,7 +31,7 @@ from .continuation import Continuation, other_branch_start, renormalised
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .families import Family
-from .linalg import null_space
+from .linalg import null_space, real_form
 from .results import Result
 from .settings import ContinuationSettings
 from .system import System
@@ -71,51 +71,45 @@ class EigenSystem:
         L, L_lam, L_p = self.family.evaluate(lam, values, self.param)
         a, b = L_lam @ u, L_p @ u
         n = self.n
-        cr, ci = self.c.real, self.c.imag
         Fp = np.zeros(2 * n + 2)
         Fp[:n], Fp[n : 2 * n] = b.real, b.imag
-        if sp.issparse(L):  # one COO assembly of [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]]
-            L = L.tocoo()
-            i, j, v = L.row, L.col, L.data
-            dense_rows, idx = np.arange(2 * n), np.arange(n)
-            rows = np.concatenate(
-                [i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)]
-            )
-            cols = np.concatenate(
-                [
-                    j,
-                    j + n,
-                    j,
-                    j + n,
-                    np.full(2 * n, 2 * n),
-                    np.full(2 * n, 2 * n + 1),
-                    np.r_[idx, idx + n],
-                    np.r_[idx, idx + n],
-                ]
-            )
-            data = np.concatenate(
-                [
-                    v.real,
-                    -v.imag,
-                    v.imag,
-                    v.real,
-                    np.r_[a.real, a.imag],
-                    np.r_[-a.imag, a.real],
-                    np.r_[cr, ci],
-                    np.r_[-ci, cr],
-                ]
-            )
-            return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
-        Fx = np.zeros((2 * n + 2, 2 * n + 2))
-        Fx[:n, :n], Fx[:n, n : 2 * n], Fx[n : 2 * n, :n], Fx[n : 2 * n, n : 2 * n] = L.real, -L.imag, L.imag, L.real
-        Fx[:n, 2 * n], Fx[n : 2 * n, 2 * n], Fx[:n, 2 * n + 1], Fx[n : 2 * n, 2 * n + 1] = (
-            a.real,
-            a.imag,
-            -a.imag,
-            a.real,
+        if not sp.issparse(L):
+            ch = self.c.conj()[None, :]
+            return np.block([[real_form(L), real_form(a[:, None])], [real_form(ch), np.zeros((2, 2))]]), Fp
+        # sparse: the real_form blocks in one COO assembly (a bmat of them would convert each block, and drop the
+        # border's zero entries: another LU pattern), [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]]
+        cr, ci = self.c.real, self.c.imag
+        L = L.tocoo()
+        i, j, v = L.row, L.col, L.data
+        dense_rows, idx = np.arange(2 * n), np.arange(n)
+        rows = np.concatenate(
+            [i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)]
         )
-        Fx[2 * n, :n], Fx[2 * n, n : 2 * n], Fx[2 * n + 1, :n], Fx[2 * n + 1, n : 2 * n] = cr, ci, -ci, cr
-        return Fx, Fp
+        cols = np.concatenate(
+            [
+                j,
+                j + n,
+                j,
+                j + n,
+                np.full(2 * n, 2 * n),
+                np.full(2 * n, 2 * n + 1),
+                np.r_[idx, idx + n],
+                np.r_[idx, idx + n],
+            ]
+        )
+        data = np.concatenate(
+            [
+                v.real,
+                -v.imag,
+                v.imag,
+                v.real,
+                np.r_[a.real, a.imag],
+                np.r_[-a.imag, a.real],
+                np.r_[cr, ci],
+                np.r_[-ci, cr],
+            ]
+        )
+        return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
 
 
 @dataclass(eq=False)
@@ -526,15 +520,30 @@ def _assemble(family: Family, param, values, segments, p_eval, eps, status, mess
                 p.append(float(pv))
                 lams.append(lam)
                 us.append(u)
-    p = np.asarray(p, dtype=float)
     vectors = np.array([u / np.linalg.norm(u) for u in us], dtype=complex).reshape(-1, family.n)
+    branch = eigen_branch(p, lams, vectors, None, eps, status, message, label)
+    set_krein_signs(family, param, values, [branch])
+    return branch
+
+
+def eigen_branch(p, lam, vectors: np.ndarray, krein, eps, status: str, message: str, label: str) -> EigenBranch:
+    """The :class:`EigenBranch` of these points: ``p`` and ``lam`` as float and complex arrays, the unit
+    eigenvectors ``(m, n)`` rotated to a continuous phase (in place, :func:`continuous_phase`); ``krein``
+    None leaves every sign unset (for :func:`set_krein_signs`)."""
+    p = np.asarray(p, dtype=float)
     continuous_phase(vectors)
-    lam_arr = np.array(lams, dtype=complex)
-    krein = np.array(
-        [family.krein(lv, uv, {**values, param: pv}) for pv, lv, uv in zip(p, lam_arr, vectors)],
-        dtype=object,
-    )
-    return EigenBranch(p, lam_arr, vectors, krein, eps, status, message, label)
+    krein = np.full(len(p), None, dtype=object) if krein is None else krein
+    return EigenBranch(p, np.asarray(lam, dtype=complex), vectors, krein, eps, status, message, label)
+
+
+def set_krein_signs(family: Family, param: str, values: Mapping[str, float], branches: list[EigenBranch]) -> None:
+    """Every branch's Krein signs, value by value (the family evaluated once per value for all the branches;
+    branch by branch, a callable coefficient would run once per branch and value)."""
+    for q in dict.fromkeys(float(x) for b in branches for x in b.p):
+        at = {**values, param: q}
+        for b in branches:
+            for k in np.flatnonzero(b.p == q):
+                b.krein[k] = family.krein(complex(b.eigenvalue[k]), b.eigenvector[k], at)
 
 
 def continuous_phase(vectors: np.ndarray) -> None:
@@ -570,10 +579,8 @@ def _dense(segments, p_eval: np.ndarray, status: str, message: str):
             else:
                 guess = _hermite(seg_x[i0], seg_x[i1], None if seg_t is None else (seg_t[i0], seg_t[i1]), p1 - p0, w)
                 corr = correctors.setdefault(id(system), _fixed_p_corrector(system))
-                e_p = np.zeros(guess.size + 1)
-                e_p[-1] = 1.0
                 try:
-                    X = corr.newton(np.r_[guess, pv], e_p, pv, max_iter=20)[0]
+                    X = corr.newton_at_p(guess, pv, max_iter=20)[0]
                 except StepFailure as exc:
                     X = _on_semisimple(system, guess, pv)  # exactly at a DP the fixed-p system is singular
                     if X is None:
@@ -625,9 +632,7 @@ def newton_at_fixed_p(
     system: EigenSystem, x: np.ndarray, p: float, max_iter: int = 20, guard: bool = True
 ) -> np.ndarray:
     """Newton on the eigenpair system at fixed ``p`` from ``x``; returns ``(x, p)``."""
-    e_p = np.zeros(x.size + 1)
-    e_p[-1] = 1.0
-    return _fixed_p_corrector(system).newton(np.r_[x, p], e_p, p, max_iter=max_iter, guard=guard)[0]
+    return _fixed_p_corrector(system).newton_at_p(x, p, max_iter=max_iter, guard=guard)[0]
 
 
 def _off_degenerate_start(family: Family, system, param, values, p0, lam0, u0, settings, direction, span, reach=1e-5):

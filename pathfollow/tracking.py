@@ -50,13 +50,15 @@ from .branchep import BranchEP
 from .eigenbranch import (
     EigenBranch,
     clusters,
-    continuous_phase,
     degenerate_slopes,
+    eigen_branch,
     follow_eigenvalue,
     rounding_scale,
+    set_krein_signs,
 )
 from .errors import InvalidInputError, PathfollowError
 from .families import Family, PolynomialFamily, horner
+from .linalg import companion_matrix, companion_pencil
 
 __all__ = ["track_branches", "EigenpairCorrector"]
 
@@ -204,20 +206,14 @@ def _projected_eig(G: np.ndarray):
             q = -0.5 * (b + root if (b.conjugate() * root).real >= 0 else b - root)  # no cancellation
             return np.array([q / a, c / q if q != 0 else 0j]), np.ones((1, 2), dtype=complex)
     big = 1e8 * max(1.0, float(np.abs(G).max()))
-    A = np.zeros((d * k, d * k), dtype=complex)
-    np.fill_diagonal(A[: (d - 1) * k, k:], 1.0)
     # LAPACK directly: numpy's checks cost more than these tiny problems
     _, _, X, info = lapack.zgesv(G[d], np.concatenate(G[:d], axis=1))
     if info == 0:
-        A[(d - 1) * k :] = -X
-        theta, _, Z, info = lapack.zgeev(A, compute_vl=0)
+        theta, _, Z, info = lapack.zgeev(companion_matrix(-X), compute_vl=0)
         if info == 0 and np.isfinite(theta).all() and np.abs(theta).max() < big:
             return theta, Z[:k]
     # a (nearly) singular projected leading coefficient: the generalised problem, finite eigenvalues
-    A[(d - 1) * k :] = -np.concatenate(G[:d], axis=1)
-    B = np.eye(d * k, dtype=complex)
-    B[(d - 1) * k :, (d - 1) * k :] = G[d]
-    theta, Z = sla.eig(A, B, check_finite=False)
+    theta, Z = sla.eig(*companion_pencil(G), check_finite=False)
     keep = np.isfinite(theta)
     return theta[keep], Z[:k, keep]
 
@@ -630,9 +626,10 @@ class _Tracker:
                 at_p = {p: k for k, p in enumerate(br.p)}
                 order = [at_p[p] for p in wanted]
                 br.p, br.lam, br.u = [br.p[k] for k in order], [br.lam[k] for k in order], [br.u[k] for k in order]
-            out.append(_assemble(self.family, br, self.label(i)))
+            vectors = np.array(br.u, dtype=complex).reshape(len(br.p), self.family.n)
+            out.append(eigen_branch(br.p, br.lam, vectors, None, br.eps, br.status, br.message, self.label(i)))
             br.u = []  # (copied into the EigenBranch's array: the output is not held twice)
-        _krein_signs(self.family, self.param, self.values, out)
+        set_krein_signs(self.family, self.param, self.values, out)
         return out
 
 
@@ -667,26 +664,6 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
         if abs(np.vdot(branches[i].u[-1], branches[j].u[-1])) >= cos_max:
             out.append((int(i), int(j)))
     return out
-
-
-def _assemble(family: Family, br: _Branch, label: str) -> EigenBranch:
-    """The branch's result, its Krein signs still to be set (:func:`_krein_signs`)."""
-    p = np.asarray(br.p, dtype=float)
-    lam = np.asarray(br.lam, dtype=complex)
-    vectors = np.array(br.u, dtype=complex).reshape(len(p), family.n)
-    continuous_phase(vectors)
-    krein = np.full(len(p), None, dtype=object)
-    return EigenBranch(p, lam, vectors, krein, br.eps, br.status, br.message, label)
-
-
-def _krein_signs(family: Family, param: str, values: Mapping[str, float], branches: list[EigenBranch]) -> None:
-    """Every branch's Krein signs, value by value (the family evaluated once per value for all the branches;
-    branch by branch, a callable coefficient would run once per branch and value)."""
-    for q in dict.fromkeys(float(x) for b in branches for x in b.p):
-        at = {**values, param: q}
-        for b in branches:
-            for k in np.flatnonzero(b.p == q):
-                b.krein[k] = family.krein(complex(b.eigenvalue[k]), b.eigenvector[k], at)
 
 
 _CONTROLLER: list = []
