@@ -13,7 +13,15 @@ from .borderedep import bordered_newton
 from .errors import InvalidInputError
 from .families import Family
 from .jordan import JordanSystem, norm1
-from .linalg import BORDERED_ORDERING, BORDERED_PIVOTING, Factorization, least_squares, null_space, real_direction
+from .linalg import (
+    BORDERED_ORDERING,
+    BORDERED_PIVOTING,
+    Factorization,
+    bordered_singular,
+    least_squares,
+    null_space,
+    real_direction,
+)
 from .results import Result
 
 __all__ = ["ExceptionalPoint", "locate_ep"]
@@ -107,26 +115,18 @@ class ExceptionalPoint(Result):
         )
 
 
-def _start_vectors(L, L1, real: bool):
-    """Right and left null vectors of ``L`` and the generalized vector from the bordered system."""
-    if sp.issparse(L):
-        u, w = null_space(L, 1)[:, 0], null_space(L, 1, transpose=True)[:, 0]
-    else:  # (both from one SVD)
-        left, _, right = np.linalg.svd(L)
-        u, w = right[-1].conj(), left[:, -1]
+def _start_vectors(L: np.ndarray, L1: np.ndarray, real: bool):
+    """Right and left null vectors of a dense ``L`` (one SVD) and the generalized vector from the bordered
+    system (sparse families start from :func:`~pathfollow.borderedep.borders` instead)."""
+    left, _, right = np.linalg.svd(L)
+    u, w = right[-1].conj(), left[:, -1]
     if real:
         u, w = real_direction(u), real_direction(w)
     c = u / np.vdot(u, u)
-    rhs = np.append(-(L1 @ u), 0.0)
-    if sp.issparse(L):
-        bordered = sp.bmat([[L, w[:, None]], [c.conj()[None, :], None]], format="csc")
-        v = Factorization(bordered, BORDERED_ORDERING, BORDERED_PIVOTING).solve(rhs)[:-1]
-    else:
-        B = np.block([[L, w[:, None]], [c.conj()[None, :], np.zeros((1, 1))]])
-        try:
-            v = np.linalg.solve(B, rhs)[:-1]
-        except np.linalg.LinAlgError:
-            v = np.full(u.shape, np.nan)
+    try:
+        v = np.linalg.solve(bordered_singular(L, w, c), np.append(-(L1 @ u), 0.0))[:-1]
+    except np.linalg.LinAlgError:
+        v = np.full(u.shape, np.nan)
     if not np.all(np.isfinite(v)):
         v = np.zeros_like(u)
     return u, (v.real if real else v), w, c
@@ -144,8 +144,9 @@ def left_and_gap(L, L1, L2, lam: complex, u: np.ndarray) -> tuple[np.ndarray, fl
         return left[:, -1], float(s[-2] / scale), float(s[-1] / scale)
     w = null_space(L, 1, transpose=True)[:, 0]
     n = L.shape[0]
-    B = sp.bmat([[L, scale * w[:, None]], [scale * u.conj()[None, :] / np.linalg.norm(u), None]], format="csc")
-    lu = Factorization(B, BORDERED_ORDERING, BORDERED_PIVOTING)
+    lu = Factorization(
+        bordered_singular(L, scale * w, scale * u / np.linalg.norm(u)), BORDERED_ORDERING, BORDERED_PIVOTING
+    )
     y = np.cos(np.arange(1, n + 2) * 0.7).astype(complex)
     for _ in range(6):  # inverse iteration on B^H B for the smallest singular value of B
         y = lu.solve(y / np.linalg.norm(y))

@@ -19,6 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .families import Family, PolynomialFamily
+from .linalg import real_form
 
 __all__ = ["JordanSystem", "chain_norms", "chain_residual"]
 
@@ -104,11 +105,7 @@ class JordanSystem:
             P[: 2 * n, j] = np.r_[Lk @ u, Lk @ v + fam.dlam_dparam(k, lam, values) @ u]
         if self.real:
             return r.real, (A.real if sp.issparse(A) else np.real(A)), P.real
-        if sp.issparse(A):
-            Jw = sp.bmat([[A.real, -A.imag], [A.imag, A.real]], format="csc")
-        else:
-            Jw = np.block([[A.real, -A.imag], [A.imag, A.real]])
-        return np.r_[r.real, r.imag], Jw, np.r_[P.real, P.imag]
+        return np.r_[r.real, r.imag], real_form(A), np.r_[P.real, P.imag]
 
     def norms(self, x: np.ndarray, values: Mapping[str, float]) -> tuple[float, float]:
         """The scales of :func:`chain_residual` at ``x``."""
