@@ -196,10 +196,12 @@ class Continuation:
         except StepFailure as exc:
             raise InvalidInputError(f"{exc} (the start); start where F is differentiable") from exc
         e_last = np.r_[np.zeros(n), 1.0]
-        for border in (e_last, np.r_[np.cos(np.arange(1, n + 1)) / n, 1.0]):
+        size = float(abs(bordered(Fx, Fp, e_last)).max())  # the border row as large as the matrix's entries:
+        for border in (e_last, np.r_[np.cos(np.arange(1, n + 1)) / n, 1.0]):  # (else F's units would set rcond)
+            border = size * border
             lu = self.corrector.factor(Fx, Fp, border, full=True)
-            t = lu.solve(e_last)
-            if lu.rcond(bordered(Fx, Fp, border)) > 1e-13 or self._unique(Fx, Fp, t):
+            if lu.rcond(bordered(Fx, Fp, border)) > 1e-13:
+                t = lu.solve(e_last)
                 break
         else:
             raise SingularStartError(
@@ -208,19 +210,6 @@ class Continuation:
             )
         t = t / self.corrector.norm(t)
         return _oriented(t, self.settings.direction)
-
-    def _unique(self, Fx, Fp, t: np.ndarray) -> bool:
-        """Whether ``t`` is the one null vector of ``[F_x F_p]``, where the bordered matrix's condition number
-        cannot tell (a model in SI units: stiffness rows of 1e12 beside a normalisation row of ones): then
-        bordering with ``t`` itself is nonsingular and gives ``t`` back. With a null space of two dimensions,
-        bordering by ``t`` leaves its part orthogonal to ``t``, and the solution turns away from ``t``. Row
-        scaling changes neither the solutions of partial pivoting nor the angle between them."""
-        if not np.all(np.isfinite(t)) or not np.any(t):
-            return False
-        again = self.corrector.factor(Fx, Fp, t / np.linalg.norm(t), full=True).solve(np.r_[np.zeros(t.size - 1), 1.0])
-        if not np.all(np.isfinite(again)) or not np.any(again):
-            return False
-        return bool(abs(np.dot(t, again)) >= (1 - 1e-8) * np.linalg.norm(t) * np.linalg.norm(again))
 
     # ----------------------------------------------------------------- stepping
     def __iter__(self) -> Iterator[Continuation]:

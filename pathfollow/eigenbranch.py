@@ -46,6 +46,15 @@ class EigenSystem:
         self.family, self.param, self.values = family, param, dict(values)
         self.n = family.n
         self.c = np.asarray(c, dtype=complex)
+        self.weight: float | None = None  # of the normalisation rows, fixed at the first evaluation
+
+    def _weight(self, L) -> float:
+        """The normalisation rows' weight: the largest entry of ``L``, so that in SI units (stiffness 1e12) the
+        rows ``c^H u = 1`` are not a 1e-12 of the others (the start's singularity test and LU pivoting would
+        see the units, not the problem)."""
+        if self.weight is None:
+            self.weight = float(abs(L).max()) or 1.0
+        return self.weight
 
     def unpack(self, x: np.ndarray) -> tuple[np.ndarray, complex]:
         n = self.n
@@ -61,8 +70,9 @@ class EigenSystem:
 
     def F(self, x: np.ndarray, p: float) -> np.ndarray:
         u, lam = self.unpack(x)
-        r = self.family.matrix(lam, self.at(p)) @ u
-        s = np.vdot(self.c, u) - 1.0
+        L = self.family.matrix(lam, self.at(p))
+        r = L @ u
+        s = self._weight(L) * (np.vdot(self.c, u) - 1.0)
         return np.concatenate([r.real, r.imag, [s.real, s.imag]])
 
     def jac(self, x: np.ndarray, p: float):
@@ -73,12 +83,13 @@ class EigenSystem:
         n = self.n
         Fp = np.zeros(2 * n + 2)
         Fp[:n], Fp[n : 2 * n] = b.real, b.imag
+        c = self._weight(L) * self.c
         if not sp.issparse(L):
-            ch = self.c.conj()[None, :]
+            ch = c.conj()[None, :]
             return np.block([[real_form(L), real_form(a[:, None])], [real_form(ch), np.zeros((2, 2))]]), Fp
         # sparse: the real_form blocks in one COO assembly (a bmat of them would convert each block, and drop the
         # border's zero entries: another LU pattern), [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]]
-        cr, ci = self.c.real, self.c.imag
+        cr, ci = c.real, c.imag
         L = L.tocoo()
         i, j, v = L.row, L.col, L.data
         dense_rows, idx = np.arange(2 * n), np.arange(n)

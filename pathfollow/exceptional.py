@@ -195,7 +195,9 @@ def locate_ep(
     max_iter: int = 30,
     traced: bool = True,
 ) -> ExceptionalPoint:
-    """Newton's method on the Jordan-chain system from ``guess``.
+    """Newton's method on the Jordan-chain system from ``guess`` (for a sparse family, on the doubly bordered
+    system of :mod:`pathfollow.borderedep`: one LU of size ``n + 2`` a step, as fast at 20,000 degrees of
+    freedom as the factorisations of the Campbell diagram).
 
     Parameters
     ----------
@@ -303,10 +305,10 @@ def refine_ep(
         v = v - np.vdot(c, v) * u
     else:
         u, v, _, c = _start_vectors(family.matrix(lam, values), family.dlam(lam, values), real)
-    return jordan_newton(system, values, free, u, v, lam, c, tol, max_iter)
+    return _jordan_newton(system, values, free, u, v, lam, c, tol, max_iter)
 
 
-def jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> ExceptionalPoint:
+def _jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_iter) -> ExceptionalPoint:
     values = dict(values)
     x = np.concatenate([system.pack(u, v, lam), [values[k] for k in free]])
     start = np.array([*(values[k] for k in free), lam.real, lam.imag])
