@@ -31,7 +31,7 @@ from .continuation import Continuation, other_branch_start, renormalised
 from .corrector import Corrector, StepFailure
 from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .families import Family
-from .linalg import null_space, real_form
+from .linalg import null_spaces, real_form
 from .results import Result
 from .settings import ContinuationSettings
 from .system import System
@@ -674,7 +674,7 @@ def degenerate_slopes(
     value cannot): from the SVD when ``L`` is dense, from block inverse iteration on a sparse LU.
     """
     L, L1 = family.matrix(lam0, values), family.dlam(lam0, values)
-    U, V, smallest = _null_spaces(L, 1e-6)
+    U, V, smallest = _null_spaces(L, 1e-6, max(1.0, abs(lam0)) * float(abs(L1).sum(axis=0).max()))
     if U.shape[1]:
         U, V = _within(L, L1, U, V, tol * max(1.0, abs(lam0)))
     if U.shape[1] == 0:
@@ -711,18 +711,20 @@ def clusters(lam: np.ndarray, tol: float) -> list[np.ndarray]:
     return out
 
 
-def _null_spaces(L, tol: float) -> tuple[np.ndarray, np.ndarray, float]:
+def _null_spaces(L, tol: float, scale: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Orthonormal right and left null spaces of ``L`` (singular values up to ``tol ||L||``) and the
     smallest singular value. A sparse ``L`` gets block inverse iteration, the block doubled until it
-    holds a direction that is not null."""
+    holds a direction that is not null, null meaning a singular value up to ``tol scale`` (``scale`` in
+    eigenvalue units, ``|lam| ||L_lam||``: against ``||L||`` the whole span of an SI model's low modes would
+    count, their singular values 1e-8 of the stiffness, and the block would double to the mesh's size)."""
     if not sp.issparse(L):
         left, sigma, right = np.linalg.svd(L)
         k = int(np.sum(sigma <= tol * max(sigma[0], 1.0)))
         return right[len(sigma) - k :].conj().T, left[:, len(sigma) - k :], float(sigma[-1])
-    n, scale = L.shape[0], max(spla.norm(L, 1), 1.0)
+    n, scale = L.shape[0], max(min(scale, spla.norm(L, 1)), 1e-300)
     block = min(4, n)
     while True:
-        spaces = [null_space(L, block, transpose=t) for t in (False, True)]
+        spaces = list(null_spaces(L, block))  # (right and left from one LU)
         fits = [np.linalg.svd((L.conj().T if t else L) @ X, full_matrices=False) for t, X in zip((False, True), spaces)]
         k = min(int(np.sum(sigma <= tol * scale)) for _, sigma, _ in fits)
         if k < block or block == n:

@@ -486,11 +486,17 @@ def null_vector(A, transpose: bool = False, iterations: int = 3) -> np.ndarray:
 def null_space(A, k: int, transpose: bool = False, iterations: int = 4) -> np.ndarray:
     """Orthonormal basis ``(n, k)`` of the ``k``-dimensional numerical null space of ``A``
     (of ``A^H`` with ``transpose``): the SVD when dense, block inverse iteration on a sparse LU otherwise."""
-    return null_spaces(A, k, iterations)[1 if transpose else 0]
+    return _null_spaces(A, k, iterations, (not transpose, transpose))[1 if transpose else 0]
 
 
 def null_spaces(A, k: int, iterations: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """The bases of :func:`null_space` of ``A`` and of ``A^H`` from one SVD or one sparse LU."""
+    V, W = _null_spaces(A, k, iterations, (True, True))
+    assert V is not None and W is not None
+    return V, W
+
+
+def _null_spaces(A, k: int, iterations: int, sides: tuple[bool, bool]):
     if not sp.issparse(A):
         u, _, vh = np.linalg.svd(A)
         return vh[-k:].conj().T, u[:, -k:]
@@ -500,8 +506,8 @@ def null_spaces(A, k: int, iterations: int = 4) -> tuple[np.ndarray, np.ndarray]
     if lu.singular:
         lu = Factorization(A + 1e-13 * spla.norm(A, 1) * sp.identity(n, format="csc"))
     start = np.cos(np.outer(np.arange(1, n + 1), np.arange(1, k + 1)) * 0.7).astype(A.dtype)
-    V, W = start, start
+    V, W = (start if side else None for side in sides)
     for _ in range(iterations):  # (A^H y = x is y = conj(A^-T conj(x)))
-        V = np.linalg.qr(lu.solve(V))[0]
-        W = np.linalg.qr(lu.solve(W.conj(), transpose=True).conj())[0]
+        V = None if V is None else np.linalg.qr(lu.solve(V))[0]
+        W = None if W is None else np.linalg.qr(lu.solve(W.conj(), transpose=True).conj())[0]
     return V, W
