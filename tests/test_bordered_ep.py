@@ -80,23 +80,12 @@ def test_from_any_guess_an_ep_is_a_true_one_or_a_stated_failure(c, lam):
 
 
 @pytest.fixture(scope="module")
-def rotor_ep():
-    """An EP of the (Omega, asym) plane from the first-order prediction at the isotropic undamped rotor's DP."""
-    rotor = fe_rotor.scale_rotor(99)  # 400 DOF, SI units: stiffness 1e12 beside masses of order one
-    fam = rotor.family()
-    window = {"Omega": (950.0, 1150.0), "frequency": (200.0, 260.0)}
-    search = pf.find_eps(
-        fam,
-        ("Omega", "asym"),
-        {"damping": 1.0},
-        window,
-        base={"asym": 1.0, "damping": 0.0},
-        verify=False,
-        progress=False,
-        n_modes=4,
-        p_eval=np.linspace(950.0, 1150.0, 11),
-    )
+def rotor_ep(fe_rotor_eps):
+    """An EP of the 400-DOF rotor (SI units: stiffness 1e12 beside masses of order one) from the first-order
+    prediction at the isotropic undamped rotor's DP."""
+    fam, search = fe_rotor_eps
     (dp,) = search.diabolical_points
+    rotor = fe_rotor.scale_rotor(99)
     return rotor, fam, pf.locate_ep(fam, dp.predictions[0], ("Omega", "asym"), {"damping": 1.0})
 
 

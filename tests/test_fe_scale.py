@@ -14,7 +14,6 @@ null space (singular values), and the Jordan chain ``L v + L' u = 0`` holds.
 from __future__ import annotations
 
 import numpy as np
-import pytest
 import scipy.linalg as sla
 from scipy.optimize import linear_sum_assignment
 
@@ -61,26 +60,8 @@ def test_lowest_branches_are_the_fine_dense_sweeps_tracks():
     assert np.all(np.abs(got - fine[:, own]) <= 1e-8 * np.abs(got))  # each at its own track at every speed
 
 
-@pytest.fixture(scope="module")
-def ep_search():
-    fam = fe_rotor.scale_rotor(99).family()  # 400 DOF
-    window = {"Omega": (950.0, 1150.0), "frequency": (200.0, 260.0)}
-    search = pf.find_eps(
-        fam,
-        ("Omega", "asym"),
-        {"damping": 1.0},
-        window,
-        base={"asym": 1.0, "damping": 0.0},
-        verify=False,
-        progress=False,
-        n_modes=4,
-        p_eval=np.linspace(950.0, 1150.0, 11),
-    )
-    return fam, search
-
-
-def test_eps_in_the_speed_asymmetry_plane_are_defective_double_eigenvalues(ep_search):
-    fam, search = ep_search
+def test_eps_in_the_speed_asymmetry_plane_are_defective_double_eigenvalues(fe_rotor_eps):
+    fam, search = fe_rotor_eps
     assert len(search) == 2, search.message  # the pair unfolding from the DP, one on either side of asym = 1
     assert sorted(np.sign([ep.params["asym"] - 1.0 for ep in search])) == [-1.0, 1.0]
     for ep in search:
@@ -97,9 +78,9 @@ def test_eps_in_the_speed_asymmetry_plane_are_defective_double_eigenvalues(ep_se
         assert np.linalg.norm(chain) <= 1e-10 * np.linalg.norm(L, 2) * np.linalg.norm(v)
 
 
-def test_locate_ep_from_a_nearby_guess_on_the_sparse_family(ep_search):
+def test_locate_ep_from_a_nearby_guess_on_the_sparse_family(fe_rotor_eps):
     """Newton on the sparse Jordan-chain system (bordered LUs with threshold pivoting) returns the same EP."""
-    fam, search = ep_search
+    fam, search = fe_rotor_eps
     ep = search[0]
     guess = {
         "Omega": ep.params["Omega"] + 2.0,
