@@ -156,8 +156,8 @@ def bordered_newton(
     them), bordered by the two-dimensional right (``u`` first, when given) and left near-null spaces of ``L``
     there. Converged when the step in ``(lam, p)`` falls below ``tol`` relative to them, or below 1e-8 where
     the chain's residual stops falling (the rounding floor), and the chain's relative residual is at most
-    1e-10. One free parameter: a real EP of a real
-    family (``real``: real unknowns, a square system) or a codimension-one complex EP (Gauss-Newton)."""
+    1e-10. One free parameter: a real EP of a real family (``real``: real unknowns, a square system) or a
+    codimension-one complex EP (Gauss-Newton)."""
     values, free = dict(values), tuple(free)
     b, c = borders(family, lam, values, u, real)
     k = 1 if real else 2  # real unknowns of lam

@@ -11,6 +11,7 @@ import scipy.sparse as sp
 
 from .borderedep import BorderedChain, border_scale, borders, renewed_borders
 from .continuation import Continuation, renormalised
+from .corrector import StepFailure
 from .errors import InvalidInputError, PathfollowError
 from .exceptional import ExceptionalPoint, ep_record, left_and_gap, refine_ep
 from .families import Family
@@ -112,7 +113,7 @@ def follow_ep(
             direction=1 if t1 > t0 else -1,
             weights=curve.weights,
         )
-    except PathfollowError as exc:
+    except (PathfollowError, StepFailure) as exc:
         return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
     branch = run.run()
     points = [curve.record(x, tt) for x, tt in zip(branch.x, branch.p)]
@@ -232,8 +233,8 @@ class _BorderedCurveEquations:
         if self._cache is None or self._cache[0] != key:
             names = [*self.free, *self._rates(t)]
             chain = BorderedChain(self.family, self.lam_of(x), self.values_at(x, t), self.b, self.c, names)
-            if chain.singular:
-                raise PathfollowError("the bordered matrix of the EP curve is singular here")
+            if chain.singular:  # (a failed step: the engine shortens it)
+                raise StepFailure("the bordered matrix of the EP curve is singular here")
             self._cache = (key, chain)
         return self._cache[1]
 
