@@ -7,7 +7,7 @@ the branches evaluated between their points. :class:`DiagramAnalysis` is the hal
 
 from __future__ import annotations
 
-import logging
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -17,11 +17,9 @@ import scipy.sparse as sp
 
 from .branchep import BranchEP
 from .eigenbranch import EigenBranch
-from .errors import PathfollowError
+from .errors import PathfollowError, PathfollowWarning
 
 __all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "DiagramAnalysis", "bracketed_root"]
-
-log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -196,8 +194,13 @@ class DiagramAnalysis:
             if min(abs(fa), abs(fb)) <= tiny or fa * fb > 0:  # interpolation noise, not a crossing
                 return None
             p = bracketed_root(f, a, fa, b, fb, guess, ftol=1e-3 * tiny)
-        except Exception as exc:
-            log.info("could not locate a crossing of branches %d and %d: %s", i, j, exc)
+        except Exception as exc:  # (the other crossings still count: one lost is said, not raised)
+            warnings.warn(
+                f"could not locate a crossing of branches {i} and {j} between {a:.12g} and {b:.12g}: {exc}; "
+                "it is not listed",
+                PathfollowWarning,
+                stacklevel=2,
+            )
             return None
         (li, ui), (lj, uj) = seen[p]
         kind = "crossing" if abs(li - lj) <= 1e3 * tiny else kind_if_alone

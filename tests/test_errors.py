@@ -133,3 +133,22 @@ def _no_warning():
             yield
 
     return ctx()
+
+
+def test_a_crossing_that_cannot_be_located_is_a_warning_not_a_silent_loss(monkeypatch):
+    """The rotor's unperturbed diagram has three crossings; where the branches cannot be evaluated near one, the
+    user is told which pair and where (and the others are still listed)."""
+    from problems import rotor6
+
+    cd = pf.campbell(rotor6.family(), "Omega", (0.0, 1.0), p_eval=np.linspace(0.0, 1.0, 11), window=(0.0, 4.0))
+    original = type(cd)._evaluate
+
+    def failing(self, k, q, known=()):
+        if 0.6 < q < 0.7:
+            raise pf.PathfollowError("no eigenpair here")
+        return original(self, k, q, known)
+
+    monkeypatch.setattr(type(cd), "_evaluate", failing)
+    with pytest.warns(pf.PathfollowWarning, match=r"could not locate a crossing of branches \d and \d between"):
+        found = cd.crossings
+    assert sorted((round(c.p, 6), round(c.eigenvalue.imag, 6)) for c in found) == [(0.0, 1.0), (0.0, 3.0)]
