@@ -288,7 +288,7 @@ def refine_ep(
     traced: bool = True,
 ) -> ExceptionalPoint:
     """Newton to the EP from ``lam`` at ``values`` (the eigenvector ``u`` and generalised vector ``v`` when
-    known): on the minimally augmented system (:mod:`pathfollow.borderedep`, one LU of size ``n + 1`` a step)
+    known): on the minimally augmented system (:mod:`pathfollow.borderedep`, one LU of size ``n + 2`` a step)
     for a sparse family, on the Jordan-chain system (:class:`~pathfollow.jordan.JordanSystem`) for a dense one."""
     if u is not None and real:
         u = real_direction(u)
