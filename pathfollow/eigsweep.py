@@ -99,15 +99,19 @@ def spectra(coefs: Coefficients, ps: np.ndarray):
     """Every eigenpair at each of ``ps``: eigenvalues ``(N, d n)`` and unit eigenvectors ``(N, n, d n)``, from
     one batched eigensolve of the companion matrices (monic after dividing by the leading coefficient)."""
     n, d = coefs.n, coefs.d
-    if coefs.lower is not None:
-        lower = np.tensordot(ps[:, None] ** np.arange(len(coefs.lower)), coefs.lower, axes=1)
+    if coefs.lower is not None:  # (Horner's rule in the parameter)
+        lower = coefs.lower[-1] + 0 * ps[:, None, None]
+        for B in coefs.lower[-2::-1]:
+            lower = lower * ps[:, None, None] + B
     else:
         mats = coefs.at(ps)
         if len(mats) == 0:
             raise PathfollowError(coefs.failure)
         _check_lead(mats[:, d], coefs, ps)
         lower = -np.linalg.solve(mats[:, d], np.concatenate(list(mats[:, :d].transpose(1, 0, 2, 3)), axis=2))
-    lam, Z = np.linalg.eig(companion_matrix(lower))  # (real arrays when every eigenvalue is real)
+    C = companion_matrix(lower)
+    # (real arrays when every eigenvalue is real; one matrix is faster unbatched)
+    lam, Z = np.linalg.eig(C) if len(C) > 1 else (x[None] for x in np.linalg.eig(C[0]))
     lam, U = lam.astype(complex, copy=False), Z[:, :n].astype(complex, copy=False)
     return lam, U / np.linalg.norm(U, axis=1, keepdims=True)
 
@@ -124,6 +128,7 @@ class _Spectrum:
     ) -> _Spectrum:
         """Multiple eigenvalues (other than the rigid-body modes' within ``zero`` of 0) get the eigenvector
         basis (and slopes) that continue smoothly."""
+        self.U = self.U.copy()
         for cluster in clusters(self.lam, tol):
             if zero and np.all(np.abs(self.lam[cluster]) <= zero):
                 continue
@@ -140,10 +145,9 @@ class _Spectrum:
     def with_slopes(self, coefs: Coefficients) -> _Spectrum:
         """First-order slopes ``-v^H L_p u / v^H L_lam u`` from left eigenvectors (of ``L^H``)."""
         n, d, mats = coefs.n, coefs.d, coefs.at(np.array([self.p]))[0]
-        V = np.empty_like(self.U)
-        for k, lam in enumerate(self.lam):  # the left null vector of L(lam): smallest singular vector of L^H
-            L = sum(lam**j * mats[j] for j in range(d + 1))
-            V[:, k] = np.linalg.svd(L)[0][:, -1]
+        # the left null vectors of L(lam) for every eigenvalue at once: the smallest singular vectors of L^H
+        Ls = np.einsum("jk,jab->kab", self.lam[None, :] ** np.arange(d + 1)[:, None], mats)
+        V = np.linalg.svd(Ls)[0][:, :, -1].T
         derivs = coefs.family.coefficients
         at = {**coefs.values, coefs.param: self.p}
         D = [derivs[j].derivative(coefs.param, at) for j in range(d + 1)]
@@ -168,8 +172,10 @@ def _match(
     ambiguity: the largest ratio of a branch's assigned cost to its second-best one, over the branches
     not at 0 (within ``zero``) at both ends: rigid-body modes, whose identity is rounding."""
     mac = np.abs(a.U.conj().T @ b.U)
-    cost = np.abs(predicted[:, None] - b.lam[None, :]) / scale + (1 - mac * mac)
-    best = np.argmin(cost, axis=1)
+    cost = np.abs(predicted[:, None] - b.lam[None, :])
+    cost *= 1 / scale
+    cost += 1 - mac * mac
+    best = cost.argmin(axis=1)
     if cost.shape[1] < 2:
         return best, 0.0
     if len(set(best.tolist())) == len(best):  # row minima in distinct columns: that is the assignment
@@ -184,7 +190,7 @@ def _match(
         ratio = chosen / np.maximum(cost.min(axis=1), 1e-300)
     if zero:
         ratio = ratio[(np.abs(predicted) > zero) | (np.abs(b.lam[cols]) > zero)]
-    return cols, float(np.max(ratio, initial=0.0))
+    return cols, float(ratio.max()) if ratio.size else 0.0
 
 
 def sweep_dense(
@@ -280,7 +286,7 @@ def _sweep(family: PolynomialFamily, param, values, p_eval, max_depth, margin, p
         if k is None:
             s = _Spectrum(p, *(x[0] for x in spectra(coefs, np.array([p]))))
         else:
-            s = _Spectrum(p_eval[k], lam_all[k].copy(), U_all[k].copy())
+            s = _Spectrum(p_eval[k], lam_all[k], U_all[k])  # (take and smooth make new arrays)
         s = s.with_slopes(coefs) if slopes else s
         return s.smooth(family, param, values, zero) if k is None or multiple[k] else s
 
@@ -414,7 +420,9 @@ def _rematch(lam, U, on, p, k: int, ep: BranchEP, param: str) -> None:
     predicted[[i, j]] = ep.eigenvalue + root, ep.eigenvalue - root
     perm = linear_sum_assignment(np.abs(predicted[:, None] - lam[a][None, :]))[1]
     pair = {int(perm[i]), int(perm[j])}
-    if pair != {i, j} or np.any(np.delete(perm, [i, j]) != np.delete(np.arange(len(perm)), [i, j])):
+    others = np.ones(len(perm), dtype=bool)
+    others[[i, j]] = False
+    if pair != {i, j} or np.any(perm[others] != np.flatnonzero(others)):
         lam[a:], U[a:], on[:, a:] = lam[a:, perm], U[a:, :, perm], on[:, a:, perm]
 
 

@@ -150,7 +150,7 @@ class _CurveEquations:
         """The geometric gap at ``x`` (:func:`~pathfollow.exceptional.left_and_gap`): zero at a DP."""
         u, _, lam = self.system.unpack(x[: self.system.size])
         values, fam = self.values_at(x, t), self.family
-        return left_and_gap(fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values), lam, u)[1]
+        return left_and_gap(fam.matrix(lam, values), fam.dlam(lam, values) @ u, fam.dlam2(lam, values) @ u, lam, u)[1]
 
     def values_at(self, x: np.ndarray, t: float) -> dict[str, float]:
         out = dict(self.path(t))
@@ -274,7 +274,7 @@ class _BorderedCurveEquations:
     def gap(self, x: np.ndarray, t: float) -> float:
         u, _, _ = self.jordan(x, t)
         lam, values, fam = self.lam_of(x), self.values_at(x, t), self.family
-        return left_and_gap(fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values), lam, u)[1]
+        return left_and_gap(fam.matrix(lam, values), fam.dlam(lam, values) @ u, fam.dlam2(lam, values) @ u, lam, u)[1]
 
     def record(self, x: np.ndarray, t: float) -> ExceptionalPoint:
         u, v, c = self.jordan(x, t)

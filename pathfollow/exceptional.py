@@ -132,13 +132,14 @@ def _start_vectors(L: np.ndarray, L1: np.ndarray, real: bool):
     return u, (v.real if real else v), w, c
 
 
-def left_and_gap(L, L1, L2, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
+def left_and_gap(L, L1u, L2u, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
     """The unit left null vector ``w`` of ``L`` and ``(gap, floor)``: the second smallest singular value of
     ``L`` (for sparse ``L``, the smallest of the bordered ``[[L, s w], [s u^H, 0]]``) over
-    ``s = max(1, |lam|) (|L_lam u| + |lam| |L_lamlam u|) / |u|``, which makes it a relative distance in
-    eigenvalue units (zero at a DP; the second derivative keeps ``s`` positive where ``L_lam u`` vanishes, as
-    at the EP of ``lam^2 + c lam + k``); ``floor`` is the noise level. One SVD when ``L`` is dense."""
-    scale = max(1.0, abs(lam)) * (np.linalg.norm(L1 @ u) + abs(lam) * np.linalg.norm(L2 @ u)) / np.linalg.norm(u)
+    ``s = max(1, |lam|) (|L_lam u| + |lam| |L_lamlam u|) / |u|`` (``L1u``, ``L2u``: the two products), which
+    makes it a relative distance in eigenvalue units (zero at a DP; the second derivative keeps ``s`` positive
+    where ``L_lam u`` vanishes, as at the EP of ``lam^2 + c lam + k``); ``floor`` is the noise level. One SVD
+    when ``L`` is dense."""
+    scale = max(1.0, abs(lam)) * (np.linalg.norm(L1u) + abs(lam) * np.linalg.norm(L2u)) / np.linalg.norm(u)
     if not sp.issparse(L):
         left, s, _ = np.linalg.svd(L)
         return left[:, -1], float(s[-2] / scale), float(s[-1] / scale)
@@ -155,15 +156,14 @@ def left_and_gap(L, L1, L2, lam: complex, u: np.ndarray) -> tuple[np.ndarray, fl
 
 
 def ep_record(system: JordanSystem, x, values, free, c, iterations, history, status, message) -> ExceptionalPoint:
-    fam = system.family
     u, v, lam = system.unpack(x)
-    L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
+    L, L1, L2u, Lpu = system.operators(x, values)
     residual = history[-1] if history else system.relative_residual(x, values)  # (the last one is at x)
-    w, gap, floor = left_and_gap(L, L1, L2, lam, u)
+    w, gap, floor = left_and_gap(L, L1 @ u, L2u, lam, u)
     defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
-    denominator = np.vdot(w, L1 @ v + 0.5 * (L2 @ u))
+    denominator = np.vdot(w, L1 @ v + 0.5 * L2u)
     with np.errstate(all="ignore"):  # (infinite at a DP, where the denominator vanishes)
-        splitting = {k: complex(-np.vdot(w, fam.dparam(k, lam, values) @ u) / denominator) for k in fam.params}
+        splitting = {k: complex(-np.vdot(w, Lku) / denominator) for k, Lku in Lpu.items()}
     if status == "converged" and not defective:
         status = "not_defective"
         message = f"converged to a double eigenvalue with two eigenvectors (geometric gap {gap:.1e}): a DP, not an EP"
@@ -323,7 +323,7 @@ def _jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_it
         if not history:
             norms = system.norms(x, values)
         history.append(system.relative_residual(x, values, R, norms))
-        if not np.all(np.isfinite(R)):
+        if not np.isfinite(R).all():
             status, message = "diverged", "the residual became non-finite"
             break
         # a small relative residual alone is no proof: in SI units (stiffness 1e12 beside masses of one) it is
@@ -347,10 +347,10 @@ def _jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_it
                 dx = -np.linalg.solve(J, R)
             except np.linalg.LinAlgError:
                 dx = np.full(R.shape, np.nan)
-        if not np.all(np.isfinite(dx)):
+        step = float(np.linalg.norm(dx))
+        if not np.isfinite(step):
             status, message = "diverged", "the Jordan-chain Jacobian is singular here (a curve of EPs or a DP)"
             break
-        step = float(np.linalg.norm(dx))
         if it >= 3 and step > 2 * previous and history[-1] > history[-2]:
             if history[-1] <= 1e-10 and moved <= 1e-7:  # rounding noise, not divergence
                 status, message = "converged", "residual at rounding level"
@@ -359,11 +359,10 @@ def _jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_it
             break
         x = x + dx
         previous = step
-        lam_now, d_lam = system.unpack(x)[2], system.unpack(dx)[2]
-        moved = max(
-            abs(d_lam) / max(1.0, abs(lam_now)), *(abs(dx[system.size :]) / np.maximum(1.0, abs(x[system.size :])))
-        )
-        if np.abs(np.append(x[system.size :], (lam_now.real, lam_now.imag)) - start).max() > reach:
+        u, v, lam = system.unpack(x)
+        d_lam, params = system.unpack(dx)[2], x[system.size :]
+        moved = max(abs(d_lam) / max(1.0, abs(lam)), float((abs(dx[system.size :]) / np.maximum(1, abs(params))).max()))
+        if max(abs(lam.real - start[-2]), abs(lam.imag - start[-1]), float(abs(params - start[:-2]).max())) > reach:
             status, message = "diverged", "Newton ran far from the guess (no EP near it)"
             values.update(zip(free, map(float, x[system.size :])))
             history.append(system.relative_residual(x, values))
@@ -376,7 +375,6 @@ def _jordan_newton(system: JordanSystem, values, free, u, v, lam, c, tol, max_it
             status = "converged" if ok else "not_converged"
             message = "correction below tolerance" if ok else f"stalled at relative residual {history[-1]:.1e}"
             break
-        u, v, lam = system.unpack(x)
         if abs(np.vdot(c, u)) < 0.3 * np.linalg.norm(c) * np.linalg.norm(u):  # re-choose c before it loses u
             c = u / np.vdot(u, u)
             x[: system.size] = system.pack(u, v - np.vdot(c, v) * u, lam)

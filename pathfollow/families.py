@@ -11,6 +11,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
+from .casadicall import DenseCall
 from .checks import real_number
 from .errors import InvalidInputError, PathfollowError
 
@@ -100,7 +101,7 @@ class Coefficient:
             if not np.all(np.isfinite(data)):
                 bad = "NaN" if np.any(np.isnan(data)) else "inf"
                 raise InvalidInputError(f"the constant matrix {label} contains {bad}; every entry must be finite")
-        self._traced: ca.Function | None | Literal[False] = False  # False: not tried yet
+        self._traced: DenseCall | None | Literal[False] = False  # False: not tried yet
         self._cache: dict[tuple, Any] = {}
 
     def value(self, values: Mapping[str, float]):
@@ -138,7 +139,7 @@ class Coefficient:
                 self._cache.pop(next(iter(self._cache)))
             traced = self._trace(values)
             if traced is not None:  # one CasADi call gives the derivatives in every parameter: keep them all
-                full = np.asarray(traced(list(at)).full())
+                full = traced(np.array(at))
                 for i, k in enumerate(self.params):
                     self._cache[(k,) + at] = full[:, i].reshape(self._shape, order="F")
             else:
@@ -227,7 +228,7 @@ class Coefficient:
             warnings.simplefilter("ignore")
             return _sx(self.fun(**{k: symbols[k] for k in self.params}))
 
-    def _trace(self, values: Mapping[str, float]) -> ca.Function | None:
+    def _trace(self, values: Mapping[str, float]) -> DenseCall | None:
         if self._traced is not False:
             return self._traced
         self._traced = None
@@ -249,8 +250,8 @@ class Coefficient:
         except Exception:  # not traceable: finite differences
             return None
         self._shape = dense.shape
-        self._traced = function
-        return function
+        self._traced = DenseCall(function)
+        return self._traced
 
 
 def _sx(out) -> ca.SX | None:

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
+from .casadicall import DenseCall
 from .families import Family, PolynomialFamily
 from .linalg import real_form
 
@@ -48,7 +49,8 @@ class JordanSystem:
     def __init__(self, family: Family, real: bool, traced: bool = True) -> None:
         self.family, self.real, self.n = family, bool(real), family.n
         self.names = tuple(family.params)
-        self._casadi = None
+        self._casadi: ca.Function | DenseCall | None = None
+        self._last: tuple | None = None  # (w, p, block) of the last dense traced evaluation
         if traced:
             per_family = _CACHE.setdefault(family, {})
             if self.real not in per_family:
@@ -79,8 +81,9 @@ class JordanSystem:
             p = np.array([values[k] for k in self.names])
             cc = c.real if self.real else np.r_[c.real, c.imag]
             cols = [self.names.index(k) for k in names]
-            if self.n < _SPARSE:  # one dense block [R, J_w, J_p]
-                out = self._casadi(x[: self.size], p, cc).full()
+            if isinstance(self._casadi, DenseCall):  # one dense block [R, J_w, J_p]
+                out = self._casadi(x[: self.size], p, cc)
+                self._last = (x[: self.size].copy(), p, out)
                 return out[:, 0], out[:, 1 : self.size + 1], out[:, self.size + 1 :][:, cols]
             R, Jw, Jp = self._casadi(x[: self.size], p, cc)
             return R.full().ravel(), Jw.sparse().tocsc(), Jp.full()[:, cols]
@@ -107,9 +110,29 @@ class JordanSystem:
             return r.real, (A.real if sp.issparse(A) else np.real(A)), P.real
         return np.r_[r.real, r.imag], real_form(A), np.r_[P.real, P.imag]
 
+    def operators(self, x: np.ndarray, values: Mapping[str, float]):
+        """``(L, L_lam, L_lamlam u, {name: L_name u})`` at ``x`` (matrices, then vectors; every parameter):
+        read off the last evaluation's Jacobian when it was at ``x``, else from the family's matrices."""
+        fam, n = self.family, self.n
+        u, v, lam = self.unpack(x)
+        last = self._last
+        if last is not None and np.array_equal(last[0], x[: self.size]):
+            p = np.array([values[k] for k in self.names])
+            if np.array_equal(last[1], p):
+                block = last[2]
+                if not self.real:  # (rows: real parts, then imaginary ones)
+                    block = block[: 2 * n + 2] + 1j * block[2 * n + 2 :]
+                J, col, Jp = block[:, 1 : 1 + n], block[:, 1 + 2 * n], block[:, 1 + self.size :]
+                L2u = col[n : 2 * n] - J[n : 2 * n] @ v  # (the lam column: L_lam v + L_lamlam u)
+                return J[:n], J[n : 2 * n], L2u, {k: Jp[:n, i] for i, k in enumerate(self.names)}
+        L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
+        return L, L1, L2 @ u, {k: fam.dparam(k, lam, values) @ u for k in self.names}
+
     def norms(self, x: np.ndarray, values: Mapping[str, float]) -> tuple[float, float]:
         """The scales of :func:`chain_residual` at ``x``."""
-        return chain_norms(self.family, self.unpack(x)[2], values)
+        lam = self.unpack(x)[2]
+        L, L1 = self.operators(x, values)[:2]
+        return norm1(L), max(norm1(L1), abs(lam) * norm1(self.family.dlam2(lam, values)))
 
     def relative_residual(
         self,
@@ -148,8 +171,9 @@ def chain_residual(first: np.ndarray, second: np.ndarray, u: np.ndarray, v: np.n
     return float(max(np.abs(first).sum() / (nL * nu), np.abs(second).sum() / (nL * nv + n1 * nu)))
 
 
-def _casadi_function(family: Family, real: bool) -> ca.Function | None:
-    """``(x, p, c) -> (R, dR/dx, dR/dp)`` for a polynomial family with traceable real coefficients."""
+def _casadi_function(family: Family, real: bool) -> ca.Function | DenseCall | None:
+    """``(x, p, c) -> (R, dR/dx, dR/dp)`` for a polynomial family with traceable real coefficients (one dense
+    block, called through its buffers, for a small family)."""
     if not isinstance(family, PolynomialFamily):
         return None
     P = ca.SX.sym("p", len(family.params))
@@ -203,4 +227,6 @@ def _casadi_function(family: Family, real: bool) -> ca.Function | None:
             ca.dot(cr, vi) - ca.dot(ci, vr),
         )
     outputs = [R, ca.jacobian(R, x), ca.jacobian(R, P)]
-    return ca.Function("jordan", [x, P, c], [ca.horzcat(*outputs)] if n < _SPARSE else outputs)
+    if n < _SPARSE:
+        return DenseCall(ca.Function("jordan", [x, P, c], [ca.horzcat(*outputs)]))
+    return ca.Function("jordan", [x, P, c], outputs)
