@@ -393,13 +393,19 @@ class Continuation:
         return None
 
     def _on_bound(self, P: Point, bound: float) -> Point:
-        """P moved onto ``p = bound`` exactly (it is there to the location tolerance already)."""
+        """P moved onto ``p = bound`` exactly (it is there to the location tolerance already, or is)."""
         try:
-            X, iterations, residual = self.corrector.newton_at_p(P.X[:-1], bound)
-            X[-1] = bound
-            return self.corrector.point(X, P.t, P.iterations + iterations, residual, events=False)
+            return self._onto_bound(P, bound)
         except StepFailure:
             return P
+
+    def _onto_bound(self, P: Point, bound: float) -> Point:
+        """P corrected by Newton at ``p = bound`` (StepFailure if that fails)."""
+        if P.p == bound:
+            return P
+        X, iterations, residual = self.corrector.newton_at_p(P.X[:-1], bound)
+        X[-1] = bound
+        return self.corrector.point(X, P.t, P.iterations + iterations, residual, events=False)
 
     def _locate(self, A: Point, B: Point, d: np.ndarray, ds: float, key: str, bound: float = 0.0):
         """Locate the zero of one test function between A (sigma = 0) and B (sigma = ds).
@@ -442,6 +448,13 @@ class Continuation:
             P = point_at(sigma)
             return P.p - bound if key == "end" else self._tests(P, A)[key]
 
+        if key == "end":  # Newton at p = bound from the point at the interpolated sigma; a root search if it fails
+            sigma = ds * (bound - A.p) / (B.p - A.p)
+            try:
+                P = point_at(sigma)
+                return sigma, key, self._onto_bound(P, bound)
+            except StepFailure:
+                pass
         try:
             if key == "fold":  # the extremum of p: well conditioned even where the fold is singular (a real EP)
                 sign = 1.0 if self._tests(A, A)["fold"] > 0 else -1.0

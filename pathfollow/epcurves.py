@@ -85,11 +85,13 @@ def follow_ep(
     settings: ContinuationSettings,
     gap_stop: float = 1e-4,
     folds: list | None = None,
+    last_only: bool = False,
 ):
     """Continue ``ep`` along ``t``: the non-free parameters are ``path(t)`` with ``d/dt = rate``.
 
-    Returns ``(points, ts, status, message)``; ``points`` are :class:`ExceptionalPoint` records
-    (``points`` and ``ts`` are empty, ``status`` "failed", when the continuation cannot start).
+    Returns ``(points, ts, status, message)``; ``points`` are :class:`ExceptionalPoint` records, of the
+    last point alone with ``last_only`` (``points`` and ``ts`` are empty, ``status`` "failed", when the
+    continuation cannot start). A ``gap_stop`` of 0 never stops at a DP (and computes no gap).
     With a list ``folds``, the located turning points of ``t`` (``settings.detect_folds``) are
     appended to it as ``(t, ExceptionalPoint)``.
     """
@@ -108,7 +110,7 @@ def follow_ep(
             (min(t_span), max(t_span)),
             jac=curve.jac,
             settings=settings,
-            callback=lambda run: curve.gap(run.x, run.p) < gap_stop,
+            callback=(lambda run: curve.gap(run.x, run.p) < gap_stop) if gap_stop > 0 else None,
             update=curve.renormalise,
             direction=1 if t1 > t0 else -1,
             weights=curve.weights,
@@ -116,7 +118,8 @@ def follow_ep(
     except (PathfollowError, StepFailure) as exc:
         return [], np.array([]), "failed", f"could not continue the EP at t = {t0:.12g}: {exc}"
     branch = run.run()
-    points = [curve.record(x, tt) for x, tt in zip(branch.x, branch.p)]
+    every = list(zip(branch.x, branch.p))
+    points = [curve.record(x, tt) for x, tt in (every[-1:] if last_only else every)]
     if folds is not None:
         folds += [
             (float(q.p), curve.record(q.x, q.p))

@@ -494,7 +494,9 @@ def _homotopy(ctx: _Context, dp: DiabolicalPoint, index: int) -> tuple[Exception
         guess = _predicted_at(ctx, dp, index, t0)
         ep = locate_ep(family, guess, plane, path(t0))
         if ep.success:
-            points, ts, status, message = follow_ep(family, ep, path, ctx.rate, (t0, 1.0), _SETTINGS, gap_stop=0.0)
+            points, ts, status, message = follow_ep(
+                family, ep, path, ctx.rate, (t0, 1.0), _SETTINGS, gap_stop=0.0, last_only=True
+            )
             if len(ts) and abs(ts[-1] - 1.0) <= 1e-12:
                 polished = _polish(family, points[-1], plane, path(1.0))
                 if polished.success:
@@ -518,7 +520,9 @@ def _homotopy(ctx: _Context, dp: DiabolicalPoint, index: int) -> tuple[Exception
 def _parent_index(ctx: _Context, dps: list[DiabolicalPoint], ep: ExceptionalPoint) -> int | None:
     """The index of the complex DP that ``ep``, continued back to small amplitude, unfolds from (None: none)."""
     t0 = ctx.start_amplitude
-    points, ts, status, _ = follow_ep(ctx.family, ep, ctx.path, ctx.rate, (1.0, t0), _SETTINGS, gap_stop=0.0)
+    points, ts, status, _ = follow_ep(
+        ctx.family, ep, ctx.path, ctx.rate, (1.0, t0), _SETTINGS, gap_stop=0.0, last_only=True
+    )
     if status != "completed" or not len(ts) or abs(ts[-1] - t0) > 1e-12:
         return None
     end = points[-1]

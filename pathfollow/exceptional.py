@@ -141,8 +141,8 @@ def left_and_gap(L, L1u, L2u, lam: complex, u: np.ndarray) -> tuple[np.ndarray, 
     when ``L`` is dense."""
     scale = max(1.0, abs(lam)) * (np.linalg.norm(L1u) + abs(lam) * np.linalg.norm(L2u)) / np.linalg.norm(u)
     if not sp.issparse(L):
-        left, s, _ = np.linalg.svd(L)
-        return left[:, -1], float(s[-2] / scale), float(s[-1] / scale)
+        left, s, _ = np.linalg.svd(L)  # (one degree of freedom: one eigenvector at most, no DP)
+        return left[:, -1], float(s[-2] / scale) if len(s) > 1 else np.inf, float(s[-1] / scale)
     w = null_space(L, 1, transpose=True)[:, 0]
     n = L.shape[0]
     lu = Factorization(
@@ -160,7 +160,7 @@ def ep_record(system: JordanSystem, x, values, free, c, iterations, history, sta
     L, L1, L2u, Lpu = system.operators(x, values)
     residual = history[-1] if history else system.relative_residual(x, values)  # (the last one is at x)
     w, gap, floor = left_and_gap(L, L1 @ u, L2u, lam, u)
-    defective = bool(np.isfinite(gap) and gap > max(1e-9, 100 * floor))
+    defective = bool(gap > max(1e-9, 100 * floor))  # (False for a nan gap)
     denominator = np.vdot(w, L1 @ v + 0.5 * L2u)
     with np.errstate(all="ignore"):  # (infinite at a DP, where the denominator vanishes)
         splitting = {k: complex(-np.vdot(w, Lku) / denominator) for k, Lku in Lpu.items()}

@@ -165,10 +165,12 @@ def chain_norms(family: Family, lam: complex, values: Mapping[str, float]) -> tu
 
 def chain_residual(first: np.ndarray, second: np.ndarray, u: np.ndarray, v: np.ndarray, norms) -> float:
     """The Jordan chain's relative residual ``max(|L u| / (|L| |u|), |L v + L' u| / (|L| |v| + |L'| |u|))`` in
-    1-norms, from ``first = L u``, ``second = L v + L' u`` and the scales ``norms`` of :func:`chain_norms`."""
+    1-norms, from ``first = L u``, ``second = L v + L' u`` and the scales ``norms`` of :func:`chain_norms` (a
+    zero over a zero scale, as for ``v = 0`` where ``L_lam`` vanishes, is no residual)."""
     nL, n1 = norms
     nu, nv = np.abs(u).sum(), np.abs(v).sum()
-    return float(max(np.abs(first).sum() / (nL * nu), np.abs(second).sum() / (nL * nv + n1 * nu)))
+    parts = ((np.abs(first).sum(), nL * nu), (np.abs(second).sum(), nL * nv + n1 * nu))
+    return float(max(r / s if s > 0 else (0.0 if r == 0 else np.inf) for r, s in parts))
 
 
 def _casadi_function(family: Family, real: bool) -> ca.Function | DenseCall | None:
