@@ -18,7 +18,7 @@ from .epcurves import EPCurve, track_ep
 from .epsearch import DiabolicalPoint, EPSearch, find_eps
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning, SingularStartError
 from .exceptional import ExceptionalPoint, locate_ep
-from .families import Family, NonlinearFamily, PolynomialFamily, QuadraticFamily
+from .families import Family, Linear, NonlinearFamily, PolynomialFamily, QuadraticFamily
 from .graph import add_stability_boundary, singularity_graph
 from .graphio import read_graph, write_graph
 from .interop import RotorFamily, load_rotor, rotor_family
@@ -73,6 +73,7 @@ __all__ = [
     "Crossing",
     "EigenBranch",
     "Family",
+    "Linear",
     "NonlinearFamily",
     "PolynomialFamily",
     "QuadraticFamily",

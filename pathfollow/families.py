@@ -15,7 +15,7 @@ from .casadicall import DenseCall
 from .checks import real_number
 from .errors import InvalidInputError, PathfollowError
 
-__all__ = ["Family", "Coefficient", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
+__all__ = ["Family", "Coefficient", "Linear", "PolynomialFamily", "QuadraticFamily", "NonlinearFamily"]
 
 _EPS3 = np.finfo(float).eps ** (1 / 3)
 _EPS5 = np.finfo(float).eps ** (1 / 5)
@@ -64,6 +64,74 @@ class Family(Protocol):
     def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None: ...
 
 
+class Linear:
+    """A coefficient linear in named parameters, ``A_0 + sum_k p_k A_k``, from constant matrices: what
+    finite-element models give (``C + Omega G``, ``K + asym K_yy``). Its parameter derivatives are the
+    ``A_k`` themselves, exact and free, and a sparse one is evaluated on the matrices' common sparsity
+    pattern by one pass over the entries (no sparse arithmetic).
+
+    Parameters
+    ----------
+    constant : array or scipy.sparse matrix
+        ``A_0``.
+    terms : mapping
+        ``{name: A_k}``, one matrix per parameter.
+    defaults : mapping, optional
+        Default parameter values (otherwise a parameter must be given).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pathfollow as pf
+    >>> J = np.array([[0.0, -1.0], [1.0, 0.0]])
+    >>> C = pf.Linear(np.zeros((2, 2)), {"Omega": 2 * J}, defaults={"Omega": 0.0})
+    >>> C(Omega=0.5).tolist()
+    [[0.0, -1.0], [1.0, 0.0]]
+    >>> fam = pf.QuadraticFamily(np.eye(2), C, pf.Linear(np.eye(2), {"kappa": np.diag([0.0, 1.0])}))
+    >>> fam.params, fam.coefficients[1].derivative("Omega", {"Omega": 3.0}).tolist()
+    (('kappa', 'Omega'), [[0.0, -2.0], [2.0, 0.0]])
+    """
+
+    def __init__(self, constant, terms: Mapping[str, Any], defaults: Mapping[str, float] | None = None) -> None:
+        if not isinstance(terms, Mapping) or not all(isinstance(k, str) and k.isidentifier() for k in terms):
+            raise InvalidInputError(
+                f"terms must map parameter names to matrices, e.g. {{'Omega': G}}, got {terms!r:.80}"
+            )
+        self.constant = _as_matrix(constant, "the constant matrix of Linear")
+        self.terms = {k: _as_matrix(A, f"the matrix of {k!r} in Linear") for k, A in terms.items()}
+        shapes = {A.shape for A in (self.constant, *self.terms.values())}
+        if len(shapes) != 1:
+            raise InvalidInputError(f"the matrices of Linear have mismatched shapes {sorted(shapes)}")
+        for label, A in (("the constant", self.constant), *self.terms.items()):
+            if not np.all(np.isfinite(A.data if sp.issparse(A) else A)):
+                raise InvalidInputError(f"the matrix of {label} in Linear contains NaN or inf")
+        self.params = tuple(self.terms)
+        unknown = set(defaults or {}) - set(self.params)
+        if unknown:
+            raise InvalidInputError(f"defaults for unknown parameter(s) {sorted(unknown)}; Linear has {self.params}")
+        self.defaults = {k: real_number(v, f"the default of {k!r}") for k, v in (defaults or {}).items()}
+        mats = [self.constant, *self.terms.values()]
+        self.sparse = any(sp.issparse(A) for A in mats)
+        if self.sparse:  # every matrix's entries on the common pattern
+            pattern = sum((abs(sp.csr_matrix(A)) for A in mats), sp.csr_matrix(self.constant.shape)).tocsr()
+            pattern.sort_indices()
+            rows, cols = np.repeat(np.arange(pattern.shape[0]), np.diff(pattern.indptr)), pattern.indices
+            self._pattern = pattern
+            entries = (sp.csr_matrix(A)[rows, cols] for A in mats)  # (a sparse matrix when there are none)
+            self._data = [np.asarray(e.toarray() if sp.issparse(e) else e).ravel() for e in entries]
+
+    def __call__(self, **values):
+        """The matrix at ``values`` (real numbers; CasADi symbols for a dense one, which traces)."""
+        p = [values[k] for k in self.params]
+        if not self.sparse:
+            return self.constant + sum(x * A for x, A in zip(p, self.terms.values()))
+        data = self._data[0] + sum(x * d for x, d in zip(p, self._data[1:]))
+        pattern = self._pattern  # (its index arrays copied: the caller owns the matrix)
+        A = sp.csr_matrix((data, pattern.indices.copy(), pattern.indptr.copy()), shape=pattern.shape)
+        A.eliminate_zeros()  # (the entries of terms switched off: a narrower band)
+        return A
+
+
 class Coefficient:
     """A matrix that is constant or a function of named real parameters.
 
@@ -75,7 +143,10 @@ class Coefficient:
 
     def __init__(self, value, label: str) -> None:
         self.label = label
-        if callable(value):
+        self.fun: Any  # a callable, a Linear or None (a constant)
+        if isinstance(value, Linear):
+            self.fun, self.params, self.defaults = value, value.params, dict(value.defaults)
+        elif callable(value):
             self.fun = value
             try:
                 signature = inspect.signature(value)
@@ -132,6 +203,8 @@ class Coefficient:
         central differences (the last few are cached)."""
         if name not in self.params:
             return None
+        if isinstance(self.fun, Linear):
+            return self.fun.terms[name]
         at = tuple(values[k] for k in self.params)
         key = (name,) + at
         if key not in self._cache:

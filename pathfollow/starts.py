@@ -17,7 +17,7 @@ import scipy.sparse.linalg as spla
 from .eigenbranch import clusters, degenerate_slopes
 from .errors import InvalidInputError, PathfollowError
 from .families import Family, PolynomialFamily
-from .linalg import companion_pencil
+from .linalg import companion_pencil, companion_shift_invert
 
 __all__ = ["initial_eigenpairs", "lowest_modes", "has_rigid_body_modes", "without_rigid_body_modes", "smooth_start"]
 
@@ -75,15 +75,14 @@ def initial_eigenpairs(
     mats = family.matrices(values)
     n, d = family.n, family.degree
     if (family.sparse and d * n > _DENSE_LIMIT) or k is not None:  # (ARPACK; a small sparse model is solved dense)
-        A, B = companion_pencil(mats, sparse=True)
         k = k or min(20, d * n - 2)
         # complex operators: for a real family ARPACK would otherwise take the real part of the
         # shift-inverted operator and return eigenvalues near conj(shift) as well
         # a fixed start vector: ARPACK's default is random, and its result (which of nearly equal eigenvalues,
         # which basis of a multiple one) would differ from run to run
-        v0 = np.cos(0.7 * np.arange(1, A.shape[0] + 1)) + 1j * np.sin(0.3 * np.arange(1, A.shape[0] + 1))
+        v0 = np.cos(0.7 * np.arange(1, d * n + 1)) + 1j * np.sin(0.3 * np.arange(1, d * n + 1))
         try:
-            lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=shift, v0=v0)
+            lam, Z = _nearest(mats, shift, k, v0)
         except RuntimeError as exc:  # "Factor is exactly singular": the shift is an eigenvalue (rigid-body modes at 0)
             if "singular" not in str(exc):
                 raise
@@ -91,7 +90,7 @@ def initial_eigenpairs(
                 _norm1(mats[0]) / max(_norm1(mats[-1]), 1e-300)
             )
             log.info("the shift %s is an eigenvalue; shifting to %s", shift, moved)
-            lam, Z = spla.eigs(A.tocsc().astype(complex), k=k, M=B.tocsc().astype(complex), sigma=moved, v0=v0)
+            lam, Z = _nearest(mats, moved, k, v0)
     else:
         A, B = companion_pencil(mats)
         lam, Z = sla.eig(A, B)
@@ -101,6 +100,13 @@ def initial_eigenpairs(
     lam, U = lam[keep], Z[:n, keep]
     order = np.lexsort((lam.real, lam.imag))
     return lam[order], U[:, order]
+
+
+def _nearest(mats, shift: complex, k: int, v0: np.ndarray):
+    """The ``k`` eigenpairs nearest ``shift``: ARPACK on the companion pencil's shift-inverted operator, applied by
+    one LU of the ``n x n`` ``L(shift)`` (:func:`~pathfollow.linalg.companion_shift_invert`)."""
+    theta, Z = spla.eigs(companion_shift_invert(mats, shift), k=k, v0=v0)
+    return shift + 1 / theta, Z
 
 
 def has_rigid_body_modes(family: PolynomialFamily, values) -> bool:

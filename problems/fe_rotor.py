@@ -442,12 +442,9 @@ class Rotor:
                 for A in (self.M, self.C, self.C_internal, self.G, self.K, self.K_yy, self.K_cross, self.K_c)
             )
 
-        def damping_matrix(Omega=0.0, damping=1.0):
-            return damping * C0 + Ci + Omega * G
-
-        def stiffness_matrix(Omega=0.0, asym=1.0, kc=0.0):
-            return K0 + asym * Kyy + kc * Kx + Omega * Kc
-
+        # (linear in each parameter: exact derivatives, and a sparse evaluation is one pass over the entries)
+        damping_matrix = pf.Linear(Ci, {"Omega": G, "damping": C0}, {"Omega": 0.0, "damping": 1.0})
+        stiffness_matrix = pf.Linear(K0, {"Omega": Kc, "asym": Kyy, "kc": Kx}, {"Omega": 0.0, "asym": 1.0, "kc": 0.0})
         return pf.QuadraticFamily(M, damping_matrix, stiffness_matrix, defaults=defaults)
 
 

@@ -23,7 +23,7 @@ import scipy.io
 import scipy.sparse as sp
 
 from ..errors import InvalidInputError
-from ..families import QuadraticFamily
+from ..families import Linear, QuadraticFamily
 
 __all__ = ["RotorFamily", "rotor_family", "read_rotor_matrices", "load_rotor", "save_rotor", "NAMES"]
 
@@ -213,36 +213,17 @@ def _check_parts(parts: dict, symmetric: Sequence[str], skew_symmetric: Sequence
 
 
 def _in_omega(mats: dict, zero, scale_damping: bool) -> tuple[Any, Any]:
-    """The damping and stiffness coefficients of the quadratic family: functions of ``Omega`` (and ``damping``)
+    """The damping and stiffness coefficients of the quadratic family: linear in ``Omega`` (and ``damping``)
     where those enter, else constant matrices."""
     C0, Gm, K0, Kcm = mats.get("C", zero), mats.get("G"), mats["K"], mats.get("Kc")
-    damping_matrix: Any  # a function of Omega (and a damping scale), or a constant matrix
+    terms = {}
+    if Gm is not None or Kcm is None or scale_damping:  # (Omega in no matrix: still a family in it, flat lines)
+        terms["Omega"] = zero if Gm is None else Gm
     if scale_damping:
-        if Gm is None:
-
-            def damping_matrix(Omega=0.0, damping=1.0):
-                return damping * C0
-        else:
-
-            def damping_matrix(Omega=0.0, damping=1.0):
-                return damping * C0 + Omega * Gm
-    elif Gm is not None:
-
-        def damping_matrix(Omega=0.0):
-            return C0 + Omega * Gm
-    elif Kcm is None:  # Omega appears nowhere: still a family in Omega (flat Campbell lines)
-
-        def damping_matrix(Omega=0.0):
-            return C0
-    else:
-        damping_matrix = C0
-    stiffness_matrix: Any
-    if Kcm is not None:
-
-        def stiffness_matrix(Omega=0.0):
-            return K0 + Omega * Kcm
-    else:
-        stiffness_matrix = K0
+        terms["damping"] = C0
+    defaults = {"Omega": 0.0, "damping": 1.0}
+    damping_matrix = Linear(zero if scale_damping else C0, terms, {k: defaults[k] for k in terms}) if terms else C0
+    stiffness_matrix = K0 if Kcm is None else Linear(K0, {"Omega": Kcm}, {"Omega": 0.0})
     return damping_matrix, stiffness_matrix
 
 
