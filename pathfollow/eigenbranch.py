@@ -562,7 +562,10 @@ def continuous_phase(vectors: np.ndarray) -> None:
     if not len(vectors):
         return
     k = int(np.argmax(np.abs(vectors[0])))
-    overlaps = np.einsum("ij,ij->i", vectors[:-1].conj(), vectors[1:])
+    if vectors.shape[1] > 256:  # long vectors: no conjugated copy of them all (a FE model's is 30 MB, 40 ms)
+        overlaps = np.array([np.vdot(a, b) for a, b in zip(vectors[:-1], vectors[1:])], dtype=complex)
+    else:
+        overlaps = np.einsum("ij,ij->i", vectors[:-1].conj(), vectors[1:])
     steps = np.ones(len(vectors), dtype=complex)
     nonzero = overlaps != 0
     steps[1:][nonzero] = np.conj(overlaps[nonzero]) / np.abs(overlaps[nonzero])

@@ -12,6 +12,8 @@ from pathfollow.linalg import (
     KrylovSolve,
     LowRankUpdate,
     bordered,
+    companion_pencil,
+    companion_shift_invert,
     factor_bordered,
     null_vector,
 )
@@ -87,3 +89,18 @@ def test_krylov_solve_with_a_kept_lu_of_a_nearby_matrix():
     K2 = (K0 + sp.diags(rng.uniform(-2, 2, n))).tocsc()  # far: GMRES gives up, K2 is factored and kept
     z = KrylovSolve(lambda z: K2 @ z, float(abs(K2).sum(axis=1).max()), lambda: K2, kept, max_iter=5).solve(rhs)
     assert np.allclose(z, spla.spsolve(K2, rhs), rtol=1e-10, atol=1e-12) and kept.n_lu == 2
+
+
+@settings(max_examples=20, deadline=None)
+@given(n=st.integers(2, 12), degree=st.integers(1, 4), seed=st.integers(0, 2**16))
+def test_companion_shift_invert_is_the_pencils(n, degree, seed):
+    """The shift-inverted companion operator applied through one n x n LU equals ``(A - sigma B)^-1 B`` of the
+    pencil (formed and solved densely), for any degree."""
+    rng = np.random.default_rng(seed)
+    mats = [sp.random(n, n, 0.5, random_state=rng, format="csr") + sp.identity(n) for _ in range(degree + 1)]
+    sigma = complex(rng.standard_normal(), rng.standard_normal())
+    A, B = (X.toarray() for X in companion_pencil(mats, sparse=True))
+    want = np.linalg.solve(A - sigma * B, B)
+    op = companion_shift_invert(mats, sigma)
+    got = np.column_stack([op.matvec(e) for e in np.eye(degree * n)])
+    assert np.abs(got - want).max() <= 1e-9 * max(1.0, np.abs(want).max())
