@@ -21,8 +21,8 @@ Measured in one run, on the same matrices:
   output (the branches' eigenvectors, ``modes x speeds x n`` complex numbers).
 * EPs: those the diagram records on its path, then the EPs in the (Omega, asym) plane unfolding from the
   DP of the isotropic undamped rotor at the veering: ``pf.find_eps`` (the base diagram and the DP included;
-  ``verify=False``: the check of each EP's parent DP by continuation in the perturbation's amplitude is
-  timed at 2,000 DOF) and ``pf.locate_ep`` from each first-order prediction (a sparse family: Newton on the
+  ``verify=False``, then the default ``verify=True``: each EP's parent DP checked by continuing it in the
+  perturbation's amplitude) and ``pf.locate_ep`` from each first-order prediction (a sparse family: Newton on the
   doubly bordered system of :mod:`pathfollow.borderedep`, one LU of size n + 2 a step), seconds per EP;
   each EP verified by its residual and geometric gap (defective), and independently by ARPACK at its
   parameters (the two eigenvalues nearest it split symmetrically about it, by the square root of the
@@ -156,10 +156,13 @@ def ep_report(rotor) -> None:
         f"EPs in the (Omega, asym) plane at {rotor.ndof} DOF: find_eps {t_search:.2f} s for {len(search)} EP(s) "
         f"({t_search / max(len(search), 1):.2f} s/EP, base diagram and DP included): {search.message}"
     )
-    if rotor.ndof <= 2000:
-        t0 = time.perf_counter()
-        checked = pf.find_eps(family, ("Omega", "asym"), {"damping": 1.0}, window, **{**options, "verify": True})
-        print(f"  find_eps(verify=True): {time.perf_counter() - t0:.2f} s: {checked.message}")
+    t0 = time.perf_counter()
+    checked = pf.find_eps(family, ("Omega", "asym"), {"damping": 1.0}, window, **{**options, "verify": True})
+    t_checked = time.perf_counter() - t0
+    print(
+        f"  find_eps(verify=True), the default: {t_checked:.2f} s ({t_checked / max(len(checked), 1):.2f} s/EP): "
+        f"{checked.message}"
+    )
     for dp in search.diabolical_points:
         for guess in dp.predictions:
             t0 = time.perf_counter()

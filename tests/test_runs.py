@@ -87,3 +87,12 @@ def test_plot_marks_special_points():
     assert len(ax.lines) == 2 and ax.get_xlabel() == "p"
     ax = br.plot(y=lambda x: x[0] ** 2)
     assert np.allclose(ax.lines[0].get_ydata(), br.p)
+
+
+def test_the_span_end_is_reached_exactly_on_a_curve():
+    """The last point of a run that reaches the end of p_span lies on the bound and on the curve: the circle
+    x^2 + p^2 = 1 (closed form), followed up to p = 0.3 from several step sizes."""
+    for ds in (0.013, 0.05, 0.1):
+        br = pf.continuation(lambda x, p: x**2 + p**2 - 1.0, [np.sqrt(0.75)], -0.5, p_span=(-0.9, 0.3), ds=ds)
+        assert br.status == "completed" and br.p[-1] == 0.3
+        assert abs(br.x[-1][0] - np.sqrt(1 - 0.09)) <= 1e-10
