@@ -203,8 +203,6 @@ class _BorderedCurveEquations:
     displacements of the unknowns), the borders renewed from the last point's null spaces by the update hook.
     Each evaluation is one LU of size ``n + 2``, where the Jordan-chain system factors one of ``4n + 4``."""
 
-    floor = 1e-9  # the Newton target: f = det G is evaluated to about 1e-10 relative on stiff FE models
-
     def __init__(self, family: Family, ep: ExceptionalPoint, path, rate, t0: float) -> None:
         self.family, self.free, self.path, self.rate = family, ep.free, path, rate
         self.real = len(ep.free) == 1
@@ -217,6 +215,9 @@ class _BorderedCurveEquations:
         self.border_size = border_scale(family, lam, ep.params, self.c)
         self._cache: tuple | None = None
         self.rows = self._rows(self.chain(self.start, t0))
+        # the Newton target: f = det G's rounding noise, seen at the converged start (1e-10 to 1e-9 on stiff FE
+        # models, growing along the curve some tenfold), with a margin; at least 1e-9
+        self.floor = max(1e-9, 30 * float(np.abs(self.F(self.start, t0)).max()))
 
     def lam_of(self, x: np.ndarray) -> complex:
         return complex(x[0]) if self.real else complex(x[0], x[1])

@@ -517,16 +517,23 @@ class QuadraticFamily(PolynomialFamily):
 
     def __init__(self, M, C, K, defaults: Mapping[str, float] | None = None) -> None:
         super().__init__([K, C, M], defaults, labels=["K", "C", "M"])
+        self._gyroscopic: dict[tuple, bool] = {}
 
     def is_gyroscopic(self, values: Mapping[str, float], tol: float = 1e-12) -> bool:
-        """``M, K`` real symmetric and ``C`` real skew-symmetric at ``values`` (no damping, no circulatory forces)."""
-        K, C, M = self.matrices(values)
-        norm = lambda A: abs(A).max() if sp.issparse(A) else np.max(np.abs(A))
-        scale = max(norm(A) for A in (K, C, M)) or 1.0
-        real = not any(np.iscomplexobj(A.data if sp.issparse(A) else A) for A in (K, C, M))
-        return bool(
-            real and norm(M - M.T) <= tol * scale and norm(K - K.T) <= tol * scale and norm(C + C.T) <= tol * scale
-        )
+        """``M, K`` real symmetric and ``C`` real skew-symmetric at ``values`` (no damping, no circulatory forces;
+        the last few answers are kept: a diagram's Krein signs ask once per eigenvalue)."""
+        key = (*(float(values[k]) for k in self.params), tol)
+        if key not in self._gyroscopic:
+            if len(self._gyroscopic) >= 16:
+                self._gyroscopic.pop(next(iter(self._gyroscopic)))
+            K, C, M = self.matrices(values)
+            norm = lambda A: abs(A).max() if sp.issparse(A) else np.max(np.abs(A))
+            scale = max(norm(A) for A in (K, C, M)) or 1.0
+            real = not any(np.iscomplexobj(A.data if sp.issparse(A) else A) for A in (K, C, M))
+            self._gyroscopic[key] = bool(
+                real and norm(M - M.T) <= tol * scale and norm(K - K.T) <= tol * scale and norm(C + C.T) <= tol * scale
+            )
+        return self._gyroscopic[key]
 
     def krein(self, lam: complex, u: np.ndarray, values: Mapping[str, float]) -> int | None:
         """Krein signature ``sign Im(u^H L_lam(i w) u)`` of an imaginary eigenvalue of a gyroscopic family, else
