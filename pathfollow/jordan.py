@@ -113,26 +113,34 @@ class JordanSystem:
     def operators(self, x: np.ndarray, values: Mapping[str, float]):
         """``(L, L_lam, L_lamlam u, {name: L_name u})`` at ``x`` (matrices, then vectors; every parameter):
         read off the last evaluation's Jacobian when it was at ``x``, else from the family's matrices."""
-        fam, n = self.family, self.n
-        u, v, lam = self.unpack(x)
-        last = self._last
-        if last is not None and np.array_equal(last[0], x[: self.size]):
-            p = np.array([values[k] for k in self.names])
-            if np.array_equal(last[1], p):
-                block = last[2]
-                if not self.real:  # (rows: real parts, then imaginary ones)
-                    block = block[: 2 * n + 2] + 1j * block[2 * n + 2 :]
-                J, col, Jp = block[:, 1 : 1 + n], block[:, 1 + 2 * n], block[:, 1 + self.size :]
-                L2u = col[n : 2 * n] - J[n : 2 * n] @ v  # (the lam column: L_lam v + L_lamlam u)
-                return J[:n], J[n : 2 * n], L2u, {k: Jp[:n, i] for i, k in enumerate(self.names)}
+        last = self._last_at(x, values)
+        if last is not None:
+            return last
+        fam = self.family
+        u, _, lam = self.unpack(x)
         L, L1, L2 = fam.matrix(lam, values), fam.dlam(lam, values), fam.dlam2(lam, values)
         return L, L1, L2 @ u, {k: fam.dparam(k, lam, values) @ u for k in self.names}
 
+    def _last_at(self, x: np.ndarray, values: Mapping[str, float]):
+        """:meth:`operators` from the last dense traced evaluation, if it was at ``x`` (else None)."""
+        last, n = self._last, self.n
+        if last is None or not np.array_equal(last[0], x[: self.size]):
+            return None
+        if not np.array_equal(last[1], np.array([values[k] for k in self.names])):
+            return None
+        block = last[2]
+        if not self.real:  # (rows: real parts, then imaginary ones)
+            block = block[: 2 * n + 2] + 1j * block[2 * n + 2 :]
+        J, col, Jp = block[:, 1 : 1 + n], block[:, 1 + 2 * n], block[:, 1 + self.size :]
+        L2u = col[n : 2 * n] - J[n : 2 * n] @ self.unpack(x)[1]  # (the lam column: L_lam v + L_lamlam u)
+        return J[:n], J[n : 2 * n], L2u, {k: Jp[:n, i] for i, k in enumerate(self.names)}
+
     def norms(self, x: np.ndarray, values: Mapping[str, float]) -> tuple[float, float]:
         """The scales of :func:`chain_residual` at ``x``."""
-        lam = self.unpack(x)[2]
-        L, L1 = self.operators(x, values)[:2]
-        return norm1(L), max(norm1(L1), abs(lam) * norm1(self.family.dlam2(lam, values)))
+        lam, last = self.unpack(x)[2], self._last_at(x, values)
+        if last is None:
+            return chain_norms(self.family, lam, values)
+        return norm1(last[0]), max(norm1(last[1]), abs(lam) * norm1(self.family.dlam2(lam, values)))
 
     def relative_residual(
         self,
