@@ -112,7 +112,10 @@ class Linear:
         self.defaults = {k: real_number(v, f"the default of {k!r}") for k, v in (defaults or {}).items()}
         mats = [self.constant, *self.terms.values()]
         self.sparse = any(sp.issparse(A) for A in mats)
-        if self.sparse:  # every matrix's entries on the common pattern
+        if self.sparse:  # all CSR (values and derivatives of one kind), every matrix's entries on the common pattern
+            self.constant = sp.csr_matrix(self.constant)
+            self.terms = {k: sp.csr_matrix(A) for k, A in self.terms.items()}
+            mats = [self.constant, *self.terms.values()]
             pattern = sum((abs(sp.csr_matrix(A)) for A in mats), sp.csr_matrix(self.constant.shape)).tocsr()
             pattern.sort_indices()
             rows, cols = np.repeat(np.arange(pattern.shape[0]), np.diff(pattern.indptr)), pattern.indices

@@ -53,6 +53,15 @@ def test_a_sparse_value_owns_its_pattern():
     assert abs(lin(a=2.0) - (A0 + 2.0 * A1)).max() <= 1e-14 * (1 + abs(A0).max() + abs(A1).max())
 
 
+def test_mixed_dense_and_sparse_terms_are_one_kind():
+    """A sparse term among dense ones makes every value and derivative sparse (no np.matrix from mixed sums)."""
+    A0, A1, _ = random_terms(5, 6, False)
+    coef = Coefficient(pf.Linear(A0, {"a": sp.csr_matrix(A1), "b": A1}), "A")
+    at = {"a": 2.0, "b": -1.0}
+    assert sp.issparse(coef.value(at)) and all(sp.issparse(coef.derivative(k, at)) for k in at)
+    assert np.abs(coef.value(at).toarray() - (A0 + A1)).max() <= 1e-14 * (1 + np.abs(A0).max() + np.abs(A1).max())
+
+
 def test_fe_rotor_family_agrees_with_its_matrices_and_callables():
     """The FE rotor (built on Linear) against its assembled matrices, and its eigenvalues against a family of
     plain callables of the same matrices (dense eig of the companion matrices)."""
