@@ -19,7 +19,11 @@ units of ``x`` and scales with ``F``, so a problem in other units converges alik
 lies below ``newton_tol`` (every problem of order one) ``newton_tol`` stays the target. The
 factor 100 leaves a margin over the rounding actually seen (0.5 - 0.8 times the bracket on
 Bratu's problem for n = 200 and 2000), and the step test (``step_tol``) still has to hold,
-so the loosened residual test never accepts an unconverged point. The norms come from the
+so the loosened residual test never accepts an unconverged point, unless the residual, below
+the floor, stopped falling (it did not halve): that step was driven by rounding, and so would
+the next be. (A finite-element rotor of 10^5 DOF in SI units, whose element stiffness grows as
+the cube of the mesh's refinement, has eigenvalues that rounding fixes to 3e-7 only: Newton's
+steps there stay that large, at residuals 1e-5 of the floor.) The norms come from the
 Jacobian Newton factors anyway (for the chord step, from the point it reuses).
 """
 
@@ -33,7 +37,6 @@ import scipy.sparse as sp
 
 from .errors import InvalidInputError
 from .linalg import (
-    BORDERED_ORDERING,
     BorderedFactorization,
     Factorization,
     StructuredJacobian,
@@ -146,10 +149,6 @@ class Corrector:
         x_size = float(np.max(np.abs(X[:-1]))) if X.size > 1 else 0.0
         return _FLOOR_FACTOR * _EPS * (fx * x_size + fp * abs(float(X[-1])))
 
-    def tolerance(self, X: np.ndarray, jac_norms: tuple[float, float]) -> float:
-        """The residual target at ``X``: ``newton_tol``, or the rounding floor where that is larger."""
-        return max(self.settings.newton_tol, self.rounding_floor(X, jac_norms))
-
     def factor(self, Fx, Fp: np.ndarray, row: np.ndarray, full: bool = False):
         """Factorisation of ``[[F_x, F_p], [row]]`` (counted); ``full`` factors the assembled matrix.
 
@@ -158,8 +157,8 @@ class Corrector:
         if isinstance(Fx, StructuredJacobian):
             if not full:
                 return Fx.factor(Fp, row)
-            self.n_factorizations += 1  # (its bordered matrices have dense rows: see BORDERED_ORDERING)
-            return Factorization(bordered(Fx, Fp, row), BORDERED_ORDERING)
+            self.n_factorizations += 1
+            return Fx.factor_full(Fp, row)
         self.n_factorizations += 1
         return Factorization(bordered(Fx, Fp, row)) if full else factor_bordered(Fx, Fp, row)
 
@@ -209,9 +208,12 @@ class Corrector:
             step, size = np.max(np.abs(dX)), 1 + np.max(np.abs(X))
             small_step = step <= cfg.step_tol * size
             at_roundoff = step <= 1e3 * _EPS * size  # the residual is as small as rounding lets it be
-            tol = self.tolerance(X, norms) if np.all(np.isfinite(X)) else cfg.newton_tol
+            floor = self.rounding_floor(X, norms) if np.all(np.isfinite(X)) else 0.0
+            tol = max(cfg.newton_tol, floor)
             residual_ok = np.max(np.abs(F)) <= tol and np.isfinite(norm_new)
-            if residual_ok and (small_step or at_roundoff or not guard):
+            # below the rounding floor (not merely below newton_tol) a residual that did not halve is rounding
+            stalled = np.max(np.abs(F)) <= floor and norm_new > 0.5 * norm_r
+            if residual_ok and (small_step or at_roundoff or stalled or not guard):
                 return X, k, float(np.max(np.abs(F)))
             if guard and norm_new > norm_r and norm_new > tol and not small_step:
                 raise StepFailure(f"Newton diverged (residual grew from {norm_r:.3g} to {norm_new:.3g})")

@@ -29,6 +29,7 @@ from .branch import Branch
 from .branchep import BranchEP, refine
 from .continuation import Continuation, other_branch_start, renormalised
 from .corrector import Corrector, StepFailure
+from .eigenjacobian import EigenJacobian
 from .errors import InvalidInputError, PathfollowError, SingularStartError
 from .families import Family
 from .linalg import null_spaces, real_form
@@ -87,40 +88,7 @@ class EigenSystem:
         if not sp.issparse(L):
             ch = c.conj()[None, :]
             return np.block([[real_form(L), real_form(a[:, None])], [real_form(ch), np.zeros((2, 2))]]), Fp
-        # sparse: the real_form blocks in one COO assembly (a bmat of them would convert each block, and drop the
-        # border's zero entries: another LU pattern), [[Re L, -Im L, Re a, -Im a], [Im L, Re L, Im a, Re a], [c rows]]
-        cr, ci = c.real, c.imag
-        L = L.tocoo()
-        i, j, v = L.row, L.col, L.data
-        dense_rows, idx = np.arange(2 * n), np.arange(n)
-        rows = np.concatenate(
-            [i, i, i + n, i + n, dense_rows, dense_rows, np.full(2 * n, 2 * n), np.full(2 * n, 2 * n + 1)]
-        )
-        cols = np.concatenate(
-            [
-                j,
-                j + n,
-                j,
-                j + n,
-                np.full(2 * n, 2 * n),
-                np.full(2 * n, 2 * n + 1),
-                np.r_[idx, idx + n],
-                np.r_[idx, idx + n],
-            ]
-        )
-        data = np.concatenate(
-            [
-                v.real,
-                -v.imag,
-                v.imag,
-                v.real,
-                np.r_[a.real, a.imag],
-                np.r_[-a.imag, a.real],
-                np.r_[cr, ci],
-                np.r_[-ci, cr],
-            ]
-        )
-        return sp.csc_matrix((data, (rows, cols)), shape=(2 * n + 2, 2 * n + 2)), Fp
+        return EigenJacobian(L, L_lam, a, c, lam), Fp
 
 
 @dataclass(eq=False)
@@ -623,6 +591,8 @@ def _on_semisimple(system: EigenSystem, x: np.ndarray, p: float, tol: float = 1e
         if np.linalg.norm(r) <= tol * max(1.0, float(np.linalg.norm(x))):
             return np.r_[x, p]
         J = system.jac(x, p)[0]
+        if isinstance(J, EigenJacobian):
+            J = J.matrix()
         step = spla.lsqr(J, r, atol=1e-15, btol=1e-15)[0] if sp.issparse(J) else np.linalg.lstsq(J, r, rcond=None)[0]
         x = x - step
     return None

@@ -263,10 +263,12 @@ class StructuredJacobian:
     solves follow from that LU (:class:`LowRankUpdate`) and factoring it again would double the work. A
     ``jac`` returns such an object in place of ``F_x``: :meth:`Corrector.factor
     <pathfollow.corrector.Corrector.factor>` then calls :meth:`factor`, and the Newton step makes no chord
-    step (the new Jacobian costs no factorisation). Whatever needs the entries (the start's rcond test,
-    eigenvalues, branch switching, :func:`bordered`) takes :meth:`matrix`. The solvers :meth:`factor`
-    returns have ``solve(rhs)``, ``sign``, ``logabsdet`` (``nan`` when unknown), ``singular`` and
-    ``chord = False``.
+    step (the new Jacobian costs no factorisation). Whatever needs the entries (eigenvalues, branch switching,
+    :func:`bordered`) takes :meth:`matrix`; the start's singularity test takes :meth:`factor_full`. The
+    solvers :meth:`factor` returns have ``solve(rhs)``, ``sign``, ``logabsdet`` (``nan`` when unknown),
+    ``singular`` and ``chord = False``. The eigenpair systems of sparse families return one too
+    (:class:`~pathfollow.eigenjacobian.EigenJacobian`): there the assembled matrix's dense rows and columns
+    would fill its LU.
     """
 
     shape: tuple[int, int]
@@ -287,6 +289,11 @@ class StructuredJacobian:
         """A solver of ``[[F_x, Fp], [row]]``."""
         raise NotImplementedError
 
+    def factor_full(self, Fp: np.ndarray, row: np.ndarray):
+        """A solver of ``[[F_x, Fp], [row]]`` with ``rcond(A)`` as well (for the start's singularity test): an
+        LU of the assembled matrix, unless the solver of :meth:`factor` has one."""
+        return Factorization(bordered(self, Fp, row), BORDERED_ORDERING)
+
 
 def _backward_error(K_apply, norm_K: float, z: np.ndarray, rhs: np.ndarray) -> float:
     """``|rhs - K z|_inf / (|K|_inf |z|_inf + |rhs|_inf)``: the relative backward error of a solution ``z``
@@ -298,13 +305,19 @@ def _backward_error(K_apply, norm_K: float, z: np.ndarray, rhs: np.ndarray) -> f
 
 
 class LowRankUpdate:
-    """Solves with ``K = B + W Z^T`` through solves with ``B``, for ``W``, ``Z`` of a few columns (Woodbury).
+    """Solves with ``K`` through the Woodbury formula for ``P = B + W Z^T``, equal or close to ``K``, for ``W``,
+    ``Z`` of a few columns and a ``B`` cheap to solve with.
 
-    ``K^{-1} r = y - Y S^{-1} Z^T y`` with ``y = B^{-1} r``, ``Y = B^{-1} W`` and the small dense
-    ``S = I + Z^T Y``; ``det K = det B det S``. Each solve costs one solve with ``B`` and is checked against
-    ``K`` (``K_apply``, with ``norm_K = ||K||_inf``): refined up to twice, and should its backward error stay
-    above ``1e-11`` (``S`` ill-conditioned: ``K`` nearly singular) it falls back to an LU of the assembled
-    ``K`` (``assemble()``), made once when first needed and counted in ``n_lu`` (and in ``counter.n_lu``).
+    ``P^{-1} r = y - Y S^{-1} Z^T y`` with ``y = B^{-1} r``, ``Y = B^{-1} W`` and the small dense
+    ``S = I + Z^T Y``; ``det P = det B det S`` (``sign``, ``logabsdet``). Each solve is checked against ``K``
+    (``K_apply``, with ``norm_K = ||K||_inf``) and refined up to three times; should its backward error stay
+    above ``1e-11`` (``S`` ill-conditioned: ``K`` nearly singular), it falls back to an LU of the assembled
+    ``K`` (``assemble()``), made once when first needed and counted in ``n_lu`` (and in ``counter.n_lu``);
+    without ``assemble`` the solve is NaN (a singular ``K``). ``P = K`` for the minimally augmented systems;
+    ``approximate`` is for a ``P`` only close to ``K`` (the eigenpair systems, whose ``B`` is shifted off the
+    eigenvalue): GMRES preconditioned with ``P`` then comes before the fallback, and ``det P`` has the sign
+    of ``det K`` unless ``K`` is within that distance of a singular matrix. Transposed solves (and
+    :meth:`rcond`) take ``B_solve(r, transpose=True)`` and ``K_apply(z, transpose=True)``: ``transposable``.
     """
 
     chord = False  # (a new Jacobian costs no factorisation: Newton reuses none)
@@ -318,13 +331,16 @@ class LowRankUpdate:
         Z: np.ndarray,
         K_apply,
         norm_K: float,
-        assemble,
+        assemble=None,
         counter: KeptFactorization | None = None,
+        transposable: bool = False,
+        approximate: bool = False,
     ) -> None:
         self.B_solve, self.K_apply, self.norm_K, self.assemble = B_solve, K_apply, norm_K, assemble
-        self.counter = counter
-        self.Z = Z
+        self.counter, self.transposable, self.approximate = counter, transposable, approximate
+        self.W, self.Z = W, Z
         self.Y = B_solve(W)
+        self._Y_T: np.ndarray | None = None
         S = np.eye(W.shape[1]) + Z.T @ self.Y
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", sla.LinAlgWarning)
@@ -339,28 +355,54 @@ class LowRankUpdate:
         self.n_lu = 0
         self._full: Factorization | None = None
 
-    def _woodbury(self, r: np.ndarray) -> np.ndarray:
-        y = self.B_solve(r)
-        return y - self.Y @ sla.lu_solve(self._S, self.Z.T @ y, check_finite=False)
+    def _woodbury(self, r: np.ndarray, transpose: bool = False) -> np.ndarray:
+        if not transpose:
+            y = self.B_solve(r)
+            return y - self.Y @ sla.lu_solve(self._S, self.Z.T @ y, check_finite=False)
+        if self._Y_T is None:  # (P^T = B^T + Z W^T, whose small matrix is S^T)
+            self._Y_T = self.B_solve(self.Z, transpose=True)
+        y = self.B_solve(r, transpose=True)
+        return y - self._Y_T @ sla.lu_solve(self._S, self.W.T @ y, trans=1, check_finite=False)
 
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """Solve ``K z = rhs``."""
+    def solve(self, rhs: np.ndarray, transpose: bool = False) -> np.ndarray:
+        """Solve ``K z = rhs`` (``K^T z = rhs`` with ``transpose``, for a ``transposable`` one)."""
+        if transpose and not self.transposable:
+            raise ValueError("this LowRankUpdate was given no transposed solves")
+        K_apply = (lambda z: self.K_apply(z, transpose=True)) if transpose else self.K_apply
         if self._full is None and self._S is not None:
             with np.errstate(all="ignore"):
-                z = self._woodbury(rhs)
+                z = self._woodbury(rhs, transpose)
                 for _ in range(3):
-                    error = _backward_error(self.K_apply, self.norm_K, z, rhs)
+                    error = _backward_error(K_apply, self.norm_K, z, rhs)
                     if error <= 1e-14 or not np.isfinite(error):
                         break
-                    z = z + self._woodbury(rhs - self.K_apply(z))
-                if _backward_error(self.K_apply, self.norm_K, z, rhs) <= 1e-11:
+                    z = z + self._woodbury(rhs - K_apply(z), transpose)
+                if _backward_error(K_apply, self.norm_K, z, rhs) <= 1e-11:
                     return z
+                if self.approximate:
+                    z = _gmres(K_apply, lambda r: self._woodbury(r, transpose), rhs, self.norm_K, 30)[0]
+                    if z is not None:
+                        return z
+        if self.assemble is None:
+            return np.full(rhs.shape, np.nan)
         if self._full is None:
             self._full = Factorization(self.assemble(), BORDERED_ORDERING)
             self.n_lu += 1
             if self.counter is not None:
                 self.counter.n_lu += 1
-        return self._full.solve(rhs)
+        return self._full.solve(rhs, transpose=transpose)
+
+    def rcond(self, A) -> float:
+        """Estimate of the reciprocal 1-norm condition number of ``K`` (``A``, assembled), from solves alone
+        (a ``transposable`` one); 0 when a solve fails."""
+        N = self.Y.shape[0]
+        inverse = spla.LinearOperator(
+            (N, N), matvec=lambda z: self.solve(z.ravel()), rmatvec=lambda y: self.solve(y.ravel(), True), dtype=float
+        )
+        with np.errstate(all="ignore"):
+            norm_inv = float(spla.onenormest(inverse)) if N > 4 else np.linalg.norm(inverse @ np.eye(N), 1)
+        norm_a = float(spla.norm(A, 1)) if sp.issparse(A) else float(np.linalg.norm(A, 1))
+        return 1.0 / (norm_a * norm_inv) if np.isfinite(norm_inv) and norm_a * norm_inv > 0 else 0.0
 
 
 class KeptFactorization:

@@ -14,6 +14,7 @@ null space (singular values), and the Jordan chain ``L v + L' u = 0`` holds.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import scipy.linalg as sla
 from scipy.optimize import linear_sum_assignment
 
@@ -46,11 +47,22 @@ def fine_sweep(fam, grid, lam, U):
     return np.array(tracks)
 
 
-def test_lowest_branches_are_the_fine_dense_sweeps_tracks():
+@pytest.mark.parametrize("method", ["auto", "arclength"])
+def test_lowest_branches_are_the_fine_dense_sweeps_tracks(method, monkeypatch):
+    """Both methods from the doublets at rest, the arclength one without a single LU of its real-ified system
+    (``2n + 3`` unknowns, whose dense border rows fill a sparse LU): every LU it makes is ``n x n`` (``L``
+    shifted off the eigenvalue) or ``(n + 2) x (n + 2)`` (the Jordan chain at an EP)."""
     fam = fe_rotor.scale_rotor(29).family()  # 120 DOF: sparse (a companion of 240), tracked with a band LU
+    sizes = []
+    made = pf.linalg.Factorization.__init__
+    monkeypatch.setattr(
+        pf.linalg.Factorization, "__init__", lambda lu, A, *a, **k: sizes.append(A.shape[0]) or made(lu, A, *a, **k)
+    )
     speeds = np.linspace(0.0, 1200.0, 13)
-    cd = pf.campbell(fam, "Omega", (0.0, 1200.0), fixed=FIXED, p_eval=speeds, n_modes=6)
+    cd = pf.campbell(fam, "Omega", (0.0, 1200.0), fixed=FIXED, p_eval=speeds, n_modes=6, method=method)
     assert cd.success and len(cd.branches) == 6
+    if method == "arclength":
+        assert sizes and max(sizes) <= fam.n + 2
     got = np.array([br.eigenvalue for br in cd.branches]).T
     lam, U = companion(fam, {**FIXED, "Omega": 0.0})
     lowest = np.argsort(np.where(lam.imag > 0, lam.imag, np.inf))[:6]

@@ -1,6 +1,7 @@
 """Bordered factorisations against numpy's dense solve and slogdet, and against scipy's sparse solve."""
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from hypothesis import given, settings
@@ -104,3 +105,60 @@ def test_companion_shift_invert_is_the_pencils(n, degree, seed):
     op = companion_shift_invert(mats, sigma)
     got = np.column_stack([op.matvec(e) for e in np.eye(degree * n)])
     assert np.abs(got - want).max() <= 1e-9 * max(1.0, np.abs(want).max())
+
+
+def _eigenpair_jacobians(n: int, seed: int, units: float = 1.0):
+    """The eigenpair system's Jacobian at an exact eigenpair of a random damped gyroscopic family: the sparse
+    family's structured one and the dense family's assembled one."""
+    import pathfollow as pf
+    from pathfollow.eigenbranch import EigenSystem
+
+    rng = np.random.default_rng(seed)
+    R = rng.standard_normal((n, n))
+    M, K = np.eye(n) + 0.1 * (R @ R.T) / n, np.diag(rng.uniform(1, 10, n) ** 2)
+    G = rng.standard_normal((n, n))
+    C = 0.05 * np.eye(n) + (G - G.T)
+    lam_all, V = sla.eig(np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))
+    k = int(rng.integers(2 * n))
+    lam, u = complex(lam_all[k]), V[:n, k] / np.linalg.norm(V[:n, k])
+    M, C, K = (units * A for A in (M, C, K))
+    out = []
+    for mats in ((M, C, K), tuple(sp.csr_matrix(A) for A in (M, C, K))):
+        m_, c_, k_ = mats
+        family = pf.QuadraticFamily(m_, pf.Linear(0 * c_, {"s": c_}), pf.Linear(0 * k_, {"s": k_}))
+        system = EigenSystem(family, "s", {}, u)
+        out.append(system.jac(system.pack(u / np.vdot(u, u), lam), 1.0))
+    return out, rng
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(3, 25), st.integers(0, 2**32 - 1))
+def test_eigenpair_jacobian_of_a_sparse_family_solves_like_its_assembled_matrix(n, seed):
+    """At an eigenvalue ``L`` is singular; the structured Jacobian solves from an LU of ``L`` shifted off it: its
+    solves, transposed solves, determinant sign and rcond are those of the assembled bordered matrix (dense
+    solve and slogdet), in any units of force."""
+    from pathfollow.eigenjacobian import EigenJacobian
+
+    ((Fx_dense, Fp), (J, Fp_sparse)), rng = _eigenpair_jacobians(n, seed)
+    assert isinstance(J, EigenJacobian) and np.allclose(Fp, Fp_sparse)
+    assert np.allclose(J.matrix().toarray(), Fx_dense, rtol=1e-12, atol=1e-12)
+    assert np.isclose(J.norm_inf(), np.abs(Fx_dense).sum(axis=1).max())
+    row = rng.standard_normal(2 * n + 3)
+    B = bordered(Fx_dense, Fp, row)
+    if np.linalg.cond(B) > 1e8:  # (another eigenvalue within rounding of this one)
+        return
+    solver = J.factor(Fp, row)
+    rhs = rng.standard_normal(2 * n + 3)
+    for transpose in (False, True):
+        expected = np.linalg.solve(B.T if transpose else B, rhs)
+        assert np.allclose(
+            solver.solve(rhs, transpose=transpose), expected, rtol=1e-8, atol=1e-10 * np.abs(expected).max()
+        )
+    sign, logdet = np.linalg.slogdet(B)
+    assert solver.sign == sign and abs(solver.logabsdet - logdet) <= 1e-5 * (1 + abs(logdet))
+    true = 1 / np.linalg.cond(B, 1)
+    assert true * (1 - 1e-8) <= solver.rcond(B) <= 10 * true
+    ((_, Fp_u), (J_u, _)), _ = _eigenpair_jacobians(n, seed, units=1e6)
+    expected = np.linalg.solve(B, rhs)
+    in_units = J_u.factor(Fp_u, 1e6 * row).solve(1e6 * rhs)
+    assert np.allclose(in_units, expected, rtol=1e-8, atol=1e-10 * np.abs(expected).max())
