@@ -44,7 +44,7 @@ __all__ = ["BorderedChain", "BorderedNewton", "border_scale", "borders", "border
 class BorderedNewton:
     """Where :func:`bordered_newton` ended: the Jordan chain ``(u, v)`` at ``lam`` and ``values``, normalised
     by ``c`` (``c^H u = 1``, ``c^H v = 0``), the relative residual of the chain at each iterate, the status
-    ("converged", "not_converged", "diverged") and why."""
+    ("converged", "not_converged", "diverged") and why, and the unit left eigenvector ``w`` (``w^H L = 0``)."""
 
     u: np.ndarray
     v: np.ndarray
@@ -54,6 +54,7 @@ class BorderedNewton:
     history: list[float]
     status: str
     message: str
+    w: np.ndarray | None = None
 
 
 def _adj(X: np.ndarray) -> np.ndarray:
@@ -104,6 +105,12 @@ class BorderedChain:
         a = np.linalg.svd(self.G)[2][-1].conj()
         beta = np.linalg.lstsq(self.G, -self.G_lam @ a, rcond=None)[0]
         return self.V @ a, self.V_lam @ a + self.V @ beta
+
+    def left_vector(self) -> np.ndarray:
+        """The unit ``w`` with ``w^H L = 0`` where ``G`` has rank one: ``W^T L = -G c^H``, so ``(W a)^T L = 0``
+        for ``a^T G = 0`` (``a`` the conjugate of ``G``'s smallest left singular vector)."""
+        w = (self.W @ np.linalg.svd(self.G)[0][:, -1].conj()).conj()
+        return w / np.linalg.norm(w)
 
     def system(self, real: bool) -> tuple[np.ndarray, np.ndarray]:
         """``(F, J)`` real, ``F = (f, f_lam)``: in the unknowns ``(Re lam[, Im lam], p...)``."""
@@ -204,4 +211,5 @@ def bordered_newton(
         status, message = "not_converged", f"{message}, but the chain's relative residual is {history[-1]:.1e}"
     uj, vj = chain.jordan_chain()
     cj = uj / np.vdot(uj, uj)
-    return BorderedNewton(uj, vj - np.vdot(cj, vj) * uj, lam, values, cj, history, status, message)
+    w = chain.left_vector()
+    return BorderedNewton(uj, vj - np.vdot(cj, vj) * uj, lam, values, cj, history, status, message, w)

@@ -132,34 +132,38 @@ def _start_vectors(L: np.ndarray, L1: np.ndarray, real: bool):
     return u, (v.real if real else v), w, c
 
 
-def left_and_gap(L, L1u, L2u, lam: complex, u: np.ndarray) -> tuple[np.ndarray, float, float]:
+def left_and_gap(L, L1u, L2u, lam: complex, u: np.ndarray, w=None) -> tuple[np.ndarray, float, float]:
     """The unit left null vector ``w`` of ``L`` and ``(gap, floor)``: the second smallest singular value of
     ``L`` (for sparse ``L``, the smallest of the bordered ``[[L, s w], [s u^H, 0]]``) over
     ``s = max(1, |lam|) (|L_lam u| + |lam| |L_lamlam u|) / |u|`` (``L1u``, ``L2u``: the two products), which
     makes it a relative distance in eigenvalue units (zero at a DP; the second derivative keeps ``s`` positive
     where ``L_lam u`` vanishes, as at the EP of ``lam^2 + c lam + k``); ``floor`` is the noise level. One SVD
-    when ``L`` is dense."""
+    when ``L`` is dense; for a sparse one the left vector ``w``, when known, saves an LU."""
     scale = max(1.0, abs(lam)) * (np.linalg.norm(L1u) + abs(lam) * np.linalg.norm(L2u)) / np.linalg.norm(u)
     if not sp.issparse(L):
         left, s, _ = np.linalg.svd(L)  # (one degree of freedom: one eigenvector at most, no DP)
         return left[:, -1], float(s[-2] / scale) if len(s) > 1 else np.inf, float(s[-1] / scale)
-    w = null_space(L, 1, transpose=True)[:, 0]
+    if w is None:
+        w = null_space(L, 1, transpose=True)[:, 0]
     n = L.shape[0]
     lu = Factorization(
         bordered_singular(L, scale * w, scale * u / np.linalg.norm(u)), BORDERED_ORDERING, BORDERED_PIVOTING
     )
     y = np.cos(np.arange(1, n + 2) * 0.7).astype(complex)
-    for _ in range(6):  # inverse iteration on B^H B for the smallest singular value of B
+    for _ in range(3):  # inverse iteration on B^H B for the smallest singular value of B (from above: an EP's
+        # is that of L's second smallest, a DP's rounding beside it, and the iteration tells them apart at once)
         y = lu.solve(y / np.linalg.norm(y))
         y = lu.solve(y.conj(), transpose=True).conj()
     return w, float(1.0 / np.sqrt(np.linalg.norm(y)) / scale), float(np.finfo(float).eps)
 
 
-def ep_record(system: JordanSystem, x, values, free, c, iterations, history, status, message) -> ExceptionalPoint:
+def ep_record(
+    system: JordanSystem, x, values, free, c, iterations, history, status, message, w=None
+) -> ExceptionalPoint:
     u, v, lam = system.unpack(x)
     L, L1, L2u, Lpu = system.operators(x, values)
     residual = history[-1] if history else system.relative_residual(x, values)  # (the last one is at x)
-    w, gap, floor = left_and_gap(L, L1 @ u, L2u, lam, u)
+    w, gap, floor = left_and_gap(L, L1 @ u, L2u, lam, u, w)
     defective = bool(gap > max(1e-9, 100 * floor))  # (False for a nan gap)
     denominator = np.vdot(w, L1 @ v + 0.5 * L2u)
     with np.errstate(all="ignore"):  # (infinite at a DP, where the denominator vanishes)
@@ -297,7 +301,7 @@ def refine_ep(
         system = JordanSystem(family, real, traced=False)
         x = np.r_[system.pack(end.u, end.v, end.lam), [end.values[k] for k in free]]
         iterations = len(end.history) - 1
-        return ep_record(system, x, end.values, free, end.c, iterations, end.history, end.status, end.message)
+        return ep_record(system, x, end.values, free, end.c, iterations, end.history, end.status, end.message, end.w)
     system = JordanSystem(family, real, traced=traced)
     if u is not None:  # (the generalised vector solves a linear equation: Newton's first step finds it)
         c = u / np.vdot(u, u)

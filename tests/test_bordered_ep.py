@@ -48,6 +48,8 @@ def test_overdamping_thresholds_of_a_damped_chain_are_located_to_closed_form(j):
     L = fam.matrix(ep.eigenvalue, ep.params)
     u, v = ep.eigenvector, ep.generalized_eigenvector
     assert np.linalg.norm(L @ u) <= 1e-12 * sp.linalg.norm(L, 1) * np.linalg.norm(u)
+    w = ep.left_eigenvector  # (from the last bordered LU: W^T L = -G c^H)
+    assert np.linalg.norm(L.conj().T @ w) <= 1e-12 * sp.linalg.norm(L, 1) * np.linalg.norm(w)
     assert np.linalg.norm(L @ v + fam.dlam(ep.eigenvalue, ep.params) @ u) <= 1e-12 * sp.linalg.norm(
         L, 1
     ) * np.linalg.norm(v)
