@@ -31,6 +31,11 @@ Measured in one run, on the same matrices:
   300 elements (1,806 DOF, six per node), ``from_ross`` of it, at the same speeds (``--ross-speeds`` of them,
   10 by default: ROSS takes some 20 s per speed); frequencies compared.
 
+* arclength (``--arclength``): ``method="arclength"`` on the same rotor and speeds, its time and the peak of
+  the process's memory (peak RSS), its identity errors against the fine sweep. Its eigenpair Jacobian is solved from
+  one ``n x n`` LU of ``L`` (:mod:`pathfollow.eigenjacobian`); an LU of the real-ified bordered matrix
+  outgrew 24 GB here.
+
 Run: ``python benchmarks/fe_rotor_scale.py`` (``--quick``: 2,000 DOF and 40 speeds); the ROSS part with
 ``PYTHONPATH=. /work/venv-ross/bin/python benchmarks/fe_rotor_scale.py`` or wherever ROSS is installed.
 """
@@ -38,6 +43,7 @@ Run: ``python benchmarks/fe_rotor_scale.py`` (``--quick``: 2,000 DOF and 40 spee
 from __future__ import annotations
 
 import argparse
+import resource
 import sys
 import time
 import tracemalloc
@@ -139,6 +145,23 @@ def memory_report(n_elements: int, speeds) -> None:
             f"  {rotor.ndof:6d} DOF, nnz {nnz:8d}: peak {peak / 1e6:7.1f} MB, of which the output "
             f"{output / 1e6:6.1f} MB; (peak - output) / nnz = {(peak - output) / nnz:6.0f} bytes"
         )
+
+
+def arclength_report(family, speeds, fine) -> None:
+    """``method="arclength"`` on the same rotor and speeds: time, the process's peak RSS after it, identity
+    against the fine sweep."""
+    t0 = time.perf_counter()
+    cd = pf.campbell(
+        family, "Omega", (speeds[0], speeds[-1]), fixed=FIXED, p_eval=speeds, n_modes=N_MODES, method="arclength"
+    )
+    elapsed = time.perf_counter() - t0
+    values = np.array([br.eigenvalue for br in cd.branches]).T
+    complete = sum(br.status == "completed" for br in cd.branches)
+    print(
+        f"method='arclength': {elapsed:.1f} s, {complete} of {len(cd.branches)} branches complete, identity errors "
+        f"against the fine sweep {identity_errors(values, fine, FINE)} (of {values.size}); the process's peak RSS "
+        f"so far {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6:.2f} GB"
+    )
 
 
 # ---------------------------------------------------------------------------------------------- EPs
@@ -247,6 +270,7 @@ def main() -> None:
         default=10,
         help="how many of the speeds ROSS runs at (default 10: it takes some 20 s per speed)",
     )
+    parser.add_argument("--arclength", action="store_true", help="time method='arclength' too (minutes at 20,000 DOF)")
     args = parser.parse_args()
     quick = args.quick
     sys.stdout.reconfigure(line_buffering=True)  # each result as it comes: the full run takes minutes
@@ -277,6 +301,8 @@ def main() -> None:
         f"EPs recorded on the path: {len(cd.exceptional_points)} (a damped real family: EPs are codimension 2, "
         f"isolated points of the (Omega, asym) plane)"
     )
+    if args.arclength:
+        arclength_report(family, speeds, fine)
     memory_report(n_elements, speeds)
     for m in sorted({499, n_elements}):
         ep_report(fr.scale_rotor(m))
