@@ -174,7 +174,8 @@ class Corrector:
         """Solve ``F(X) = 0, row . X = c`` from ``X``; returns ``(X, iterations, max|F|)``.
 
         Converged means ``max|F| <= max(newton_tol, rounding floor at X)`` (module docstring)
-        and a last correction below ``step_tol`` (or at rounding level).
+        and a last correction below ``step_tol`` (or at rounding level), or a residual below the
+        rounding floor that did not halve.
 
         With ``chord``, the first iteration reuses that point's factorisation (its border
         replaced by ``row`` through a rank-one update): one factorisation fewer per step (not for

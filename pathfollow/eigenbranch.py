@@ -25,6 +25,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike
 
+from .band import Band
 from .branch import Branch
 from .branchep import BranchEP, refine
 from .continuation import Continuation, other_branch_start, renormalised
@@ -48,6 +49,8 @@ class EigenSystem:
         self.n = family.n
         self.c = np.asarray(c, dtype=complex)
         self.weight: float | None = None  # of the normalisation rows, fixed at the first evaluation
+        self._band: Band | None = None  # (a narrow band of L's pattern, looked for at the first sparse jac)
+        self._band_sought = False
 
     def _weight(self, L) -> float:
         """The normalisation rows' weight: the largest entry of ``L``, so that in SI units (stiffness 1e12) the
@@ -88,7 +91,22 @@ class EigenSystem:
         if not sp.issparse(L):
             ch = c.conj()[None, :]
             return np.block([[real_form(L), real_form(a[:, None])], [real_form(ch), np.zeros((2, 2))]]), Fp
-        return EigenJacobian(L, L_lam, a, c, lam), Fp
+        return EigenJacobian(L, L_lam, a, c, lam, self._banded(L, L_lam)), Fp
+
+    def _banded(self, L, L_lam):
+        """``(band, entries)``: a narrow band of ``L``'s pattern and ``L``, ``L_lam`` on it, or None. The band is
+        widened where the pattern grows (a gyroscopic matrix switched on at ``Omega > 0``)."""
+        mats = [L, L_lam]
+        if self._band is not None:
+            entries = self._band.entries(mats)
+            if entries is not None:
+                return self._band, entries
+        elif self._band_sought:
+            return None
+        band = Band([mats] if self._band is None else [[self._band.pattern], mats])
+        self._band, self._band_sought = (band if band.narrow else None), True
+        entries = band.entries(mats) if band.narrow else None
+        return None if entries is None else (band, entries)
 
 
 @dataclass(eq=False)

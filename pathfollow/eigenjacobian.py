@@ -6,12 +6,14 @@ and the continuation engine borders it with ``F_p`` and a tangent row: ``K = [[R
 (``L_lam u``) fill a sparse LU once ``L`` is singular to rounding, as it is at every converged point:
 partial pivoting takes a dense row wherever ``L``'s pivot is small, and at 20,000 DOF the LU of a rotor's
 ``K`` outgrew 24 GB. So ``K`` is solved from the LU of ``L_s = L + delta L_lam`` alone, ``n x n``
-and complex, with the pattern of ``L``: ``delta = 1e-7 |lam|`` (off the axes) moves ``L_s`` off the
+and complex, with the pattern of ``L`` (LAPACK's band LU where the pattern has a narrow band,
+:class:`~pathfollow.band.Band`): ``delta = 1e-7 |lam|`` (off the axes) moves ``L_s`` off the
 eigenvalue, ``P = diag(R(L_s), D) + W Z^T`` (six columns: ``A``, ``F_p`` and the last three rows; ``D``
 the sizes of those rows, so that Woodbury's small matrix ``S`` does not mix 1 with the model's units) is
-``K`` less ``delta R(L_lam)``, and :class:`~pathfollow.linalg.LowRankUpdate` solves with ``P`` by
+``K + R(delta L_lam)``, and :class:`~pathfollow.linalg.LowRankUpdate` solves with ``P`` by
 Woodbury and refines against ``K`` (GMRES where another eigenvalue lies within a few ``delta``).
-``det R(L_s) = |det L_s|^2 > 0``, so ``det P`` has the sign of ``S``.
+``det R(L_s) = |det L_s|^2 > 0``, so ``det P`` has the sign of ``S``: that of ``det K`` unless another
+eigenvalue lies within about ``|delta|``.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .band import BandLU
 from .linalg import Factorization, LowRankUpdate, StructuredJacobian
 
 __all__ = ["EigenJacobian"]
@@ -33,9 +36,9 @@ class EigenJacobian(StructuredJacobian):
     """``F_x`` of the eigenpair system at ``(u, lam)`` from ``L``, ``L_lam`` (sparse), ``a = L_lam u`` and
     the weighted normalisation vector ``c`` (rows ``Re/Im c^H u``)."""
 
-    def __init__(self, L, L_lam, a: np.ndarray, c: np.ndarray, lam: complex) -> None:
+    def __init__(self, L, L_lam, a: np.ndarray, c: np.ndarray, lam: complex, banded=None) -> None:
         self.L, self.L_lam = sp.csr_matrix(L, dtype=complex), sp.csr_matrix(L_lam, dtype=complex)
-        self.a, self.c, self.lam = a, c, lam
+        self.a, self.c, self.lam, self.banded = a, c, lam, banded  # (banded: a Band and L, L_lam's entries on it)
         self.n = n = L.shape[0]
         self.shape = (2 * n + 2, 2 * n + 2)
         L_abs = abs(self.L.real) + abs(self.L.imag)
@@ -75,8 +78,16 @@ class EigenJacobian(StructuredJacobian):
         """The solver of ``K = [[F_x, Fp], [row]]`` (module docstring), with transposed solves and ``rcond``."""
         n, a, c = self.n, self.a, self.c
         N = 2 * n + 3
-        scale = abs(self.lam) or self.norm_inf() / max(float(abs(self.L_lam).sum(axis=1).max()), 1e-300)
-        lu = Factorization((self.L + SHIFT * scale * self.L_lam).tocsc())
+        if np.any(Fp[2 * n :]):
+            raise ValueError("the normalisation rows do not depend on p: F_p's last two entries must be zero")
+        lam_norm = float(abs(self.L_lam).sum(axis=1).max()) if self.L_lam.nnz else 0.0
+        scale = abs(self.lam) or (self.norm_inf() / lam_norm if lam_norm > 0 else 1.0)
+        delta = SHIFT * scale
+        lu: BandLU | Factorization = (
+            self.banded[0].factor(self.banded[1], np.array([1.0, delta]), n)
+            if self.banded is not None
+            else Factorization((self.L + delta * self.L_lam).tocsc())
+        )
         b = Fp[:n] + 1j * Fp[n : 2 * n]
         rows = np.array([np.r_[c.real, c.imag, 0.0, 0.0, 0.0], np.r_[-c.imag, c.real, 0.0, 0.0, 0.0], row])
         beta = np.max(np.abs(rows), axis=1)
@@ -85,7 +96,12 @@ class EigenJacobian(StructuredJacobian):
         def B_solve(r: np.ndarray, transpose: bool = False) -> np.ndarray:
             top = r[:n] + 1j * r[n : 2 * n]
             # (R(A)^T = R(A^H), and A^H y = x is y = conj(A^-T conj(x)))
-            y = lu.solve(top.conj(), transpose=True).conj() if transpose else lu.solve(top)
+            solve = (lambda x: lu.solve(x.conj(), transpose=True).conj()) if transpose else lu.solve
+            if r.ndim == 1:
+                y = solve(top)
+            else:  # (columns with a top part only: the border columns' tails are unit vectors)
+                y, used = np.zeros_like(top), np.flatnonzero(np.any(top != 0, axis=0))
+                y[:, used] = solve(top[:, used]) if used.size else 0
             tail = r[2 * n :] / (beta if r.ndim == 1 else beta[:, None])
             return np.concatenate([y.real, y.imag, tail])
 
@@ -113,6 +129,12 @@ class EigenJacobian(StructuredJacobian):
             self.norm_inf(),
             float(np.sum(np.abs(row))),
         )
+        # B^{-1} W from two complex solves: the columns of Re lam and Im lam are R(L_s)^{-1} of a and i a
+        ya, yb = lu.solve(np.column_stack([a, b])).T
+        Y = np.zeros((N, 6))
+        for k, y in enumerate((ya, 1j * ya, yb)):
+            Y[:n, k], Y[n : 2 * n, k] = y.real, y.imag
+        Y[2 * n :, 3:] = np.eye(3)
         B_sign = 0.0 if lu.singular else 1.0
         return LowRankUpdate(
             B_solve,
@@ -124,6 +146,7 @@ class EigenJacobian(StructuredJacobian):
             norm_K,
             transposable=True,
             approximate=True,
+            Y=Y,
         )
 
     factor_full = factor

@@ -318,6 +318,7 @@ class LowRankUpdate:
     eigenvalue): GMRES preconditioned with ``P`` then comes before the fallback, and ``det P`` has the sign
     of ``det K`` unless ``K`` is within that distance of a singular matrix. Transposed solves (and
     :meth:`rcond`) take ``B_solve(r, transpose=True)`` and ``K_apply(z, transpose=True)``: ``transposable``.
+    ``Y``, when given, is ``B^{-1} W`` computed by the caller (more cheaply than column by column).
     """
 
     chord = False  # (a new Jacobian costs no factorisation: Newton reuses none)
@@ -335,11 +336,12 @@ class LowRankUpdate:
         counter: KeptFactorization | None = None,
         transposable: bool = False,
         approximate: bool = False,
+        Y: np.ndarray | None = None,
     ) -> None:
         self.B_solve, self.K_apply, self.norm_K, self.assemble = B_solve, K_apply, norm_K, assemble
         self.counter, self.transposable, self.approximate = counter, transposable, approximate
         self.W, self.Z = W, Z
-        self.Y = B_solve(W)
+        self.Y = B_solve(W) if Y is None else Y
         self._Y_T: np.ndarray | None = None
         S = np.eye(W.shape[1]) + Z.T @ self.Y
         with warnings.catch_warnings():
@@ -354,6 +356,7 @@ class LowRankUpdate:
             self.logabsdet = float(B_logabsdet + np.sum(np.log(np.abs(diag))))
         self.n_lu = 0
         self._full: Factorization | None = None
+        self.exact = True  # (every solve so far refined to a backward error of 1e-14)
 
     def _woodbury(self, r: np.ndarray, transpose: bool = False) -> np.ndarray:
         if not transpose:
@@ -377,8 +380,11 @@ class LowRankUpdate:
                     if error <= 1e-14 or not np.isfinite(error):
                         break
                     z = z + self._woodbury(rhs - K_apply(z), transpose)
-                if _backward_error(K_apply, self.norm_K, z, rhs) <= 1e-11:
+                error = _backward_error(K_apply, self.norm_K, z, rhs)
+                if error <= 1e-11:
+                    self.exact &= error <= 1e-14
                     return z
+                self.exact = False
                 if self.approximate:
                     z = _gmres(K_apply, lambda r: self._woodbury(r, transpose), rhs, self.norm_K, 30)[0]
                     if z is not None:
@@ -394,15 +400,21 @@ class LowRankUpdate:
 
     def rcond(self, A) -> float:
         """Estimate of the reciprocal 1-norm condition number of ``K`` (``A``, assembled), from solves alone
-        (a ``transposable`` one); 0 when a solve fails."""
+        (a ``transposable`` one). 0 when a solve failed or was not refined to a backward error of 1e-14: the
+        solves of a (nearly) singular ``K`` by GMRES stop at 1e-12, which would put the estimate there."""
         N = self.Y.shape[0]
         inverse = spla.LinearOperator(
             (N, N), matvec=lambda z: self.solve(z.ravel()), rmatvec=lambda y: self.solve(y.ravel(), True), dtype=float
         )
-        with np.errstate(all="ignore"):
-            norm_inv = float(spla.onenormest(inverse)) if N > 4 else np.linalg.norm(inverse @ np.eye(N), 1)
+        self.exact = True
+        try:
+            with np.errstate(all="ignore"):
+                norm_inv = float(spla.onenormest(inverse)) if N > 4 else np.linalg.norm(inverse @ np.eye(N), 1)
+        except np.linalg.LinAlgError:
+            return 0.0
         norm_a = float(spla.norm(A, 1)) if sp.issparse(A) else float(np.linalg.norm(A, 1))
-        return 1.0 / (norm_a * norm_inv) if np.isfinite(norm_inv) and norm_a * norm_inv > 0 else 0.0
+        ok = self.exact and np.isfinite(norm_inv) and norm_a * norm_inv > 0
+        return 1.0 / (norm_a * norm_inv) if ok else 0.0
 
 
 class KeptFactorization:
@@ -493,6 +505,8 @@ def _gmres(K_apply, P_solve, b: np.ndarray, norm_K: float, max_iter: int, tol: f
         if target is None:  # the backward-error target, with |z| estimated by the first preconditioned vector
             target = tol * (norm_K * beta * np.max(np.abs(Zs[0])) + np.max(np.abs(b)))  # (|r|_inf <= |r|_2)
         w = K_apply(Zs[j])
+        if not (np.all(np.isfinite(Zs[j])) and np.all(np.isfinite(w))):
+            return None, j + 1  # (a singular preconditioner)
         for _ in range(2):
             h = V[: j + 1].conj() @ w
             w = w - h @ V[: j + 1]

@@ -42,10 +42,10 @@ import scipy.linalg.lapack as lapack
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import linear_sum_assignment
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 from threadpoolctl import ThreadpoolController, threadpool_limits
 from tqdm.auto import tqdm
 
+from .band import Band
 from .branchep import BranchEP
 from .eigenbranch import (
     EigenBranch,
@@ -65,81 +65,10 @@ __all__ = ["track_branches", "EigenpairCorrector"]
 log = logging.getLogger(__name__)
 
 
-class _Band:
-    """A narrow band of a sparse family's pattern, where there is one (in the given order, or else reordered by
-    reverse Cuthill-McKee): then ``L(sigma)`` is factorised by LAPACK's band LU (``gbtrf``), far cheaper than a
-    general sparse LU for the one-dimensional meshes of strings, beams and rotors."""
-
-    def __init__(self, samples, max_width: int = 32) -> None:
-        # stored entries, explicit zeros included: a coefficient may fill them at other parameter values
-        structure = [sp.csr_matrix(A, dtype=float, copy=True) for mats in samples for A in mats]
-        for A in structure:
-            A.data[:] = 1.0
-        pattern = sum(structure).tocsr()
-        coo = pattern.tocoo()
-        perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)
-        inv = np.argsort(perm)
-        offset = inv[coo.row] - inv[coo.col]
-        # None: the given order, when it is as narrow (an FE mesh numbered along the shaft): solves without gathers
-        given = np.abs(coo.row - coo.col).max(initial=0) <= np.abs(offset).max(initial=0)
-        self.perm: np.ndarray | None = None if given else perm
-        self.inv: np.ndarray | None = None if given else inv
-        offset = offset if self.perm is not None else coo.row - coo.col
-        self.kl, self.ku = max(int(offset.max()), 0), max(int(-offset.min()), 0)
-        self.rows = 2 * self.kl + self.ku + 1  # LAPACK band storage, with room for the fill of pivoting
-        self.narrow = max(self.kl, self.ku) <= max_width
-        self._layout: tuple | None = None  # the last patterns seen, and where their entries go
-
-    def entries(self, mats) -> tuple[np.ndarray, np.ndarray] | None:
-        """``(slots, compact)``: the band slots the coefficients fill (flat indices into LAPACK band storage,
-        transposed: a row per column) and their values there, a row per coefficient; None if an entry falls
-        outside the band.
-        Only the slots some coefficient fills are stored: about half the band, which for a narrow band of
-        many columns makes evaluating and combining the coefficients twice as cheap."""
-        mats = [sp.csr_matrix(A) for A in mats]
-        for A in mats:
-            A.sum_duplicates()
-        patterns = [(A.indptr, A.indices) for A in mats]
-        if self._layout is None or not all(
-            np.array_equal(a, c) and np.array_equal(b, d) for (a, b), (c, d) in zip(patterns, self._layout[0])
-        ):
-            where = []
-            for A in mats:
-                i, j = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr)), A.indices
-                if self.inv is not None:
-                    i, j = self.inv[i], self.inv[j]
-                if np.any(i - j > self.kl) or np.any(j - i > self.ku):
-                    return None
-                where.append(j * self.rows + (self.kl + self.ku + i - j))
-            slots = np.unique(np.concatenate(where))
-            self._layout = (patterns, slots, [np.searchsorted(slots, w) for w in where])
-        _, slots, index = self._layout
-        compact = np.zeros((len(mats), len(slots)), dtype=complex)
-        for k, (A, at) in enumerate(zip(mats, index)):
-            compact[k, at] = A.data  # the positions of one coefficient are distinct
-        return slots, compact
-
-    def factor(self, entries: tuple[np.ndarray, np.ndarray], powers: np.ndarray, n: int):
-        """A solver of ``sum_k powers[k] A_k x = b`` from the coefficients on their band slots (``entries``)."""
-        slots, compact = entries
-        values = powers[0] * compact[0]
-        for p, row in zip(powers[1:], compact[1:]):  # (numpy's powers @ compact takes 14 times longer)
-            values += p * row
-        ab = np.zeros((n, self.rows), dtype=complex)
-        ab.reshape(-1)[slots] = values
-        lu, ipiv, info = lapack.zgbtrf(ab.T, self.kl, self.ku, overwrite_ab=True)
-        if info != 0:
-            raise PathfollowError(f"L(sigma) is singular (band LU pivot {info})")
-        perm, inv, kl, ku = self.perm, self.inv, self.kl, self.ku
-        if perm is None:
-            return lambda b: lapack.zgbtrs(lu, kl, ku, b, ipiv)[0]
-        return lambda b: lapack.zgbtrs(lu, kl, ku, b[perm], ipiv)[0][inv]
-
-
 class _At:
     """A polynomial family at one parameter value: its coefficients stacked for block products."""
 
-    def __init__(self, family: PolynomialFamily, values: Mapping[str, float], band: _Band | None) -> None:
+    def __init__(self, family: PolynomialFamily, values: Mapping[str, float], band: Band | None) -> None:
         self.mats = family.matrices(values)
         self.n, self.d = family.n, family.degree
         # complex, for products with complex vectors without casting each time
@@ -174,7 +103,10 @@ class _At:
     def _factor(self, sigma: complex):
         entries = self.entries
         if self.band is not None and entries is not None:
-            return self.band.factor(entries, sigma ** np.arange(self.d + 1), self.n)
+            lu = self.band.factor(entries, sigma ** np.arange(self.d + 1), self.n)
+            if lu.singular:
+                raise PathfollowError(f"L(sigma) is singular at sigma = {sigma} (a zero pivot of the band LU)")
+            return lu.solve
         L = horner(self.mats, sigma)
         try:
             with warnings.catch_warnings():
@@ -479,7 +411,7 @@ class _Tracker:
         self.symmetric = _axes(family, start)
         self.workspace = _Workspace()
 
-    def _band(self) -> _Band | None:
+    def _band(self) -> Band | None:
         """The band LU's layout, from the pattern at both ends and in between (where the model is defined)."""
         grid, at = self.grid, lambda p: self.family.matrices({**self.values, self.param: float(p)})
         samples = [at(grid[0])]
@@ -488,7 +420,7 @@ class _Tracker:
                 samples.append(at(p))
             except PathfollowError:
                 pass
-        band = _Band(samples)
+        band = Band(samples)
         return band if band.narrow else None
 
     def at(self, p: float) -> _At:
@@ -740,7 +672,7 @@ class EigenpairCorrector:
                 except PathfollowError:
                     pass
             if patterns:
-                band = _Band(patterns)
+                band = Band(patterns)
                 self.band = band if band.narrow else None
         self.cos_max = float(np.cos(max_angle))
         self.mac_min = self.cos_max**2 - 1e-3

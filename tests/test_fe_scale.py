@@ -51,13 +51,14 @@ def fine_sweep(fam, grid, lam, U):
 def test_lowest_branches_are_the_fine_dense_sweeps_tracks(method, monkeypatch):
     """Both methods from the doublets at rest, the arclength one without a single LU of its real-ified system
     (``2n + 3`` unknowns, whose dense border rows fill a sparse LU): every LU it makes is ``n x n`` (``L``
-    shifted off the eigenvalue) or ``(n + 2) x (n + 2)`` (the Jordan chain at an EP)."""
+    shifted off the eigenvalue, a band LU here) or ``(n + 2) x (n + 2)`` (the Jordan chain at an EP)."""
     fam = fe_rotor.scale_rotor(29).family()  # 120 DOF: sparse (a companion of 240), tracked with a band LU
-    sizes = []
-    made = pf.linalg.Factorization.__init__
+    sizes = []  # (of every LU: general sparse ones, and the band LUs of tracking and of the arclength Jacobian)
+    made, banded = pf.linalg.Factorization.__init__, pf.band.Band.factor
     monkeypatch.setattr(
         pf.linalg.Factorization, "__init__", lambda lu, A, *a, **k: sizes.append(A.shape[0]) or made(lu, A, *a, **k)
     )
+    monkeypatch.setattr(pf.band.Band, "factor", lambda band, e, p, n: sizes.append(n) or banded(band, e, p, n))
     speeds = np.linspace(0.0, 1200.0, 13)
     cd = pf.campbell(fam, "Omega", (0.0, 1200.0), fixed=FIXED, p_eval=speeds, n_modes=6, method=method)
     assert cd.success and len(cd.branches) == 6
@@ -132,3 +133,29 @@ def test_arclength_branches_do_not_depend_on_the_unit_of_force():
     newtons, micro = (np.array([br.eigenvalue for br in cd.branches]) for cd in diagrams)
     assert np.all(np.abs(newtons - micro) <= 1e-9 * np.abs(newtons))
     assert [round(c.p, 6) for c in diagrams[0].crossings] == [round(c.p, 6) for c in diagrams[1].crossings]
+
+
+def test_arclength_starts_from_an_exact_doublet_of_a_sparse_family():
+    """The isotropic undamped rotor at rest has exact doublets: the eigenpair system is singular there, which the
+    start's rcond test must see (its solves from a shifted LU and GMRES would otherwise put the estimate at
+    their 1e-12 backward error), so that the branch leaves the doublet by the degenerate perturbation problem."""
+    from pathfollow.eigenbranch import EigenSystem
+    from pathfollow.linalg import bordered
+
+    fam = fe_rotor.scale_rotor(29).family()
+    iso = {"asym": 1.0, "damping": 0.0}
+    lam, U = companion(fam, {**iso, "Omega": 0.0})
+    first = np.argsort(np.where(lam.imag > 0, lam.imag, np.inf))[0]
+    assert np.sort(np.abs(lam - lam[first]))[1] <= 1e-8 * abs(lam[first])  # a doublet
+    u = U[:, first]
+    system = EigenSystem(fam, "Omega", fam.resolve({**iso, "Omega": 0.0}), u / np.vdot(u, u))
+    Fx, Fp = system.jac(system.pack(u / np.vdot(system.c, u), complex(lam[first])), 0.0)
+    border = np.r_[np.zeros(Fx.shape[0]), 1.0] * float(abs(bordered(Fx, Fp, np.r_[np.zeros(Fx.shape[0]), 1.0])).max())
+    assert Fx.factor_full(Fp, border).rcond(bordered(Fx, Fp, border)) <= 1e-13
+    cd = pf.campbell(
+        fam, "Omega", (0.0, 50.0), fixed=iso, p_eval=np.linspace(0.0, 50.0, 6), n_modes=2, method="arclength"
+    )
+    assert cd.success and len(cd.branches) == 2, cd.message
+    dense = companion(fam, {**iso, "Omega": 50.0})[0]
+    for br in cd.branches:
+        assert np.min(np.abs(dense - br.eigenvalue[-1])) <= 1e-8 * abs(br.eigenvalue[-1])

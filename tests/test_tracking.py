@@ -8,8 +8,8 @@ import scipy.sparse.linalg as spla
 from references import fine_tracks
 
 import pathfollow as pf
+from pathfollow.band import Band
 from pathfollow.eigenbranch import degenerate_slopes
-from pathfollow.tracking import _Band
 from problems import rotor6, string
 
 
@@ -159,10 +159,10 @@ def test_band_lu_solves_like_a_general_sparse_lu():
     periodic[0, n - 1], periodic[n - 1, 0] = 1.0, -1.0
     shuffle = rng.permutation(n)
     mats = [sp.csr_matrix(periodic)[shuffle][:, shuffle], sp.identity(n, format="csr")]
-    band = _Band([mats])
+    band = Band([mats])
     assert band.narrow and max(band.kl, band.ku) <= 4
     sigma = 0.3 + 2.0j
-    solve = band.factor(band.entries(mats), sigma ** np.arange(2), n)
+    solve = band.factor(band.entries(mats), sigma ** np.arange(2), n).solve
     b = rng.standard_normal(n) + 1j * rng.standard_normal(n)
     expected = spla.spsolve((mats[0] + sigma * mats[1]).tocsc().astype(complex), b)
     assert np.allclose(solve(b), expected, rtol=1e-12, atol=1e-12)
@@ -173,15 +173,15 @@ def test_band_lu_solves_like_a_general_sparse_lu():
     stored = sp.csr_matrix(mats[0] + wider)
     stored[0, n // 2] = 0.0
     assert stored.nnz == mats[0].nnz + 1 and abs(stored - mats[0]).max() == 0
-    with_zero = _Band([[stored, mats[1]]])
+    with_zero = Band([[stored, mats[1]]])
     filled = [mats[0] + wider, mats[1]]
-    solve = with_zero.factor(with_zero.entries(filled), sigma ** np.arange(2), n)
+    solve = with_zero.factor(with_zero.entries(filled), sigma ** np.arange(2), n).solve
     expected = spla.spsolve((filled[0] + sigma * filled[1]).tocsc().astype(complex), b)
     assert np.allclose(solve(b), expected, rtol=1e-12, atol=1e-12)
     # a two-dimensional mesh has no narrow band
     second = sp.diags([1.0, -2.0, 1.0], [-1, 0, 1], shape=(60, 60))
     lap = sp.kronsum(second, second)
-    assert not _Band([[lap.tocsr()]]).narrow
+    assert not Band([[lap.tocsr()]]).narrow
 
 
 def test_track_refuses_what_it_cannot_do():
