@@ -21,7 +21,7 @@ class Band:
     def __init__(self, samples, max_width: int = 32) -> None:
         # stored entries, explicit zeros included: a coefficient may fill them at other parameter values
         structure = [sp.csr_matrix(A) for mats in samples for A in mats]
-        ones = [sp.csr_matrix((np.ones(A.nnz), A.indices, A.indptr), shape=A.shape) for A in structure]
+        ones = [sp.csr_matrix((np.ones(A.nnz), A.indices.copy(), A.indptr.copy()), shape=A.shape) for A in structure]
         self.pattern = pattern = sum(ones).tocsr()  # (ones on every stored entry: a sample for a wider band)
         coo = pattern.tocoo()
         perm = reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True)

@@ -409,7 +409,7 @@ class LowRankUpdate:
         self.exact = True
         try:
             with np.errstate(all="ignore"):
-                norm_inv = float(spla.onenormest(inverse)) if N > 4 else np.linalg.norm(inverse @ np.eye(N), 1)
+                norm_inv = float(spla.onenormest(inverse))
         except np.linalg.LinAlgError:
             return 0.0
         norm_a = float(spla.norm(A, 1)) if sp.issparse(A) else float(np.linalg.norm(A, 1))
