@@ -99,7 +99,14 @@ def spectra(coefs: Coefficients, ps: np.ndarray):
     """Every eigenpair at each of ``ps``: eigenvalues ``(N, d n)`` and unit eigenvectors ``(N, n, d n)``, from
     one batched eigensolve of the companion matrices (monic after dividing by the leading coefficient)."""
     n, d = coefs.n, coefs.d
-    if coefs.lower is not None:  # (Horner's rule in the parameter)
+    if coefs.lower is not None and len(ps) == 1:  # (Horner's rule in the parameter; one value: one matrix)
+        lower = coefs.lower[-1]
+        for B in coefs.lower[-2::-1]:
+            lower = lower * ps[0] + B
+        lam, Z = np.linalg.eig(companion_matrix(lower))
+        U = Z[:n].astype(complex, copy=False)
+        return lam.astype(complex, copy=False)[None], (U / np.linalg.norm(U, axis=0))[None]
+    if coefs.lower is not None:
         lower = coefs.lower[-1] + 0 * ps[:, None, None]
         for B in coefs.lower[-2::-1]:
             lower = lower * ps[:, None, None] + B
@@ -119,8 +126,9 @@ def spectra(coefs: Coefficients, ps: np.ndarray):
 class _Spectrum:
     """All eigenpairs at one value of ``p`` (``slope``: ``dlam/dp``, when asked for)."""
 
-    def __init__(self, p: float, lam: np.ndarray, U: np.ndarray) -> None:
+    def __init__(self, p: float, lam: np.ndarray, U: np.ndarray, cols: np.ndarray | None = None) -> None:
         self.p, self.lam, self.U = p, lam, U
+        self.cols = np.arange(len(lam)) if cols is None else cols  # (each branch's column in the eigensolve)
         self.slope: np.ndarray | None = None
 
     def smooth(
@@ -160,7 +168,7 @@ class _Spectrum:
         return self
 
     def take(self, cols: np.ndarray) -> None:
-        self.lam, self.U = self.lam[cols], self.U[:, cols]
+        self.lam, self.U, self.cols = self.lam[cols], self.U[:, cols], self.cols[cols]
         if self.slope is not None:
             self.slope = self.slope[cols]
 
@@ -191,6 +199,44 @@ def _match(
     if zero:
         ratio = ratio[(np.abs(predicted) > zero) | (np.abs(b.lam[cols]) > zero)]
     return cols, float(ratio.max()) if ratio.size else 0.0
+
+
+def _clear_cut(
+    lam: np.ndarray, U: np.ndarray, p: np.ndarray, scale: float, zero: float, margin: float, rounds: int = 2
+):
+    """The matches of :func:`_sweep` for all intervals at once, in the eigensolves' column order:
+    ``sigma[i]``, the column at ``p[i + 1]`` of each column at ``p[i]``, and ``clear[i]``, whether that match is
+    the one the sweep makes without refining (row minima in distinct columns, ambiguity below ``1 / margin``)
+    given ``sigma[i - 1]``. The secant prediction needs the previous match: it starts from the zeroth-order one
+    and is redone with the result, up to ``rounds`` times; where a match is still unsettled it is not clear."""
+    mac = np.swapaxes(U[:-1], 1, 2).conj() @ U[1:]
+    base = 1 - (mac.real**2 + mac.imag**2)  # (N - 1, m, m)
+    cost = np.abs(lam[:-1, :, None] - lam[1:, None, :]) / scale + base
+    sigma = cost.argmin(axis=2)
+    clear = np.zeros(len(sigma), dtype=bool)
+    if len(sigma) < 2 or lam.shape[1] < 2:
+        return sigma, clear
+    ratio = ((p[2:] - p[1:-1]) / (p[1:-1] - p[:-2]))[:, None]
+    for _ in range(rounds):
+        before = np.take_along_axis(lam[:-2], np.argsort(sigma[:-1], axis=1), axis=1)  # (each column's at p[i - 1])
+        predicted = lam[1:-1] + (lam[1:-1] - before) * ratio
+        cost = np.abs(predicted[:, :, None] - lam[2:, None, :]) / scale + base[1:]
+        new = cost.argmin(axis=2)
+        settled = np.ones(len(new), dtype=bool)  # (computed from the final sigma[i - 1])
+        settled[1:] = np.all(new[:-1] == sigma[1:-1], axis=1)
+        sigma[1:] = new
+        if settled.all():
+            break
+    best = np.take_along_axis(cost, new[:, :, None], axis=2)[:, :, 0]
+    np.put_along_axis(cost, new[:, :, None], np.inf, axis=2)
+    worst = best / np.maximum(cost.min(axis=2), 1e-300)  # (each branch's cost over its second-best one)
+    if zero:
+        worst = np.where(
+            (np.abs(predicted) > zero) | (np.abs(np.take_along_axis(lam[2:], new, axis=1)) > zero), worst, 0
+        )
+    distinct = np.all(np.diff(np.sort(new, axis=1), axis=1) != 0, axis=1)
+    clear[1:] = settled & distinct & (worst.max(axis=1) * margin <= 1)
+    return sigma, clear
 
 
 def sweep_dense(
@@ -281,14 +327,24 @@ def _sweep(family: PolynomialFamily, param, values, p_eval, max_depth, margin, p
     if rigid:
         close &= (np.abs(lam_all) > zero)[:, :, None]
     multiple = np.any(close, axis=(1, 2))
+    for k in np.flatnonzero(multiple):
+        U_all[k] = _Spectrum(p_eval[k], lam_all[k], U_all[k]).smooth(family, param, values, zero).U
+
+    # the clear-cut matches, found for all intervals at once, are taken as they are; the others are matched one
+    # by one, refined where ambiguous: their midpoints and quarter points are solved for at once beforehand
+    sigma, clear = _clear_cut(lam_all, U_all, p_eval, scale, zero, margin)
+    ends = np.flatnonzero(~clear[1:]) + 1
+    mids = (p_eval[ends] + p_eval[ends + 1]) / 2
+    points = np.r_[mids, (p_eval[ends] + mids) / 2, (mids + p_eval[ends + 1]) / 2]
+    solved = dict(zip(points.tolist(), zip(*spectra(coefs, points)))) if points.size and coefs.terms is not None else {}
 
     def spectrum(k: int | None, p: float = np.nan, slopes: bool = False) -> _Spectrum:
         if k is None:
-            s = _Spectrum(p, *(x[0] for x in spectra(coefs, np.array([p]))))
+            s = _Spectrum(p, *(solved[p] if p in solved else (x[0] for x in spectra(coefs, np.array([p])))))
         else:
             s = _Spectrum(p_eval[k], lam_all[k], U_all[k])  # (take and smooth make new arrays)
         s = s.with_slopes(coefs) if slopes else s
-        return s.smooth(family, param, values, zero) if k is None or multiple[k] else s
+        return s.smooth(family, param, values, zero) if k is None or (slopes and multiple[k]) else s
 
     first = spectrum(0, slopes=True)
     first.take(np.lexsort((first.lam.real, first.lam.imag)))
@@ -331,8 +387,16 @@ def _sweep(family: PolynomialFamily, param, values, p_eval, max_depth, margin, p
         trail.append(b)
         return b
 
+    settled = False  # whether the last match was sigma's (the one its successor's prediction assumed)
     for k in progress_bar(range(1, len(p_eval)), desc="eig sweep", unit="value", progress=progress):
-        out.append(advance(out[-2] if k > 1 else None, out[-1], spectrum(k), 0, np.inf))
+        cols = sigma[k - 1][out[-1].cols]
+        if settled and clear[k - 1]:
+            b = _Spectrum(p_eval[k], lam_all[k, cols], U_all[k][:, cols], cols)
+            trail.append(b)
+        else:
+            b = advance(out[-2] if k > 1 else None, out[-1], spectrum(k), 0, np.inf)
+        out.append(b)
+        settled = b.cols is cols or bool(np.all(b.cols == cols))
     # EPs are sought on every matched value, the refinements too (where the match was ambiguous: near them)
     rows = {id(s): r for r, s in enumerate(trail)}
     lam, U = np.array([s.lam for s in trail]), np.array([s.U for s in trail])
@@ -483,21 +547,17 @@ def _bubbles(family: PolynomialFamily, param, values, p, lam, U, on, scale, samp
         D_q = ((z[0] - z[1]) ** 2).real
         if np.sign(D_q) == sign[k, c]:
             continue  # no bubble there
+        # the pair's discriminant and mean at the values around and at q, p increasing
+        rows = sorted({max(k - 1, 0), k, k + 1, min(k + 2, N - 1)}, key=lambda r: p[r])
+        order = np.argsort(np.r_[p[rows], q])
+        x = np.r_[p[rows], q][order]
+        D = np.r_[D_all[rows, c], D_q][order]
+        means = np.r_[(lam[rows, i] + lam[rows, j]) / 2, z.mean()][order]
+        middle = int(np.flatnonzero(order == len(rows))[0])
         pair = []
-        for (p0, D0, _), (p1, D1, _) in (
-            ((p[k], D_all[k, c], lam[k, i]), (q, D_q, z.mean())),
-            ((q, D_q, z.mean()), (p[k + 1], D_all[k + 1, c], lam[k + 1, i])),
-        ):
-            w = D0 / (D0 - D1)  # the zero of D, linear in between
-            ep = refine(
-                family,
-                param,
-                values,
-                p0 + w * (p1 - p0),
-                (lam[k, i] + lam[k, j]) / 2 if p0 == p[k] else z.mean(),
-                None,
-                bracket=(p0, p1),
-            )
+        for left in (middle - 1, middle):  # (the halves on either side of q)
+            guess, lam_guess = _discriminant_zero(x, D, means, left)
+            ep = refine(family, param, values, guess, lam_guess, None, bracket=(float(x[left]), float(x[left + 1])))
             ep.branches = (i, j)
             pair.append(ep)
         if not all(ep.success for ep in pair) or abs(pair[0].p - pair[1].p) <= 1e-9 * abs(p[k + 1] - p[k]):
@@ -510,25 +570,60 @@ def _bubbles(family: PolynomialFamily, param, values, p, lam, U, on, scale, samp
     return found
 
 
+def _discriminant_zero(x: np.ndarray, D: np.ndarray, mean: np.ndarray, lo: int) -> tuple[float, complex]:
+    """The zero of a pair's discriminant ``D = Re (lam_i - lam_j)^2`` between ``x[lo]`` and ``x[lo + 1]`` and
+    the pair's mean there, from their values at ``x`` around it (increasing): both are analytic at an EP, ``D``
+    linear through zero, so the zero of their interpolating polynomial (Newton from the linear estimate) is
+    accurate to a power of the spacing where the linear one is not; the linear one where that leaves the
+    interval, and the mean's polynomial at the zero."""
+    a, b = x[lo], x[lo + 1]
+    z = float(np.clip(a + D[lo] / (D[lo] - D[lo + 1]) * (b - a), a, b)) if D[lo] != D[lo + 1] else (a + b) / 2
+    t, root = (x - a) / (b - a), (z - a) / (b - a)
+    try:
+        poly, mean_poly = np.linalg.solve(np.vander(t), np.stack([D, mean], axis=1)).T.tolist()
+    except np.linalg.LinAlgError:  # (two values at one x)
+        return z, complex((1 - root) * mean[lo] + root * mean[lo + 1])
+    size, value = float(np.abs(D).max()), np.inf
+    for _ in range(8):  # (Horner's rule on floats, with the derivative)
+        value = slope = 0.0
+        for coefficient in poly:
+            slope, value = slope * root + value, value * root + coefficient.real
+        if slope == 0 or abs(value) <= 1e-13 * size:
+            break
+        root -= value / slope
+    if not (0.0 <= root <= 1.0 and abs(value) <= 1e-12 * size):
+        root = (z - a) / (b - a)
+    mean_at = 0j
+    for coefficient in mean_poly:
+        mean_at = mean_at * root + coefficient
+    return float(a + root * (b - a)), complex(mean_at)
+
+
 def _ep_between(family: PolynomialFamily, param, values, p, lam, U, on, k, i, j, found) -> BranchEP | None:
     """The EP of branches ``i, j`` between ``p[k]`` and ``p[k + 1]``: the zero of the discriminant
-    ``(lam_i - lam_j)^2`` (linear there) as the estimate, Newton on the Jordan chain, the columns past it
+    ``(lam_i - lam_j)^2`` (:func:`_discriminant_zero`) as the estimate, Newton on the Jordan chain, the columns past it
     re-matched (:func:`_rematch`) and the convention applied (the branches' tails exchanged in place where
     the matching went the other way). None for no EP, or one in ``found`` already (an EP on an output
     value is seen from both sides)."""
-    D = (lam[k : k + 2, i] - lam[k : k + 2, j]) ** 2
-    w = float(np.clip(D[0].real / (D[0].real - D[1].real), 0.0, 1.0)) if D[0].real != D[1].real else 0.5
-    mean = (lam[k : k + 2, i] + lam[k : k + 2, j]) / 2
     h = p[k + 1] - p[k]
+    rows = np.arange(max(k - 1, 0), min(k + 3, len(p)))[:: 1 if h > 0 else -1]  # (p increasing)
+    lo = int(np.flatnonzero(rows == (k if h > 0 else k + 1))[0])
+    z, lam_z = _discriminant_zero(
+        p[rows], ((lam[rows, i] - lam[rows, j]) ** 2).real, (lam[rows, i] + lam[rows, j]) / 2, lo
+    )
+    w = (z - p[k]) / h
+    mean = (lam[k : k + 2, i] + lam[k : k + 2, j]) / 2
     known = lambda ep: any(abs(e.p - ep.p) <= 1e-9 * max(1.0, abs(ep.p)) and {i, j} == set(e.branches) for e in found)
     # from the discriminant's zero, then across the interval (another EP may be near); in the interval, then in
     # one interval's width beside it (values next to an EP may sit on the wrong side of the axis by rounding)
     for bracket in ((p[k], p[k + 1]), (p[k] - h, p[k + 1] + h)):
         side = min((k, k + 1), key=lambda m: min(abs(lam[m, i].real), abs(lam[m, i].imag)))
-        for t, u in ((w, U[side, :, i]), (w, None), (0.5, None), (0.15, None), (0.85, None)):
-            # (the eigenvector on the axis' side, then the null vector at the estimate: an eigenvector from the
-            # side off the axis is no start for a real EP)
-            ep = refine(family, param, values, p[k] + t * h, mean[0] + t * (mean[1] - mean[0]), u, bracket=bracket)
+        for t, u in ((w, None), (w, U[side, :, i]), (0.5, None), (0.15, None), (0.85, None)):
+            # (the null vectors at the estimate, a step closer than an eigenvector beside it, which is off by the
+            # square root of the distance; then the eigenvector on the axis' side: one from the side off the axis
+            # is no start for a real EP)
+            guess = lam_z if t == w else mean[0] + t * (mean[1] - mean[0])
+            ep = refine(family, param, values, p[k] + t * h, guess, u, bracket=bracket)
             if ep.success and not known(ep):
                 break
         if ep.success and not known(ep):

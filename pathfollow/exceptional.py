@@ -118,10 +118,10 @@ class ExceptionalPoint(Result):
 def _start_vectors(L: np.ndarray, L1: np.ndarray, real: bool):
     """Right and left null vectors of a dense ``L`` (one SVD) and the generalized vector from the bordered
     system (sparse families start from :func:`~pathfollow.borderedep.borders` instead)."""
+    if real:  # (a real double eigenvalue of a real family: real matrices, real vectors)
+        L, L1 = L.real, L1.real
     left, _, right = np.linalg.svd(L)
     u, w = right[-1].conj(), left[:, -1]
-    if real:
-        u, w = real_direction(u), real_direction(w)
     c = u / np.vdot(u, u)
     try:
         v = np.linalg.solve(bordered_singular(L, w, c), np.append(-(L1 @ u), 0.0))[:-1]
