@@ -8,6 +8,8 @@ from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
 
 import pathfollow as pf
+from pathfollow import eigsweep
+from problems import rotor6
 
 
 def _random_gyroscopic(seed: int, n: int, perturbed: bool):
@@ -166,3 +168,58 @@ def test_plot_and_dataframe():
     else:
         assert len(frame) == sum(len(b.p) for b in cd.branches)
     assert all(np.all(np.isfinite(b.damping_ratio)) for b in cd.branches)
+
+
+def _sweeps(fam, fixed, p_eval, monkeypatch):
+    """``sweep_dense`` as it is and with every interval matched one by one (no batched clear-cut matches)."""
+    values = {**fam.resolve(fixed, free=("Omega",)), "Omega": p_eval[0]}
+    batched = eigsweep.sweep_dense(fam, "Omega", values, p_eval)
+    with monkeypatch.context() as m:
+        m.setattr(
+            eigsweep,
+            "_clear_cut",
+            lambda lam, *a, **k: (np.zeros((len(lam) - 1, lam.shape[1]), int), np.zeros(len(lam) - 1, bool)),
+        )
+        one_by_one = eigsweep.sweep_dense(fam, "Omega", values, p_eval)
+    return batched, one_by_one
+
+
+def _assert_same_sweep(batched, one_by_one):
+    (lam, U, eps, failure), (lam1, U1, eps1, failure1) = batched, one_by_one
+    assert failure is None and failure1 is None
+    scale = np.abs(lam1).max()
+    assert np.abs(lam - lam1).max() <= 1e-10 * scale  # the same branches, column by column
+    assert np.abs(np.abs(np.einsum("kni,kni->ki", U.conj(), U1)) - 1).max() <= 1e-8
+    assert sorted((round(e.p, 9), e.branches) for e in eps) == sorted((round(e.p, 9), e.branches) for e in eps1)
+
+
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(st.integers(0, 2**31 - 1), st.integers(2, 4), st.booleans())
+def test_batched_matches_are_the_one_by_one_matches(seed, n, perturbed):
+    """The sweep's clear-cut matches, found for all intervals at once, are those the one-by-one matching makes."""
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        _assert_same_sweep(
+            *_sweeps(_random_gyroscopic(seed, n, perturbed), {}, np.linspace(0.0, 1.5, 101), monkeypatch)
+        )
+
+
+def test_batched_matches_on_the_fig1_rotor(monkeypatch):
+    """Twelve branches through six EPs and the veerings between them, at 100 and 400 speeds."""
+    for m in (100, 400):
+        _assert_same_sweep(*_sweeps(rotor6.family(), rotor6.FIG1, np.linspace(0.0, 8.0, m), monkeypatch))
+
+
+def test_ep_estimate_converges_at_fourth_order():
+    """The zero of the discriminant's interpolating cubic through four values (and the pair's mean there), the
+    start of the Jordan-chain Newton, against an analytic pair with a simple zero at p0: error ~ h^4."""
+    p0 = 0.3
+    D = lambda p: (p - p0) * (1.5 + np.sin(2 * p) + 0.7 * (p - p0))
+    mean = lambda p: np.exp(1j * p) + p**2
+    errors = []
+    hs = np.array([0.08, 0.04, 0.02, 0.01])
+    for h in hs:
+        x = p0 + h * np.array([-1.3, -0.3, 0.7, 1.7])  # the zero in the second interval, off its middle
+        z, at = eigsweep._discriminant_zero(x, D(x), mean(x), 1)
+        errors.append((abs(z - p0), abs(at - mean(p0))))
+    slopes = np.polyfit(np.log(hs), np.log(np.array(errors)), 1)[0]
+    assert np.all(slopes >= 3.5), slopes
