@@ -144,13 +144,18 @@ class DiagramAnalysis:
                     continue
                 shared = [ep.p for ep in self.branches[i].exceptional_points if j in ep.branches]
                 d = self._interp(i, grid) - self._interp(j, grid)
+                # (the discriminant d^2 is analytic through a veering, where d is not; where d's imaginary part
+                # or its real part crosses zero and the other does not, Im d^2 = 2 Re d Im d crosses too)
+                square = (d * d).imag
                 # (deadbands: a frequency a millionth of the scale from another's is a crossing still near, e.g.
                 # a torsional mode beside a lateral doublet at rest; real parts of an undamped model are noise)
                 for part, kind_if_alone, deadband in ((np.imag, "frequency", 1e-8), (np.real, "decay_rate", 1e-6)):
                     for a, b in _sign_changes(part(d), grid, deadband * scale):
                         if any(min(a, b) - 1e-9 * width <= q <= max(a, b) + 1e-9 * width for q in shared):
                             continue  # the pair meets at its EP there (listed from the EP record)
-                        guess = _cubic_root(grid, part(d), a, b)
+                        ka, kb = np.searchsorted(grid, (a, b))
+                        smooth = square if square[ka] * square[kb] < 0 else part(d)
+                        guess = _cubic_root(grid, smooth, a, b)
                         found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny, guess)
                         if found is not None:
                             out.append(found)

@@ -85,6 +85,15 @@ class _At:
         enough needs none); None where they reach outside it: a general sparse LU then."""
         return self.band.entries(self.mats) if self.band is not None else None
 
+    def inf_norms(self) -> np.ndarray:
+        """``||A_j||_inf`` of every coefficient, from the stack's rows in one pass (no sparse temporaries)."""
+        S = self.stack
+        if isinstance(S, sp.csr_matrix):  # (reduceat gives an empty row its successor's first entry: masked)
+            rows = np.add.reduceat(np.r_[np.abs(S.data), 0.0], S.indptr[:-1]) * (np.diff(S.indptr) > 0)
+        else:
+            rows = np.abs(S).sum(axis=1)
+        return rows.reshape(self.d + 1, self.n).max(axis=1, initial=0.0)
+
     def products(self, v: np.ndarray) -> np.ndarray:
         """``A_j v`` for every coefficient, shape ``(d + 1, n)``."""
         return np.asarray(self.stack @ v).reshape(self.d + 1, self.n)
@@ -601,15 +610,6 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
 _CONTROLLER: list = []
 
 
-def _inf_norm(A) -> float:
-    """``||A||_inf``; of a CSR matrix from its data by cumulative sums (no sparse temporaries)."""
-    if not sp.issparse(A):
-        return float(np.abs(A).sum(axis=1).max()) if np.size(A) else 0.0
-    A = A.tocsr()
-    sums = np.concatenate([[0.0], np.cumsum(np.abs(A.data))])
-    return float(np.max(sums[A.indptr[1:]] - sums[A.indptr[:-1]], initial=0.0))
-
-
 def _one_blas_thread():
     """A context of one BLAS thread (a controller made once: ``threadpool_limits`` inspects the loaded
     libraries at every call, which would cost more than a small evaluation)."""
@@ -685,7 +685,7 @@ class EigenpairCorrector:
             if len(self._at) >= self.cache:
                 self._at.pop(next(iter(self._at)))
             at = _At(self.family, {**self.values, self.param: p}, self.band)
-            self._at[p] = (at, np.array([_inf_norm(A) for A in at.mats]))
+            self._at[p] = (at, at.inf_norms())
         return self._at[p]
 
     def __call__(self, p: float, lam_pred: complex, u_pred: np.ndarray) -> tuple[complex, np.ndarray] | None:
