@@ -94,22 +94,25 @@ def companion_shift_invert(mats, sigma: complex) -> spla.LinearOperator:
     """``(A - sigma B)^-1 B`` of the first companion pencil of :func:`companion_pencil` (``d n x d n``) with one
     sparse LU of the ``n x n`` ``L(sigma)`` (its eigenvalues are ``1 / (lam - sigma)``): the block rows above
     the last give ``z_i = sigma^i z_0 + c_i``, and the last ``L(sigma) z_0 = -(b_last + sum_j A_j c_j + sigma
-    A_d c_(d-1))``. Raises scipy's RuntimeError where ``L(sigma)`` is exactly singular."""
+    A_d c_(d-1))``. Real (real arithmetic, a real LU: several times cheaper) for real coefficients and a real
+    ``sigma``, complex otherwise. Raises scipy's RuntimeError where ``L(sigma)`` is exactly singular."""
     d, n = len(mats) - 1, mats[0].shape[0]
-    mats = [sp.csc_matrix(A, dtype=complex) for A in mats]
+    real = np.isreal(sigma) and not any(np.iscomplexobj(A.data if sp.issparse(A) else A) for A in mats)
+    dtype, sigma = (float, float(np.real(sigma))) if real else (complex, complex(sigma))
+    mats = [sp.csc_matrix(A, dtype=dtype) for A in mats]
     lu = spla.splu(sum(sigma**j * A for j, A in enumerate(mats)).tocsc())
 
     def apply(w: np.ndarray) -> np.ndarray:
         w = w.reshape(d, n)
         b = [*w[:-1], mats[d] @ w[-1]]  # B w
-        c = [np.zeros(n, complex)]
+        c = [np.zeros(n, dtype)]
         for i in range(d - 1):
             c.append(sigma * c[-1] + b[i])
         rhs = b[-1] + sum(mats[j] @ c[j] for j in range(1, d)) + sigma * (mats[d] @ c[-1])
         z0 = -lu.solve(rhs)
         return np.concatenate([sigma**i * z0 + c[i] for i in range(d)])
 
-    return spla.LinearOperator((d * n, d * n), matvec=apply, dtype=complex)
+    return spla.LinearOperator((d * n, d * n), matvec=apply, dtype=dtype)
 
 
 def companion_matrix(lower: np.ndarray) -> np.ndarray:

@@ -76,8 +76,9 @@ def initial_eigenpairs(
     n, d = family.n, family.degree
     if (family.sparse and d * n > _DENSE_LIMIT) or k is not None:  # (ARPACK; a small sparse model is solved dense)
         k = k or min(20, d * n - 2)
-        # complex operators: for a real family ARPACK would otherwise take the real part of the
-        # shift-inverted operator and return eigenvalues near conj(shift) as well
+        # a real operator only for a real family and a real shift (whose conjugate is itself: the eigenvalues
+        # near it come in conjugate pairs); otherwise complex, as ARPACK would otherwise take the real part of
+        # the shift-inverted operator and return eigenvalues near conj(shift) as well
         # a fixed start vector: ARPACK's default is random, and its result (which of nearly equal eigenvalues,
         # which basis of a multiple one) would differ from run to run
         v0 = np.cos(0.7 * np.arange(1, d * n + 1)) + 1j * np.sin(0.3 * np.arange(1, d * n + 1))
@@ -105,7 +106,8 @@ def initial_eigenpairs(
 def _nearest(mats, shift: complex, k: int, v0: np.ndarray):
     """The ``k`` eigenpairs nearest ``shift``: ARPACK on the companion pencil's shift-inverted operator, applied by
     one LU of the ``n x n`` ``L(shift)`` (:func:`~pathfollow.linalg.companion_shift_invert`)."""
-    theta, Z = spla.eigs(companion_shift_invert(mats, shift), k=k, v0=v0)
+    operator = companion_shift_invert(mats, shift)
+    theta, Z = spla.eigs(operator, k=k, v0=v0 if operator.dtype == complex else v0.real)
     return shift + 1 / theta, Z
 
 
