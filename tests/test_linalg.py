@@ -93,16 +93,17 @@ def test_krylov_solve_with_a_kept_lu_of_a_nearby_matrix():
 
 
 @settings(max_examples=20, deadline=None)
-@given(n=st.integers(2, 12), degree=st.integers(1, 4), seed=st.integers(0, 2**16))
-def test_companion_shift_invert_is_the_pencils(n, degree, seed):
+@given(n=st.integers(2, 12), degree=st.integers(1, 4), seed=st.integers(0, 2**16), real=st.booleans())
+def test_companion_shift_invert_is_the_pencils(n, degree, seed, real):
     """The shift-inverted companion operator applied through one n x n LU equals ``(A - sigma B)^-1 B`` of the
-    pencil (formed and solved densely), for any degree."""
+    pencil (formed and solved densely), for any degree; in real arithmetic for a real family and a real shift."""
     rng = np.random.default_rng(seed)
     mats = [sp.random(n, n, 0.5, random_state=rng, format="csr") + sp.identity(n) for _ in range(degree + 1)]
-    sigma = complex(rng.standard_normal(), rng.standard_normal())
+    sigma = complex(rng.standard_normal(), 0.0 if real else rng.standard_normal())
     A, B = (X.toarray() for X in companion_pencil(mats, sparse=True))
     want = np.linalg.solve(A - sigma * B, B)
     op = companion_shift_invert(mats, sigma)
+    assert op.dtype == (float if real else complex)
     got = np.column_stack([op.matvec(e) for e in np.eye(degree * n)])
     assert np.abs(got - want).max() <= 1e-9 * max(1.0, np.abs(want).max())
 
