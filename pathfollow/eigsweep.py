@@ -8,12 +8,14 @@ factor of the best) is refined by inserting midpoints, so identity is decided wh
 prediction is accurate. Refinement stops where halving the step no longer sharpens the
 match: near an exceptional point, where two eigenvectors are nearly parallel and identity
 is a convention. Values on a multiple eigenvalue get the eigenvector basis that continues
-smoothly.
+smoothly. The clear-cut matches of all intervals are found at once (:func:`_clear_cut`, in
+the eigensolves' column order), and only the others are matched one by one.
 
 Exceptional points on the path are found where a pair of branches reaches or leaves a
 symmetry axis of the spectrum together (a conjugate pair becoming two real eigenvalues, a
 Krein collision on the imaginary axis), located by the discriminant ``(lam_i - lam_j)^2`` of
-the pair (it changes sign linearly there), refined exactly by the Jordan-chain Newton
+the pair (analytic, changing sign linearly there: the zero of its cubic through four values),
+refined exactly by the Jordan-chain Newton
 (:mod:`pathfollow.branchep`), and passed by the arclength method's convention (the branch
 leaves the EP in the direction ``i (lam_before - lam_EP)``), so every method agrees on them.
 
