@@ -190,7 +190,9 @@ def _assert_same_sweep(batched, one_by_one):
     scale = np.abs(lam1).max()
     assert np.abs(lam - lam1).max() <= 1e-10 * scale  # the same branches, column by column
     assert np.abs(np.abs(np.einsum("kni,kni->ki", U.conj(), U1)) - 1).max() <= 1e-8
-    assert sorted((round(e.p, 9), e.branches) for e in eps) == sorted((round(e.p, 9), e.branches) for e in eps1)
+    assert len(eps) == len(eps1)
+    for e in eps:  # (the same EP of the same pair in both: a real family's mirror EPs share their p)
+        assert any(e.branches == e1.branches and abs(e.p - e1.p) <= 1e-10 * max(1.0, abs(e1.p)) for e1 in eps1)
 
 
 @settings(max_examples=10, deadline=None, derandomize=True)
