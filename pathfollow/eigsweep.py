@@ -101,17 +101,12 @@ def spectra(coefs: Coefficients, ps: np.ndarray):
     """Every eigenpair at each of ``ps``: eigenvalues ``(N, d n)`` and unit eigenvectors ``(N, n, d n)``, from
     one batched eigensolve of the companion matrices (monic after dividing by the leading coefficient)."""
     n, d = coefs.n, coefs.d
-    if coefs.lower is not None and len(ps) == 1:  # (Horner's rule in the parameter; one value: one matrix)
-        lower = coefs.lower[-1]
+    if coefs.lower is not None:  # (Horner's rule in the parameter; for one value on one matrix, not a batch)
+        x = ps[0] if len(ps) == 1 else ps[:, None, None]
+        lower = coefs.lower[-1] + 0 * x
         for B in coefs.lower[-2::-1]:
-            lower = lower * ps[0] + B
-        lam, Z = np.linalg.eig(companion_matrix(lower))
-        U = Z[:n].astype(complex, copy=False)
-        return lam.astype(complex, copy=False)[None], (U / np.linalg.norm(U, axis=0))[None]
-    if coefs.lower is not None:
-        lower = coefs.lower[-1] + 0 * ps[:, None, None]
-        for B in coefs.lower[-2::-1]:
-            lower = lower * ps[:, None, None] + B
+            lower = lower * x + B
+        lower = lower[None] if len(ps) == 1 else lower
     else:
         mats = coefs.at(ps)
         if len(mats) == 0:
