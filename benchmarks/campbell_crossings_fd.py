@@ -7,9 +7,10 @@ the diagram), the number of crossings, and how many branch evaluations between p
 tracker's corrector did and how many fell back to Newton on the eigenpair system. With
 ``--newton`` the crossings are located again (same root search) with every evaluation by that
 Newton, the evaluator used before, and the two lists compared: same pairs and kinds, the
-values within the rounding noise of the eigenvalue differences (about 1e-11 at N = 2000,
-over slopes as small as 1e-2: up to 1e-8 in the speed; the corrector's eigenvalues are the
-closer to ARPACK's).
+values within that Newton's accuracy (it stops at a residual relative to the 4000-sized
+eigenpair system's norm: at N = 2000 its decay rates are up to 1.2e-7 off, the corrector's
+1e-11, against shift-invert ARPACK at tol 1e-15; over slopes of 0.08, up to 1.5e-6 in
+the speed).
 Run: ``python benchmarks/campbell_crossings_fd.py [N] [--newton]``.
 """
 

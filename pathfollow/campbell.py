@@ -200,6 +200,17 @@ class CampbellDiagram(DiagramAnalysis):
             )
         return lam, v
 
+    def _interpolated(self, i: int, p: float, known: Sequence[tuple[float, complex, np.ndarray]]):
+        """Branch ``i`` at ``p`` interpolated through its points and the exact ones ``known`` nearest ``p`` (a
+        root search's iterates, the nearest within its last step: closer than their rounding noise), with a unit
+        eigenvector; evaluated where an EP of the branch lies in the way."""
+        br = self.branches[i]
+        prediction = _prediction(br, self._bracket(br, p)[0], p, known)
+        if prediction is None:
+            return self._evaluate(i, p, known)
+        lam, u = prediction
+        return lam, u / np.linalg.norm(u)
+
     @staticmethod
     def _bracket(br: EigenBranch, p: float) -> tuple[int, float]:
         """``(j, w)``: ``p`` lies between the branch's points ``j - 1`` and ``j``, at the fraction ``w`` (either order
