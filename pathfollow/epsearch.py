@@ -17,6 +17,7 @@ from .exceptional import ExceptionalPoint, locate_ep, refine_ep
 from .executors import check_executor, run_tasks
 from .families import Family
 from .progress import progress_bar
+from .projectedep import refined_predictions
 from .settings import ContinuationSettings
 from .unfolding import Unfolding, unfold
 
@@ -46,6 +47,10 @@ class DiabolicalPoint:
     predictions : list of dict
         First-order EP locations in the plane (with ``"lambda"``). For a real DP: the predicted
         real EPs on the lines from which its real-EP curves were followed (see :func:`find_eps`).
+    starts : list of dict
+        Where Newton started for each prediction of a complex DP: the prediction refined on the family
+        projected onto the DP's eigenvectors and their first-order responses
+        (:func:`~pathfollow.projectedep.refined_predictions`), or the prediction itself.
     eps : list of ExceptionalPoint
         The EPs attributed to this DP. For a complex DP the isolated EPs in the plane (two free
         parameters); for a real DP the real EPs of its real-EP curves that :func:`find_eps` returns
@@ -91,6 +96,7 @@ class DiabolicalPoint:
     signature: str | None
     unfolding: Unfolding | None = None
     predictions: list = field(default_factory=list)
+    starts: list = field(default_factory=list)
     eps: list = field(default_factory=list)
     note: str = ""
     kind: str = "complex"
@@ -398,7 +404,7 @@ class _Attribution:
     def newton(self, j: int, i: int) -> ExceptionalPoint:
         if ("newton", j, i) in self.done:
             return self.done.pop(("newton", j, i))
-        return locate_ep(self.ctx.family, self.dps[j].predictions[i], self.ctx.plane, self.ctx.path(1.0))
+        return locate_ep(self.ctx.family, _starts(self.ctx, self.dps[j])[i], self.ctx.plane, self.ctx.path(1.0))
 
     def parent_of(self, j: int, i: int, ep: ExceptionalPoint) -> DiabolicalPoint | None:
         key = ("parent", j, i)
@@ -431,6 +437,8 @@ class _Attribution:
             else:
                 self.real_found += _real_dp_eps(self.ctx.family, dp, self.ctx.plane, self.ctx.path(1.0), _SETTINGS)
             return
+        if ("starts", j) in self.done:  # (refined on the copy of the DP that the work ahead ran on)
+            dp.starts = self.done.pop(("starts", j))
         for i in range(len(dp.predictions)):
             ep: ExceptionalPoint | None = self.newton(j, i)
             if ep is not None and ep.success and not self.known(ep) and verify:
@@ -476,6 +484,15 @@ class _Context:
     @property
     def rate(self) -> dict[str, float]:
         return {k: self.target[k] - self.base_values[k] for k in self.others}
+
+
+def _starts(ctx: _Context, dp: DiabolicalPoint) -> list[dict]:
+    """Newton's starting points for the DP's predicted EPs (``dp.starts``, refined on first use)."""
+    if len(dp.starts) != len(dp.predictions) and dp.unfolding is not None:
+        moving = [k for k in ctx.others if ctx.rate[k] != 0]
+        values = {**ctx.base_values, **ctx.path(1.0)}
+        dp.starts = refined_predictions(ctx.family, dp.unfolding, ctx.plane, values, dp.predictions, moving)
+    return dp.starts or dp.predictions
 
 
 def _predicted_at(ctx: _Context, dp: DiabolicalPoint, index: int, t: float) -> dict[str, complex]:
@@ -541,8 +558,9 @@ def _parent_index(ctx: _Context, dps: list[DiabolicalPoint], ep: ExceptionalPoin
 
 def _dp_ahead(ctx: _Context, dps: list[DiabolicalPoint], verify: bool, j: int) -> dict:
     """The work of DP ``j`` that needs no other DP's results, keyed as :func:`find_eps` looks it up: Newton from
-    each prediction, its parent, and the homotopy where Newton fails or finds another DP's EP; a real DP's
-    curves (on this copy of the DP). A computation that raises is left out: :func:`find_eps` repeats it in order."""
+    each prediction's start (and the starts), its parent, and the homotopy where Newton fails or finds another
+    DP's EP; a real DP's curves (on this copy of the DP). A computation that raises is left out: :func:`find_eps`
+    repeats it in order."""
     dp = dps[j]
     out: dict[tuple, Any] = {}
     if dp.kind == "real":
@@ -553,7 +571,7 @@ def _dp_ahead(ctx: _Context, dps: list[DiabolicalPoint], verify: bool, j: int) -
         return {("real", j): dp}
     for i in range(len(dp.predictions)):
         try:
-            ep = out["newton", j, i] = locate_ep(ctx.family, dp.predictions[i], ctx.plane, ctx.path(1.0))
+            ep = out["newton", j, i] = locate_ep(ctx.family, _starts(ctx, dp)[i], ctx.plane, ctx.path(1.0))
             parent: int | None = j
             if ep.success and verify:
                 parent = out["parent", j, i] = _parent_index(ctx, dps, ep)
@@ -561,6 +579,8 @@ def _dp_ahead(ctx: _Context, dps: list[DiabolicalPoint], verify: bool, j: int) -
                 out["homotopy", j, i] = _homotopy(ctx, dp, i)
         except Exception:
             continue
+    if dp.starts:
+        out["starts", j] = dp.starts
     return out
 
 
