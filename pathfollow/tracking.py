@@ -404,8 +404,7 @@ class _Tracker:
         self.values = {k: v for k, v in values.items() if k != param}
         self.max_angle, self.max_halvings, self.labels, self.changes = max_angle, max_halvings, labels, dict(changes)
         self.band = self._band() if family.sparse else None
-        # band LUs are cheap: a fresh shift at every value converges in a solve or two
-        self.renew_after = renew_after if renew_after is not None else (0 if self.band is not None else 3)
+        self.renew_after = renew_after if renew_after is not None else self._renew_after()
         self.at_cache: dict[float, _At] = {}
         lam0 = np.array([complex(lam) for lam, _ in starts])
         self.branches = [_Branch(lam, u, grid[0]) for lam, u in starts]
@@ -419,6 +418,18 @@ class _Tracker:
         self.mac_min = self.cos_max**2 - 1e-3  # a corrector turning beyond this stops early; its result is rejected
         self.symmetric = _axes(family, start)
         self.workspace = _Workspace()
+
+    def _renew_after(self) -> int:
+        """How many solves a shift may need before the next value gets a new one (``renew_after``).
+
+        A general sparse LU costs many solves: 3. A band LU of ``n kl (kl + ku)`` below 4e5 multiply-adds costs
+        about what a round of the corrector does (its solve, products and projected problem), and a fresh shift at
+        every value converges in a round: 0. Above (a beam of 5,000 DOF and more) it costs several rounds: 2. At
+        2,000 DOF 0 is 10% faster than 2; at 20,000, 2 is 25% faster (129 band LUs over 100 speeds where 899), the
+        eigenvalues to 1e-8 where 1e-10 (residuals within the same tolerance)."""
+        if self.band is None:
+            return 3
+        return 2 if self.family.n * self.band.kl * (self.band.kl + self.band.ku) >= 4e5 else 0
 
     def _band(self) -> Band | None:
         """The band LU's layout, from the pattern at both ends and in between (where the model is defined)."""

@@ -192,3 +192,31 @@ def test_track_refuses_what_it_cannot_do():
         pf.campbell(fam, "Omega", (0.0, 1.0), p_eval=[0.0, 0.5, 1.5], method="track")
     with pytest.raises(pf.InvalidInputError, match="polynomial family"):
         pf.campbell(string.family(), "Omega", (0.0, 0.2), p_eval=[0.0, 0.1, 0.2], method="track")
+
+
+def test_a_wide_band_keeps_its_shifts_and_its_eigenvalues(monkeypatch):
+    # a 5,000-DOF rotor: a band LU costs several corrector rounds, so a shift serves until a value needs more than
+    # two solves; the eigenvalues are those of fresh shifts at every value (to the tracker's tolerance), and of
+    # shift-invert ARPACK at the last speed (an independent solver)
+    from problems import fe_rotor
+
+    fam = fe_rotor.scale_rotor(1249).family()
+    speeds = np.linspace(0.0, 1200.0, 21)
+    made = []
+    factor = Band.factor
+    monkeypatch.setattr(Band, "factor", lambda self, *args: made.append(1) or factor(self, *args))
+    options = dict(fixed={"asym": 0.7}, p_eval=speeds, n_modes=6, progress=False)
+    kept = pf.campbell(fam, "Omega", (0.0, 1200.0), **options)
+    n_kept, made[:] = len(made), []
+    fresh = pf.campbell(fam, "Omega", (0.0, 1200.0), renew_after=0, **options)
+    assert kept.status == fresh.status == "completed"
+    assert n_kept <= 0.6 * len(made)  # (72 of 133 here; 129 of 899 at 20,000 DOF and 100 speeds)
+    for a, b in zip(kept.branches, fresh.branches):
+        assert np.max(np.abs(a.eigenvalue - b.eigenvalue) / np.abs(b.eigenvalue)) <= 1e-7
+    K, C, M = fam.matrices(fam.resolve({"asym": 0.7, "Omega": 1200.0}))
+    n = fam.n
+    A = sp.bmat([[None, sp.identity(n)], [-K, -C]], format="csc").astype(complex)
+    B = sp.bmat([[sp.identity(n), None], [None, M]], format="csc")
+    for br in kept.branches:
+        (lam,) = spla.eigs(A, k=1, M=B, sigma=br.eigenvalue[-1], return_eigenvectors=False, v0=np.ones(2 * n))
+        assert abs(lam - br.eigenvalue[-1]) <= 1e-7 * abs(lam)
