@@ -6,7 +6,7 @@ bearing asymmetry ``asym = 0.7`` (``kyy = 0.7 kxx``: every doublet splits); 100 
 (11,460 rev/min), over which the first mode's forward whirl and the second's backward whirl veer near
 1,030-1,060 rad/s (on isotropic undamped bearings they cross there).
 
-Measured in one run, on the same matrices:
+Measured in one run, on the same matrices (pathfollow and ARPACK each the faster of two runs):
 
 * pathfollow: ``pf.campbell(family, "Omega", span, p_eval=speeds, n_modes=10)``, its default method.
 * baseline: ARPACK (``scipy.sparse.linalg.eigs``) shift-invert at every speed on the companion form, the
@@ -283,10 +283,11 @@ def main() -> None:
         f"FE rotor: {rotor.ndof} DOF (nnz {nnz}), {N_MODES} lowest modes, {n_speeds} speeds over 0-{END:g} rad/s, "
         f"asym = {FIXED['asym']}"
     )
-    t_pf, cd = best_of(lambda: pathfollow_run(family, speeds), repeat=1)
+    # (each the faster of two runs: a single run of either reads 10-25% slow now and then on these machines)
+    t_pf, cd = best_of(lambda: pathfollow_run(family, speeds), repeat=2)
     values = np.array([br.eigenvalue for br in cd.branches]).T
     complete = sum(br.status == "completed" for br in cd.branches)
-    t_base, base = best_of(lambda: arpack_sweep(rotor, speeds, lowest_modes(rotor, 0.0, N_MODES)), repeat=1)
+    t_base, base = best_of(lambda: arpack_sweep(rotor, speeds, lowest_modes(rotor, 0.0, N_MODES)), repeat=2)
     fine_speeds = np.linspace(0.0, END, FINE * (n_speeds - 1) + 1)
     fine = arpack_sweep(rotor, fine_speeds, lowest_modes(rotor, 0.0, N_MODES))
     agree = np.max(np.abs(np.sort_complex(values) - np.sort_complex(base)) / np.abs(base))

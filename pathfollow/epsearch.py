@@ -464,6 +464,10 @@ class _Attribution:
 _SETTINGS = ContinuationSettings(
     ds=0.05, ds_min=1e-10, ds_max=0.2, max_steps=500, detect_branch_points=False, progress=False
 )
+_VERIFY = _SETTINGS.updated(ds=0.3, ds_max=1.0)
+"""The continuation that takes an EP back to small amplitude for its parent DP: it only has to stay on the EP's
+own curve (the curves of other DPs' EPs lie far off; its sibling's, which it nears, has the same parent), and steps
+up to the whole amplitude take a quarter fewer LUs (88 where 120 for the 4,000-DOF rotor's two EPs)."""
 
 
 @dataclass
@@ -538,7 +542,7 @@ def _parent_index(ctx: _Context, dps: list[DiabolicalPoint], ep: ExceptionalPoin
     """The index of the complex DP that ``ep``, continued back to small amplitude, unfolds from (None: none)."""
     t0 = ctx.start_amplitude
     points, ts, status, _ = follow_ep(
-        ctx.family, ep, ctx.path, ctx.rate, (1.0, t0), _SETTINGS, gap_stop=0.0, last_only=True
+        ctx.family, ep, ctx.path, ctx.rate, (1.0, t0), _VERIFY, gap_stop=0.0, last_only=True
     )
     if status != "completed" or not len(ts) or abs(ts[-1] - t0) > 1e-12:
         return None
