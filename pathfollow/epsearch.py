@@ -464,10 +464,10 @@ class _Attribution:
 _SETTINGS = ContinuationSettings(
     ds=0.05, ds_min=1e-10, ds_max=0.2, max_steps=500, detect_branch_points=False, progress=False
 )
-_VERIFY = _SETTINGS.updated(ds=0.3, ds_max=1.0)
-"""The continuation that takes an EP back to small amplitude for its parent DP: it only has to stay on the EP's
-own curve (the curves of other DPs' EPs lie far off; its sibling's, which it nears, has the same parent), and steps
-up to the whole amplitude take a quarter fewer LUs (88 where 120 for the 4,000-DOF rotor's two EPs)."""
+_VERIFY = _SETTINGS.updated(ds=0.2, ds_max=0.5)
+"""The continuation that takes an EP back to small amplitude for its parent DP: it has only to stay on the EP's
+own curve (the sibling's, which it nears, has the same parent), and steps up to half the amplitude take a fifth
+fewer LUs (93 where 120 for the 4,000-DOF rotor's two EPs; steps up to the whole, 88)."""
 
 
 @dataclass
