@@ -6,7 +6,8 @@ eigenvector (quadratic extrapolation through the last three points), the polynom
 eigenproblem projected onto it gives the Ritz pair nearest the prediction, and the space
 grows by ``L(sigma)^-1 r`` for the Ritz residual ``r``, with a factorisation of ``L`` at a
 shift ``sigma`` that is kept over many values and renewed when convergence slows (at every
-value when reverse Cuthill-McKee finds a narrow band, whose LU is cheap). A regular branch
+value when reverse Cuthill-McKee finds a narrow band whose LU costs about a round of the
+corrector, after two solves where it costs several). A regular branch
 thus costs a few sparse solves per value and an LU now and then; the coefficient matrices
 are evaluated once per value for all branches.
 
