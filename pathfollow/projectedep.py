@@ -19,7 +19,7 @@ import numpy as np
 
 from .borderedep import bordered_newton
 from .errors import PathfollowError
-from .families import Linear, PolynomialFamily
+from .families import Family, Linear, PolynomialFamily
 from .linalg import Factorization
 from .unfolding import Unfolding
 
@@ -120,7 +120,7 @@ def projected_family(family: PolynomialFamily, unfolding: Unfolding, names: Sequ
 
 
 def refined_predictions(
-    family,
+    family: Family,
     unfolding: Unfolding,
     plane: tuple[str, str],
     values: Mapping[str, float],

@@ -8,6 +8,7 @@ perturbation's amplitude.
 
 import numpy as np
 import scipy.linalg as sla
+from test_find_eps_kinds import complex_family
 
 import pathfollow as pf
 from pathfollow.projectedep import refined_predictions
@@ -39,6 +40,19 @@ def test_a_projection_onto_the_whole_space_starts_on_the_eps():
         c, d = _pair(fam, {**fixed, "Omega": prediction["Omega"], "kappa": prediction["kappa"]}, prediction["lambda"])
         assert abs(c - d) >= 1e-3  # first order is not on the EP
     assert all(ep.iterations <= 1 for ep in search)
+
+
+def test_callable_complex_coefficients_are_projected_at_each_value():
+    # a family with complex callable coefficients (not Linear: projected anew at each parameter value); its EPs in
+    # closed form at (x, y) = +-(-c2, c1), lam = i w0, where first order is off by the rounding of its conic solve
+    fam, (c1, c2) = complex_family(1.0), (0.05, 0.02)
+    search = pf.find_eps(
+        fam, ("x", "y"), {"c1": c1, "c2": c2}, {"x": (-0.5, 0.5), "frequency": (0.5, 1.5)}, progress=False
+    )
+    (dp,) = search.diabolical_points
+    got = sorted((s["x"], s["y"]) for s in dp.starts)
+    assert np.allclose(got, sorted([(-c2, c1), (c2, -c1)]), rtol=0, atol=1e-13)
+    assert all(abs(s["lambda"] - 1j) <= 1e-13 for s in dp.starts)
 
 
 def test_refined_starts_err_like_the_fourth_power_of_the_amplitude(fe_rotor_eps):
