@@ -2,8 +2,8 @@
 
 ``string.fd_family(N)`` (default N = 2000), d = 0.1, k = 0.5: the 10 branches nearest 5i
 tracked to 101 speeds in [0, 0.5] (``method="track"``), then ``cd.crossings``. Prints both
-times, measured in the same run, and their ratio (the target: the crossings cost no more than
-the diagram), the number of crossings, and how many branch evaluations between points the
+times, measured in the same run, each the faster of three, and their ratio (the target: the
+crossings cost no more than the diagram), the number of crossings, and how many branch evaluations between points the
 tracker's corrector did and how many fell back to Newton on the eigenpair system. With
 ``--newton`` the crossings are located again (same root search) with every evaluation by that
 Newton, the evaluator used before, and the two lists compared: same pairs and kinds, the
@@ -43,21 +43,26 @@ def counted(calls: list[int]):
     return original
 
 
-def main(N: int = 2000, newton: bool = False) -> None:
+def main(N: int = 2000, newton: bool = False, repeats: int = 3) -> None:
     fam = string.fd_family(N)
-    t0 = time.perf_counter()
-    cd = pf.campbell(
-        fam, "Omega", (0, 0.5), fixed=FIXED, k=10, shift=5j, p_eval=np.linspace(0, 0.5, 101), progress=False
-    )
-    t_diagram = time.perf_counter() - t0
-    calls = [0, 0]
-    original = counted(calls)
-    try:
+    t_diagram = np.inf
+    for _ in range(repeats):  # (each time from scratch; the faster run: a single one can read 10-30% slow here)
         t0 = time.perf_counter()
-        crossings = cd.crossings
-        t_crossings = time.perf_counter() - t0
-    finally:
-        tracking.EigenpairCorrector.__call__ = original
+        cd = pf.campbell(
+            fam, "Omega", (0, 0.5), fixed=FIXED, k=10, shift=5j, p_eval=np.linspace(0, 0.5, 101), progress=False
+        )
+        t_diagram = min(t_diagram, time.perf_counter() - t0)
+    t_crossings = np.inf
+    for _ in range(repeats):  # a fresh diagram of the same branches: no corrector, coefficients or crossings kept
+        fresh = CampbellDiagram(fam, "Omega", cd.span, cd.fixed, cd.branches)
+        calls = [0, 0]
+        original = counted(calls)
+        try:
+            t0 = time.perf_counter()
+            crossings = fresh.crossings
+            t_crossings = min(t_crossings, time.perf_counter() - t0)
+        finally:
+            tracking.EigenpairCorrector.__call__ = original
     print(f"string.fd_family({N}): 10 branches near 5i, 101 speeds in [0, 0.5], d = 0.1, k = 0.5 ({cd.status})")
     print(
         f"diagram {t_diagram:.2f} s, crossings {t_crossings:.2f} s, crossings / diagram {t_crossings / t_diagram:.3f}"

@@ -21,6 +21,7 @@ from .eigenbranch import EigenBranch, EigenSystem, eigen_branch, follow_eigenval
 from .eigsweep import krein_signs, sweep_dense
 from .errors import InvalidInputError, PathfollowError, PathfollowWarning
 from .families import Family, PolynomialFamily
+from .interpolation import interval, prediction
 from .progress import progress_bar
 from .settings import ContinuationSettings
 from .starts import has_rigid_body_modes, initial_eigenpairs, lowest_modes, smooth_start, without_rigid_body_modes
@@ -165,17 +166,17 @@ class CampbellDiagram(DiagramAnalysis):
         evaluations joining its own in the prediction (a root search's iterates: each the best
         predictor of the next)."""
         br = self.branches[i]
-        j, w = self._bracket(br, p)
+        j, w = interval(br, p)
         if w in (0.0, 1.0):
             k = j - 1 if w == 0.0 else j
             return complex(br.eigenvalue[k]), br.eigenvector[k]
         fast = self._corrector()
-        prediction = _prediction(br, j, p, known) if fast is not None else None
-        if prediction is not None:
-            got = fast(p, *prediction)
+        predicted = prediction(br, j, p, known) if fast is not None else None
+        if predicted is not None:
+            got = fast(p, *predicted)
             if got is not None:
                 return got
-            lam, u = prediction  # Newton from the same prediction
+            lam, u = predicted  # Newton from the same prediction
         else:
             lam = (1 - w) * br.eigenvalue[j - 1] + w * br.eigenvalue[j]
             u = (1 - w) * br.eigenvector[j - 1] + w * br.eigenvector[j]
@@ -205,19 +206,11 @@ class CampbellDiagram(DiagramAnalysis):
         root search's iterates, the nearest within its last step: closer than their rounding noise), with a unit
         eigenvector; evaluated where an EP of the branch lies in the way."""
         br = self.branches[i]
-        prediction = _prediction(br, self._bracket(br, p)[0], p, known)
-        if prediction is None:
+        predicted = prediction(br, interval(br, p)[0], p, known)
+        if predicted is None:
             return self._evaluate(i, p, known)
-        lam, u = prediction
+        lam, u = predicted
         return lam, u / np.linalg.norm(u)
-
-    @staticmethod
-    def _bracket(br: EigenBranch, p: float) -> tuple[int, float]:
-        """``(j, w)``: ``p`` lies between the branch's points ``j - 1`` and ``j``, at the fraction ``w`` (either order
-        of ``br.p``)."""
-        step = 1.0 if br.p[-1] >= br.p[0] else -1.0
-        j = int(np.clip(np.searchsorted(step * br.p, step * p), 1, len(br.p) - 1))
-        return j, float((p - br.p[j - 1]) / (br.p[j] - br.p[j - 1]))
 
     def _corrector(self):
         """The tracker's corrector for a sparse polynomial family (built once), else None."""
@@ -373,41 +366,6 @@ class CampbellDiagram(DiagramAnalysis):
 
 _EIG_LIMIT = 200
 """Companion sizes up to which method="eig" (every eigenvalue at every value) is the default, and allowed."""
-
-
-def _prediction(br: EigenBranch, j: int, p: float, known=()) -> tuple[complex, np.ndarray] | None:
-    """The eigenpair of ``br`` at ``p`` (between its points ``j - 1`` and ``j``) by Lagrange interpolation
-    through the four points nearest ``p`` among the branch's own ``j - 2 .. j + 1`` and the exact ones
-    ``known`` (``(q, lam, u)``, phase-aligned with the branch), leaving out those an EP of the branch
-    separates from ``p``; None when an EP lies on that interval itself (near it the branch follows a
-    square-root law, not a polynomial)."""
-    eps = [ep.p for ep in br.exceptional_points]
-    lo, hi = sorted((float(br.p[j - 1]), float(br.p[j])))
-    if any(lo <= e <= hi for e in eps):
-        return None
-    points = [
-        (float(br.p[k]), br.eigenvalue[k], br.eigenvector[k]) for k in range(max(0, j - 2), min(len(br.p), j + 2))
-    ]
-    points += [(float(q), lam, u) for q, lam, u in known]
-    chosen: list = []
-    # (points bunched much closer together than to p, a root search's last iterates, would extrapolate their noise)
-    for x, lam, u in sorted(points, key=lambda point: abs(point[0] - p)):
-        if (
-            len(chosen) < 4
-            and x != p
-            and all(abs(x - c[0]) > 0.1 * abs(x - p) for c in chosen)
-            and not any(min(p, x) <= e <= max(p, x) for e in eps)
-        ):
-            chosen.append((x, lam, u))
-    nodes = np.array([c[0] for c in chosen])
-    weights = np.array(
-        [
-            np.prod([(p - nodes[m]) / (nodes[k] - nodes[m]) for m in range(len(nodes)) if m != k])
-            for k in range(len(nodes))
-        ]
-    )
-    # sums of scaled vectors, not a matrix product: a BLAS call this small costs more in waking its threads
-    return complex(sum(w * c[1] for w, c in zip(weights, chosen))), sum(w * c[2] for w, c in zip(weights, chosen))
 
 
 def _checked_p_eval(p_eval, a: float, b: float) -> np.ndarray:

@@ -18,6 +18,7 @@ import scipy.sparse as sp
 from .branchep import BranchEP
 from .eigenbranch import EigenBranch
 from .errors import PathfollowError, PathfollowWarning
+from .interpolation import interval, nearest_points
 
 __all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "DiagramAnalysis", "bracketed_root"]
 
@@ -117,8 +118,11 @@ class DiagramAnalysis:
 
     @property
     def crossings(self) -> list[Crossing]:
-        """Coincidences of two branches, located to about 1e-12 in the parameter (to the eigenvalues' rounding
-        noise, 1e-12 of their scale, over the difference's slope, where that is larger)."""
+        """Coincidences of two branches, located to the accuracy of the branches' eigenvalues over the
+        difference's slope. On the README's 2000-node string, whose eigenvalues the tracker's residual
+        tolerance leaves up to 5e-10 of their size off, the parameter is 8e-11 off typically and 6e-8 at
+        worst, where two decay rates cross at a slope of 1e-3 (against roots of the pairs evaluated to a
+        residual 50 times smaller)."""
         if self._crossings is None:
             self._crossings = self._find_crossings()
         return self._crossings
@@ -137,6 +141,9 @@ class DiagramAnalysis:
         """Sign changes of ``Im`` and ``Re`` of each pair's interpolated difference on their common grid,
         each located by :meth:`_crossing_at`; pairs meeting at their shared EP are listed from its record."""
         out: list[Crossing] = [self._ep_crossing(ep) for ep in self.exceptional_points if len(ep.branches) == 2]
+        # the exact points of each branch evaluated in a bracket, shared by every search there: a branch whose decay
+        # rate swings between two of its points is crossed by many others' on both flanks
+        known: dict[tuple[int, float, float], list] = {}
         scale = self._scale()
         tiny = 1e-9 * scale
         width = abs(self.span[1] - self.span[0])
@@ -159,7 +166,8 @@ class DiagramAnalysis:
                         ka, kb = np.searchsorted(grid, (a, b))
                         smooth = square if square[ka] * square[kb] < 0 else part(d)
                         guess = _cubic_root(grid, smooth, a, b)
-                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny, guess)
+                        pairs = tuple(known.setdefault((k, a, b), []) for k in (i, j))
+                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny, guess, pairs)
                         if found is not None:
                             out.append(found)
                 for k in np.flatnonzero(np.abs(d) <= tiny):  # exactly at a computed point (a DP start)
@@ -178,31 +186,41 @@ class DiagramAnalysis:
         signature = None if None in krein else ("definite" if krein[0] == krein[1] else "mixed")
         return Crossing("exceptional_point", ep.p, ep.eigenvalue, (i, j), krein, signature, ep)
 
-    def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny, guess=None) -> Crossing | None:
+    def _crossing_at(self, i, j, a, b, part, kind_if_alone, tiny, guess, known) -> Crossing | None:
         """The crossing of branches ``i`` and ``j`` in the bracket ``[a, b]`` of the difference's ``part``
         (None when the exact difference does not change sign there: interpolation noise).
 
-        Located by :func:`bracketed_root` from ``guess`` (the interpolating cubic's root). Each
-        evaluation of the pair is kept: it predicts the branches at the next iterate (far better than
-        their points do, from the second iterate on), and the crossing is recorded from the eigenpairs
-        at the last one, or, where the search ends a step beyond it (closer to the root than the
-        rounding noise tells apart), interpolated through them.
+        Located by :func:`bracketed_root`, each step to the root of the difference of the two branches'
+        cubics through their four points nearest the last iterate (:func:`~pathfollow.interpolation.nearest_points`),
+        among their own and the exact ones ``known`` (a list per branch, which the search extends, shared with
+        the searches of other pairs in the same bracket), starting from that root nearest ``guess``. A branch's
+        own points alone model it badly where its decay rate swings between two of them, and each exact
+        point models it better near the root: on the README's FD string three evaluations of the pair per
+        crossing where Brent's method from the cubic's root spent five. The crossing is recorded from the
+        eigenpairs at the last iterate, or, where the search ends a step beyond it (closer to the root than
+        the rounding noise tells apart), interpolated through them.
         """
         seen: dict[float, tuple[tuple[complex, np.ndarray], ...]] = {}
-        known: tuple[list, list] = ([], [])
+        branches = (self.branches[i], self.branches[j])
 
         def f(q: float) -> float:
             if q not in seen:
                 seen[q] = tuple(self._evaluate(k, q, known[m]) for m, k in enumerate((i, j)))
-                for m in (0, 1):
+                for m in (0, 1) if min(a, b) < q < max(a, b) else ():  # (the ends are the branches' own points)
                     known[m].append((q, *seen[q][m]))
             return float(part(seen[q][0][0] - seen[q][1][0]))
+
+        def propose(x: float, lo: float, hi: float) -> float | None:
+            models = [nearest_points(br, interval(br, x)[0], x, known[m]) for m, br in enumerate(branches)]
+            return _model_root(models, part, x, lo, hi)
 
         try:
             fa, fb = f(a), f(b)
             if min(abs(fa), abs(fb)) <= tiny or fa * fb > 0:  # interpolation noise, not a crossing
                 return None
-            p = bracketed_root(f, a, fa, b, fb, guess, ftol=1e-3 * tiny, extrapolate=True)
+            modelled = propose(guess, a, b)
+            guess = guess if modelled is None else modelled
+            p = bracketed_root(f, a, fa, b, fb, guess, ftol=1e-3 * tiny, extrapolate=True, propose=propose)
             if p not in seen:
                 seen[p] = tuple(self._interpolated(k, p, known[m]) for m, k in enumerate((i, j)))
         except Exception as exc:  # (the other crossings still count: one lost is said, not raised)
@@ -383,6 +401,31 @@ def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list
     return [(float(grid[big[k]]), float(grid[big[k + 1]])) for k in flips]
 
 
+def _model_root(models, part, x: float, lo: float, hi: float) -> float | None:
+    """A root in ``(lo, hi)`` of ``part`` of the difference of two branches' interpolating polynomials through
+    ``models`` (their points, from :func:`~pathfollow.interpolation.nearest_points`): Newton's from ``x``; None
+    where it leaves."""
+    if any(points is None or len(points) < 2 for points in models):
+        return None
+    width = hi - lo
+    diff = np.zeros(4, dtype=complex)  # in powers of (q - x) / width, the highest first
+    for sign, points in zip((1, -1), models):
+        nodes = (np.array([q for q, _, _ in points]) - x) / width
+        diff[4 - len(nodes) :] += sign * np.linalg.solve(np.vander(nodes), np.array([lam for _, lam, _ in points]))
+    c3, c2, c1, c0 = (float(c) for c in part(diff))
+    t = 0.0
+    for _ in range(30):  # (from the nearest point; a few scalar steps, far cheaper than the companion's eigenvalues)
+        slope = (3 * c3 * t + 2 * c2) * t + c1
+        if slope == 0 or not abs(t) < 2:
+            return None
+        dt = (((c3 * t + c2) * t + c1) * t + c0) / slope
+        t -= dt
+        if abs(dt) <= 1e-15:
+            break
+    root = x + width * t
+    return root if min(lo, hi) < root < max(lo, hi) else None
+
+
 def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> float:
     """A first guess of the root of the sampled ``values`` in the bracket ``[a, b]`` (points of the ascending
     ``grid``): the root of the cubic through the four samples nearest the secant's root (its real root in
@@ -416,6 +459,7 @@ def bracketed_root(
     ftol: float = 0.0,
     max_iter: int = 100,
     extrapolate: bool = False,
+    propose=None,
 ) -> float:
     """A root of ``f`` in the bracket ``[a, b]`` (``fa fb < 0``), to ``xtol + 4 eps |x|``, from ``guess``;
     a point where ``|f| <= ftol`` (the noise of ``f``, below which its sign means nothing) is one.
@@ -424,20 +468,24 @@ def bracketed_root(
     last three points (the bracket's ends and the guess to begin with), a secant step where
     two values coincide; the bracket shrinks to the last points of either sign, and a step
     that leaves it, or is not below half the step before the last, is replaced by bisection
-    (never much slower than bisection). From a guess a tenth of the bracket off, the
-    README's FD string needs six evaluations on average, where ``brentq`` from the ends
-    spends about twelve. Returns the last point evaluated, once the next step is below the
-    tolerance (the error of superlinear iterates is about their next step) or the bracket
-    is: the caller keeps its evaluations. With ``extrapolate``, the point one step on instead,
-    not evaluated, once that step's error is below the tolerance widened by the noise (``ftol``
-    over the slope): estimated, once a step has been taken, as the step times its ratio to the
-    one before, which overestimates it while the convergence is superlinear (one evaluation in
-    nine is saved on the README's FD string, the crossings unchanged).
+    (never much slower than bisection). ``propose(x, lo, hi)``, if given, replaces the
+    interpolation: the root in the bracket ``(lo, hi)`` of a model of ``f`` that interpolates it
+    at the last points, ``x`` the latest (the crossing search's cubics through the branches'
+    points), or None to interpolate, under the same safeguards.
+
+    Returns the last point evaluated, once the next step is below the tolerance (the error of
+    superlinear iterates is about their next step) or the bracket is: the caller keeps its
+    evaluations. With ``extrapolate``, the point one step on instead, not evaluated, once that
+    step's error is below the tolerance widened by the noise (``ftol`` over the slope):
+    estimated, after two interpolating steps, as the step times the larger of its ratio to the
+    step before and that one's to the step before it (a lucky step is not taken for the rate),
+    which overestimates it while the convergence is superlinear.
     """
     lo, flo, hi, fhi = a, fa, b, fb
     inside = lambda x: min(lo, hi) < x < max(lo, hi)
     x = guess if guess is not None and np.isfinite(guess) and inside(guess) else lo - flo * (hi - lo) / (fhi - flo)
     steps, points = [abs(hi - lo), abs(hi - lo)], [(a, fa), (b, fb)]
+    converging = False  # (with extrapolate) the last step interpolated: the next one's ratio to it tells the rate
     for _ in range(max_iter):
         fx = f(x)
         if abs(fx) <= ftol:
@@ -451,7 +499,10 @@ def bracketed_root(
             return x
         points.append((x, fx))
         (x0, f0), (x1, f1), (x2, f2) = points[-3:]
-        if f0 != f1 and f0 != f2 and f1 != f2:
+        proposed = propose(x, lo, hi) if propose is not None else None
+        if proposed is not None:
+            step = proposed - x
+        elif f0 != f1 and f0 != f2 and f1 != f2:
             step = (
                 x0 * f1 * f2 / ((f0 - f1) * (f0 - f2))
                 + x1 * f0 * f2 / ((f1 - f0) * (f1 - f2))
@@ -462,12 +513,16 @@ def bracketed_root(
             step = -f2 * (x2 - x1) / (f2 - f1)
         else:
             step = (lo + hi) / 2 - x
-        if not inside(x + step) or abs(step) >= steps[-2] / 2:
+        interpolated = inside(x + step) and abs(step) < steps[-2] / 2
+        if not interpolated:
             step = (lo + hi) / 2 - x
         elif abs(step) <= tol:
             return x
-        elif extrapolate and len(steps) > 2 and abs(step) * abs(step) / steps[-1] <= tol + ftol * abs(step / fx):
+        elif converging and abs(step) * max(abs(step) / steps[-1], steps[-1] / steps[-2]) <= tol + ftol * abs(
+            step / fx
+        ):
             return x + step
         steps.append(abs(step))
+        converging = extrapolate and interpolated
         x = x + step
     raise PathfollowError(f"no root to {xtol:g} in [{a:.15g}, {b:.15g}] after {max_iter} evaluations")

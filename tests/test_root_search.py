@@ -40,3 +40,42 @@ def test_extrapolation_stops_at_the_noise_of_f():
     x, calls = _search(f, 0.35, extrapolate=True, ftol=1e-9)
     assert abs(x - root) <= 2e-7
     assert len(calls) <= 6
+
+
+@settings(max_examples=80, deadline=None, derandomize=True)
+@given(
+    st.floats(0.05, 0.95),
+    st.floats(0.2, 20.0),
+    st.floats(-0.5, 0.5),
+    st.lists(st.one_of(st.none(), st.floats(-50.0, 50.0)), min_size=1, max_size=12),
+)
+def test_a_poor_model_costs_evaluations_never_the_root(root, rate, bend, curvatures):
+    # the proposals of models that interpolate f at the last two points (as the crossing search's cubics do at
+    # its last iterates), with arbitrary curvature, or none: the safeguards keep the root
+    f = lambda x: np.sinh(rate * (x - root)) + bend * rate * (x - root) ** 2
+    for extrapolate in (False, True):
+        turn, last = iter(range(10**6)), [0.5]
+
+        def propose(x, lo, hi, turn=turn, last=last):
+            c, previous = curvatures[next(turn) % len(curvatures)], last[-1]
+            last.append(x)
+            if c is None or previous == x:
+                return None
+            # q(t) = f(x) + s (t - x) + c (t - x) (t - previous), with q(previous) = f(previous)
+            s = (f(x) - f(previous)) / (x - previous)
+            roots = np.roots([c, s - c * (x - previous), f(x)]) if abs(c) > 1e-9 else np.array([-f(x) / s])
+            roots = x + roots[np.abs(roots.imag) <= 1e-12].real
+            return float(roots[np.argmin(np.abs(roots - x))]) if roots.size else None
+
+        x = bracketed_root(f, 0.0, f(0.0), 1.0, f(1.0), 0.5, extrapolate=extrapolate, propose=propose)
+        assert abs(x - root) <= 1e-12
+
+
+def test_an_exact_model_needs_two_evaluations():
+    # proposals at the root itself: one evaluation at the guess, one at the proposed root, which is returned
+    root = 0.3141592653589793
+    f = lambda x: np.tanh(3 * (x - root))
+    calls = []
+    counted = lambda x: calls.append(x) or f(x)
+    x = bracketed_root(counted, 0.0, f(0.0), 1.0, f(1.0), 0.6, extrapolate=True, propose=lambda x, lo, hi: root)
+    assert x == root and len(calls) == 2
