@@ -8,9 +8,10 @@ tracker's corrector did and how many fell back to Newton on the eigenpair system
 ``--newton`` the crossings are located again (same root search) with every evaluation by that
 Newton, the evaluator used before, and the two lists compared: same pairs and kinds, the
 values within that Newton's accuracy (it stops at a residual relative to the 4000-sized
-eigenpair system's norm: at N = 2000 its decay rates are up to 1.2e-7 off, the corrector's
-1e-11, against shift-invert ARPACK at tol 1e-15; over slopes of 0.08, up to 1.5e-6 in
-the speed).
+eigenpair system's norm: at N = 2000 its decay rates are up to 1.2e-7 off against
+shift-invert ARPACK at tol 1e-15, the corrector's within its residual tolerance, the
+differences at the crossings 4e-9 off at most; over slopes of 0.08, up to 1.5e-6 in the
+speed).
 Run: ``python benchmarks/campbell_crossings_fd.py [N] [--newton]``.
 """
 

@@ -171,7 +171,7 @@ class CampbellDiagram(DiagramAnalysis):
             k = j - 1 if w == 0.0 else j
             return complex(br.eigenvalue[k]), br.eigenvector[k]
         fast = self._corrector()
-        predicted = prediction(br, j, p, known) if fast is not None else None
+        predicted = prediction(br, p, known) if fast is not None else None
         if predicted is not None:
             got = fast(p, *predicted)
             if got is not None:
@@ -206,7 +206,7 @@ class CampbellDiagram(DiagramAnalysis):
         root search's iterates, the nearest within its last step: closer than their rounding noise), with a unit
         eigenvector; evaluated where an EP of the branch lies in the way."""
         br = self.branches[i]
-        predicted = prediction(br, interval(br, p)[0], p, known)
+        predicted = prediction(br, p, known)
         if predicted is None:
             return self._evaluate(i, p, known)
         lam, u = predicted

@@ -118,24 +118,29 @@ class DiagramAnalysis:
 
     @property
     def crossings(self) -> list[Crossing]:
-        """Coincidences of two branches, located to the accuracy of the branches' eigenvalues over the
-        difference's slope. On the README's 2000-node string, whose eigenvalues the tracker's residual
-        tolerance leaves up to 5e-10 of their size off, the parameter is 8e-11 off typically and 6e-8 at
-        worst, where two decay rates cross at a slope of 1e-3 (against roots of the pairs evaluated to a
-        residual 50 times smaller)."""
+        """Coincidences of two branches, each located to the larger of ``1e-13``, the search's noise level
+        (``1e-12`` of the eigenvalues' scale) and the branches' eigenvalue error, over the slope of their
+        difference. On the README's 2000-node string, where the tracker's residual tolerance leaves the
+        differences of decay rates at the crossings up to 5e-10 of their size off, the parameter is 8e-11
+        off typically and 6e-8 at worst (two decay rates crossing at a slope of 1e-3), against roots of the
+        pairs evaluated to a residual 50 times smaller."""
         if self._crossings is None:
             self._crossings = self._find_crossings()
         return self._crossings
 
     def _common_grid(self, i: int, j: int):
-        lo = max(self.branches[i].p[0], self.branches[j].p[0])
-        hi = min(self.branches[i].p[-1], self.branches[j].p[-1])
-        grid = np.union1d(self.branches[i].p, self.branches[j].p)
+        """The union of two branches' values where both are defined, ascending (either direction of the span)."""
+        pi, pj = self.branches[i].p, self.branches[j].p
+        lo, hi = max(pi.min(), pj.min()), min(pi.max(), pj.max())
+        grid = np.union1d(pi, pj)
         return grid[(grid >= lo) & (grid <= hi)]
 
     def _interp(self, i: int, grid: np.ndarray) -> np.ndarray:
         br = self.branches[i]
-        return np.interp(grid, br.p, br.eigenvalue.real) + 1j * np.interp(grid, br.p, br.eigenvalue.imag)
+        order = np.argsort(br.p)
+        return np.interp(grid, br.p[order], br.eigenvalue.real[order]) + 1j * np.interp(
+            grid, br.p[order], br.eigenvalue.imag[order]
+        )
 
     def _find_crossings(self) -> list[Crossing]:
         """Sign changes of ``Im`` and ``Re`` of each pair's interpolated difference on their common grid,
@@ -166,8 +171,8 @@ class DiagramAnalysis:
                         ka, kb = np.searchsorted(grid, (a, b))
                         smooth = square if square[ka] * square[kb] < 0 else part(d)
                         guess = _cubic_root(grid, smooth, a, b)
-                        pairs = tuple(known.setdefault((k, a, b), []) for k in (i, j))
-                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny, guess, pairs)
+                        evaluated = tuple(known.setdefault((k, a, b), []) for k in (i, j))
+                        found = self._crossing_at(i, j, a, b, part, kind_if_alone, tiny, guess, evaluated)
                         if found is not None:
                             out.append(found)
                 for k in np.flatnonzero(np.abs(d) <= tiny):  # exactly at a computed point (a DP start)
@@ -190,15 +195,15 @@ class DiagramAnalysis:
         """The crossing of branches ``i`` and ``j`` in the bracket ``[a, b]`` of the difference's ``part``
         (None when the exact difference does not change sign there: interpolation noise).
 
-        Located by :func:`bracketed_root`, each step to the root of the difference of the two branches'
-        cubics through their four points nearest the last iterate (:func:`~pathfollow.interpolation.nearest_points`),
-        among their own and the exact ones ``known`` (a list per branch, which the search extends, shared with
-        the searches of other pairs in the same bracket), starting from that root nearest ``guess``. A branch's
-        own points alone model it badly where its decay rate swings between two of them, and each exact
-        point models it better near the root: on the README's FD string three evaluations of the pair per
-        crossing where Brent's method from the cubic's root spent five. The crossing is recorded from the
-        eigenpairs at the last iterate, or, where the search ends a step beyond it (closer to the root than
-        the rounding noise tells apart), interpolated through them.
+        Located by :func:`bracketed_root`, each step to a root (Newton's, from the last iterate; from
+        ``guess`` first) of the difference of the two branches' cubics through their four points nearest
+        it (:func:`~pathfollow.interpolation.nearest_points`), among their own and the exact ones ``known``
+        (a list per branch, which the search extends, shared with the searches of other pairs in the same
+        bracket). A branch's own points alone model it badly where its decay rate swings between two of
+        them, and each exact point models it better near the root: on the README's FD string three
+        evaluations of the pair per crossing where Brent's method from the cubic's root spent five. The
+        crossing is recorded from the eigenpairs at the last iterate, or, where the search ends a step
+        beyond it (closer to the root than the rounding noise tells apart), interpolated through them.
         """
         seen: dict[float, tuple[tuple[complex, np.ndarray], ...]] = {}
         branches = (self.branches[i], self.branches[j])
@@ -206,12 +211,13 @@ class DiagramAnalysis:
         def f(q: float) -> float:
             if q not in seen:
                 seen[q] = tuple(self._evaluate(k, q, known[m]) for m, k in enumerate((i, j)))
-                for m in (0, 1) if min(a, b) < q < max(a, b) else ():  # (the ends are the branches' own points)
-                    known[m].append((q, *seen[q][m]))
+                for m, br in enumerate(branches):
+                    if interval(br, q)[1] not in (0.0, 1.0):  # (not one of the branch's own points)
+                        known[m].append((q, *seen[q][m]))
             return float(part(seen[q][0][0] - seen[q][1][0]))
 
         def propose(x: float, lo: float, hi: float) -> float | None:
-            models = [nearest_points(br, interval(br, x)[0], x, known[m]) for m, br in enumerate(branches)]
+            models = [nearest_points(br, x, known[m]) for m, br in enumerate(branches)]
             return _model_root(models, part, x, lo, hi)
 
         try:
@@ -231,7 +237,7 @@ class DiagramAnalysis:
                 stacklevel=2,
             )
             return None
-        (li, ui), (lj, uj) = seen[p]
+        (li, _), (lj, _) = seen[p]
         kind = "crossing" if abs(li - lj) <= 1e3 * tiny else kind_if_alone
         # (a crossing seen in both parts is found twice and listed once; two real eigenvalues, or two with equal
         # imaginary parts, cross in the real parts only)
@@ -422,6 +428,8 @@ def _model_root(models, part, x: float, lo: float, hi: float) -> float | None:
         t -= dt
         if abs(dt) <= 1e-15:
             break
+    else:
+        return None
     root = x + width * t
     return root if min(lo, hi) < root < max(lo, hi) else None
 
@@ -457,7 +465,7 @@ def bracketed_root(
     guess: float | None = None,
     xtol: float = 1e-13,
     ftol: float = 0.0,
-    max_iter: int = 100,
+    max_iter: int = 150,
     extrapolate: bool = False,
     propose=None,
 ) -> float:
@@ -468,7 +476,8 @@ def bracketed_root(
     last three points (the bracket's ends and the guess to begin with), a secant step where
     two values coincide; the bracket shrinks to the last points of either sign, and a step
     that leaves it, or is not below half the step before the last, is replaced by bisection
-    (never much slower than bisection). ``propose(x, lo, hi)``, if given, replaces the
+    (Brent's safeguard: at worst about three times bisection's evaluations, for proposals that
+    crawl at a ratio near 1/sqrt(2) a step). ``propose(x, lo, hi)``, if given, replaces the
     interpolation: the root in the bracket ``(lo, hi)`` of a model of ``f`` that interpolates it
     at the last points, ``x`` the latest (the crossing search's cubics through the branches'
     points), or None to interpolate, under the same safeguards.
@@ -477,15 +486,16 @@ def bracketed_root(
     superlinear iterates is about their next step) or the bracket is: the caller keeps its
     evaluations. With ``extrapolate``, the point one step on instead, not evaluated, once that
     step's error is below the tolerance widened by the noise (``ftol`` over the slope):
-    estimated, after two interpolating steps, as the step times the larger of its ratio to the
-    step before and that one's to the step before it (a lucky step is not taken for the rate),
-    which overestimates it while the convergence is superlinear.
+    estimated as the step times the larger of its ratio to the step before and that one's to the
+    step before it (neither a lucky step nor one after a bisection is taken for the rate). That
+    overestimates it while the convergence is superlinear; a model converging only linearly at
+    the end can leave the point a few tolerances off, and one whose slope at the last point is
+    wrong (interpolating ``f`` there alone) further.
     """
     lo, flo, hi, fhi = a, fa, b, fb
     inside = lambda x: min(lo, hi) < x < max(lo, hi)
     x = guess if guess is not None and np.isfinite(guess) and inside(guess) else lo - flo * (hi - lo) / (fhi - flo)
     steps, points = [abs(hi - lo), abs(hi - lo)], [(a, fa), (b, fb)]
-    converging = False  # (with extrapolate) the last step interpolated: the next one's ratio to it tells the rate
     for _ in range(max_iter):
         fx = f(x)
         if abs(fx) <= ftol:
@@ -513,16 +523,14 @@ def bracketed_root(
             step = -f2 * (x2 - x1) / (f2 - f1)
         else:
             step = (lo + hi) / 2 - x
-        interpolated = inside(x + step) and abs(step) < steps[-2] / 2
-        if not interpolated:
+        if not inside(x + step) or abs(step) >= steps[-2] / 2:
             step = (lo + hi) / 2 - x
         elif abs(step) <= tol:
             return x
-        elif converging and abs(step) * max(abs(step) / steps[-1], steps[-1] / steps[-2]) <= tol + ftol * abs(
+        elif extrapolate and abs(step) * max(abs(step) / steps[-1], steps[-1] / steps[-2]) <= tol + ftol * abs(
             step / fx
         ):
             return x + step
         steps.append(abs(step))
-        converging = extrapolate and interpolated
         x = x + step
     raise PathfollowError(f"no root to {xtol:g} in [{a:.15g}, {b:.15g}] after {max_iter} evaluations")

@@ -24,13 +24,14 @@ def interval(br: EigenBranch, p: float) -> tuple[int, float]:
     return j, float((p - br.p[j - 1]) / (br.p[j] - br.p[j - 1]))
 
 
-def nearest_points(br: EigenBranch, j: int, p: float, known: Sequence[Point] = ()) -> list[Point] | None:
-    """The (up to) four points ``(q, lam, u)`` nearest ``p`` among the branch's own ``j - 2 .. j + 1`` and the
-    exact ones ``known`` (phase-aligned with the branch), for interpolating it at ``p`` (between its points
-    ``j - 1`` and ``j``). Left out: those an EP of the branch separates from ``p``, and those much closer to a
+def nearest_points(br: EigenBranch, p: float, known: Sequence[Point] = ()) -> list[Point] | None:
+    """The (up to) four points ``(q, lam, u)`` nearest ``p`` among the branch's own ``j - 2 .. j + 1`` (``p``
+    between its points ``j - 1`` and ``j``) and the exact ones ``known`` (phase-aligned with the branch), for
+    interpolating it at ``p``. Left out: those an EP of the branch separates from ``p``, and those much closer to a
     chosen one than to ``p`` (a root search's last iterates, seen from afar, would extrapolate their noise).
     None when an EP lies on that interval itself (near it the branch follows a square-root law, not a
     polynomial)."""
+    j = interval(br, p)[0]
     eps = [ep.p for ep in br.exceptional_points]
     lo, hi = sorted((float(br.p[j - 1]), float(br.p[j])))
     if any(lo <= e <= hi for e in eps):
@@ -50,10 +51,10 @@ def nearest_points(br: EigenBranch, j: int, p: float, known: Sequence[Point] = (
     return chosen
 
 
-def prediction(br: EigenBranch, j: int, p: float, known: Sequence[Point] = ()) -> tuple[complex, np.ndarray] | None:
-    """The eigenpair of ``br`` at ``p`` (between its points ``j - 1`` and ``j``) by Lagrange interpolation through
-    :func:`nearest_points` (the eigenvector not normalised); None when an EP lies on that interval."""
-    chosen = nearest_points(br, j, p, known)
+def prediction(br: EigenBranch, p: float, known: Sequence[Point] = ()) -> tuple[complex, np.ndarray] | None:
+    """The eigenpair of ``br`` at ``p`` by Lagrange interpolation through :func:`nearest_points` (the eigenvector
+    not normalised); None when an EP lies on the interval of the branch's points holding ``p``."""
+    chosen = nearest_points(br, p, known)
     if chosen is None:
         return None
     nodes = [c[0] for c in chosen]

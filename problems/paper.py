@@ -296,10 +296,10 @@ def fig5(d: float = 0.3, graph=None):
     fam = string.family()
     cds = [
         pf.campbell(fam, "Omega", span, p_eval=np.linspace(*span, 100), window=(-0.5, 6.5))
-        for span in ((0.0, 0.99), (1.0102, 1.5))
-    ]  # the exact problem is singular at the critical speed 1; at 1.01 the n = 1, 2, 3 modes are DPs with the
-    # lines i m (1 - Omega), m = -201 n, whose branches would climb out of the window at slope 201 n (spending
-    # their step budget)
+        for span in ((0.0, 0.99), (1.0128, 1.5))
+    ]  # the exact problem is singular at the critical speed 1. Above it the forward lines i n (1 + Omega) meet the
+    # lines i m (1 - Omega), Omega - 1 apart with one eigenvector, wherever n (1 + Omega) / (Omega - 1) is an
+    # integer (at 1.01 for every n): at 1.0128 it is 157.25 n, the start at least a quarter of their spacing away
     g = graph if graph is not None else _string_graph(d)
     fig, axes = _figure(1, 4, (4.2, 4.0))
     for cd in cds:

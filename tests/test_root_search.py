@@ -1,20 +1,20 @@
 """The crossing search's root finder (:func:`pathfollow.crossings.bracketed_root`) against roots known exactly."""
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from pathfollow.crossings import bracketed_root
 
 
-def _search(f, guess, extrapolate, ftol=0.0):
+def _search(f, guess, extrapolate, ftol=0.0, propose=None):
     calls = []
 
     def counted(x):
         calls.append(x)
         return f(x)
 
-    x = bracketed_root(counted, 0.0, f(0.0), 1.0, f(1.0), guess, ftol=ftol, extrapolate=extrapolate)
+    x = bracketed_root(counted, 0.0, f(0.0), 1.0, f(1.0), guess, ftol=ftol, extrapolate=extrapolate, propose=propose)
     return x, calls
 
 
@@ -49,11 +49,17 @@ def test_extrapolation_stops_at_the_noise_of_f():
     st.floats(-0.5, 0.5),
     st.lists(st.one_of(st.none(), st.floats(-50.0, 50.0)), min_size=1, max_size=12),
 )
-def test_a_poor_model_costs_evaluations_never_the_root(root, rate, bend, curvatures):
+# (where the error estimate from the last step ratio alone extrapolated to 6e-7 off)
+@example(
+    0.1457597811, 0.5528899773, -0.2612011923, [38.88, 43.8, 41.24, None, 36.06, None, 43.11, 27.61, 3.58, 3.07, None]
+)
+def test_a_model_of_the_wrong_curvature_costs_evaluations_never_the_root(root, rate, bend, curvatures):
     # the proposals of models that interpolate f at the last two points (as the crossing search's cubics do at
-    # its last iterates), with arbitrary curvature, or none: the safeguards keep the root
+    # its last iterates), with arbitrary curvature, or none: they converge like the secant method or better, to
+    # the tolerance (1e-13 here); with extrapolation, whose error estimate a model converging only linearly at
+    # the end can fool, to a few tolerances
     f = lambda x: np.sinh(rate * (x - root)) + bend * rate * (x - root) ** 2
-    for extrapolate in (False, True):
+    for extrapolate, tol in ((False, 1e-12), (True, 1e-11)):
         turn, last = iter(range(10**6)), [0.5]
 
         def propose(x, lo, hi, turn=turn, last=last):
@@ -67,8 +73,30 @@ def test_a_poor_model_costs_evaluations_never_the_root(root, rate, bend, curvatu
             roots = x + roots[np.abs(roots.imag) <= 1e-12].real
             return float(roots[np.argmin(np.abs(roots - x))]) if roots.size else None
 
-        x = bracketed_root(f, 0.0, f(0.0), 1.0, f(1.0), 0.5, extrapolate=extrapolate, propose=propose)
-        assert abs(x - root) <= 1e-12
+        x, calls = _search(f, 0.5, extrapolate, propose=propose)
+        assert abs(x - root) <= tol and len(calls) <= 30
+
+
+@settings(max_examples=80, deadline=None, derandomize=True)
+@given(
+    st.floats(0.05, 0.95),
+    st.lists(
+        st.tuples(st.floats(0.01, 100.0), st.sampled_from([1, 1, 1, -1])).map(lambda t: t[0] * t[1]),
+        min_size=1,
+        max_size=8,
+    ),
+)
+def test_a_wild_model_is_overruled_by_the_safeguards(root, slopes):
+    # models through f at the last point only, with slopes 0.01 to 100 times f's, some of the wrong sign: their
+    # steps overshoot (towards f's second root, at 1.05), turn back out of the bracket or crawl, and bisection takes
+    # over; the root is found to the tolerance times the slope error, with no more evaluations than bisection's
+    # (45) three times over (no extrapolation: its estimate takes the step for the error, which such a model's is not)
+    f = lambda x: (x - root) * (x - 1.05)
+    df = lambda x: 2 * x - root - 1.05
+    turn = iter(range(10**6))
+    propose = lambda x, lo, hi: x - f(x) / (df(x) * slopes[next(turn) % len(slopes)])
+    x, calls = _search(f, 0.5, False, propose=propose)
+    assert abs(x - root) <= 1e-11 and len(calls) <= 3 * 45
 
 
 def test_an_exact_model_needs_two_evaluations():

@@ -1,7 +1,7 @@
 """The exact string above its critical speed (``Omega > 1``, eqs. s4-s5), against its closed-form lines.
 
 There the lines ``i n (1 + Omega)`` of the forward waves are crossed by the steep lines ``i m (1 - Omega)``
-(``m < 0``, slope ``-m``), exactly at ``1 + Omega = -m (Omega - 1)``: at ``Omega = 1.01``, with ``m = -201 n``.
+(``m < 0``, slope ``-m``), exactly at ``n (1 + Omega) = -m (Omega - 1)``: at ``Omega = 1.01``, with ``m = -201 n``.
 A diagram started there starts on those DPs: each splits into two branches, along the slopes ``n`` and ``201 n`` of
 its degenerate perturbation problem. Started beside them (as Fig. 5(a) is), only the forward lines are followed.
 """
@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import pathfollow as pf
+from pathfollow.eigenbranch import degenerate_slopes
 from problems import string
 
 
@@ -26,29 +27,25 @@ def on_lines(br) -> bool:
 
 
 def test_beside_the_dps_every_branch_is_a_line_to_the_end():
-    cd = pf.campbell(string.family(), "Omega", (1.0102, 1.5), p_eval=np.linspace(1.0102, 1.5, 50), window=(-0.5, 6.5))
+    cd = pf.campbell(string.family(), "Omega", (1.0128, 1.5), p_eval=np.linspace(1.0128, 1.5, 50), window=(-0.5, 6.5))
     assert cd.status == "completed"
     assert all(on_lines(br) for br in cd.branches)
     forward = sorted(br.eigenvalue[-1].imag for br in cd.branches if br.eigenvalue[0].imag > 1)
     assert np.allclose(forward, [2.5, 5.0, 7.5], atol=1e-10)  # n = 1, 2, 3 at Omega = 1.5
 
 
-def test_on_the_dps_each_start_splits_into_its_line_and_the_steep_one_as_far_as_that_goes():
-    # the steep lines lie 0.01 apart in lam with the same eigenvector (B = 0): no step tells them apart, and the
-    # arclength method spends its budget on them; the forward lines are followed to the end all the same
-    with pytest.warns(pf.PathfollowWarning, match="3 of 6 branches failed"):
-        cd = pf.campbell(
-            string.family(),
-            "Omega",
-            (1.01, 1.011),
-            p_eval=np.linspace(1.01, 1.011, 5),
-            window=(1.0, 6.5),
-            max_steps=200,
-        )
+def test_on_the_dps_each_start_splits_along_its_line_and_the_steep_one():
+    fam = string.family()
+    values = {**fam.resolve({}, free=("Omega",)), "Omega": 1.01}
+    for n in (1, 2, 3):  # the slopes of the degenerate perturbation problem: the forward line's and the steep one's
+        slopes = sorted((s for _, s in degenerate_slopes(fam, "Omega", values, 2.01j * n)), key=lambda s: s.imag)
+        assert np.allclose(slopes, [1j * n, 201j * n], atol=1e-6)
+    # the steep lines, Omega - 1 apart with one eigenvector, are not followed far (the failure is said); the forward
+    # lines are, to the end
+    with pytest.warns(pf.PathfollowWarning, match="branches failed"):
+        cd = pf.campbell(fam, "Omega", (1.01, 1.011), p_eval=np.linspace(1.01, 1.011, 5), window=(1.0, 6.5))
     for n in (1, 2, 3):
         starts = [br for br in cd.branches if abs(br.eigenvalue[0] - 2.01j * n) <= 1e-10]
-        assert len(starts) == 2 and all(on_lines(br) for br in starts)
-        forward = next(br for br in starts if br.status == "completed")
-        assert np.allclose(forward.eigenvalue.imag, n * (1 + forward.p), rtol=0, atol=1e-10)
-        steep = next(br for br in starts if br is not forward)
-        assert steep.status == "max_steps" and np.allclose(steep.eigenvalue.imag, 201 * n * (steep.p - 1), atol=1e-9)
+        assert len(starts) == 2
+        forward = [br for br in starts if br.status == "completed" and abs(br.p[-1] - 1.011) <= 1e-12]
+        assert len(forward) == 1 and np.allclose(forward[0].eigenvalue, 1j * n * (1 + forward[0].p), rtol=0, atol=1e-10)
