@@ -50,21 +50,29 @@ class Band:
         if self._layout is None or not all(
             np.array_equal(a, c) and np.array_equal(b, d) for (a, b), (c, d) in zip(patterns, self._layout[0])
         ):
-            where = []
-            for A in mats:
-                i, j = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr)), A.indices
-                if self.inv is not None:
-                    i, j = self.inv[i], self.inv[j]
-                if np.any(i - j > self.kl) or np.any(j - i > self.ku):
-                    return None
-                where.append(j * self.rows + (self.kl + self.ku + i - j))
-            slots = np.unique(np.concatenate(where))
-            self._layout = (patterns, slots, [np.searchsorted(slots, w) for w in where])
+            layout = self.layout(mats)
+            if layout is None:
+                return None
+            self._layout = (patterns, *layout)
         _, slots, index = self._layout
         compact = np.zeros((len(mats), len(slots)), dtype=complex)
         for k, (A, at) in enumerate(zip(mats, index)):
             compact[k, at] = A.data  # the positions of one coefficient are distinct
         return slots, compact
+
+    def layout(self, mats) -> tuple[np.ndarray, list[np.ndarray]] | None:
+        """``(slots, index)`` of :meth:`entries` for canonical CSR ``mats``: the slots, and for each coefficient
+        where its entries go among them; None if an entry falls outside the band."""
+        where = []
+        for A in mats:
+            i, j = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr)), A.indices
+            if self.inv is not None:
+                i, j = self.inv[i], self.inv[j]
+            if np.any(i - j > self.kl) or np.any(j - i > self.ku):
+                return None
+            where.append(j * self.rows + (self.kl + self.ku + i - j))
+        slots = np.unique(np.concatenate(where))
+        return slots, [np.searchsorted(slots, w) for w in where]
 
     def factor(self, entries: tuple[np.ndarray, np.ndarray], powers: np.ndarray, n: int) -> BandLU:
         """The LU of ``sum_k powers[k] A_k`` from the coefficients on their band slots (``entries``)."""

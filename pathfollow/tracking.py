@@ -66,38 +66,81 @@ __all__ = ["track_branches", "EigenpairCorrector"]
 log = logging.getLogger(__name__)
 
 
-class _At:
-    """A polynomial family at one parameter value: its coefficients stacked for block products."""
+class _Layout:
+    """A sparse family's coefficient pattern, kept from one parameter value to the next, and where its entries go:
+    in the stack of the coefficients (for block products), in their rows (for norms) and in the band of the LU.
+    A value on the pattern seen last (the usual case) gathers its data in a few array operations, where building
+    the three afresh costs some 0.3 ms at 2,000 DOF, as much as a round of the corrector."""
 
-    def __init__(self, family: PolynomialFamily, values: Mapping[str, float], band: Band | None) -> None:
+    def __init__(self, band: Band | None) -> None:
+        self.band = band
+        self.patterns: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def gather(self, mats) -> tuple[list[sp.csr_matrix], np.ndarray]:
+        """The coefficients as canonical CSR matrices, and their entries concatenated in this layout's order."""
+        mats = [sp.csr_matrix(A) for A in mats]
+        if len(mats) != len(self.patterns) or not all(
+            (A.indptr is p or np.array_equal(A.indptr, p)) and (A.indices is q or np.array_equal(A.indices, q))
+            for A, (p, q) in zip(mats, self.patterns)
+        ):
+            mats = [A.copy() for A in mats]
+            for A in mats:
+                A.sum_duplicates()
+            self._learn(mats)
+        return mats, np.concatenate([A.data for A in mats])
+
+    def _learn(self, mats: list[sp.csr_matrix]) -> None:
+        offsets = np.cumsum([0] + [A.nnz for A in mats])
+        self.indptr = np.concatenate([[0]] + [A.indptr[1:] + k for A, k in zip(mats, offsets)])
+        self.indices = np.concatenate([A.indices for A in mats])
+        self.rows = np.repeat(np.arange(len(self.indptr) - 1), np.diff(self.indptr))
+        self.shape = (len(mats) * mats[0].shape[0], mats[0].shape[1])
+        layout = self.band.layout(mats) if self.band is not None else None
+        self.slots = None if layout is None else layout[0]
+        self.where = (
+            None if layout is None else np.concatenate([k * len(layout[0]) + w for k, w in enumerate(layout[1])])
+        )
+        self.patterns = [(A.indptr, A.indices) for A in mats]
+
+    def stack(self, data: np.ndarray) -> sp.csr_matrix:
+        """``vstack`` of the coefficients, complex (for products with complex vectors without casting each time)."""
+        return sp.csr_matrix((data.astype(complex), self.indices, self.indptr), shape=self.shape)
+
+    def norms(self, data: np.ndarray) -> np.ndarray:
+        """``||A_j||_inf`` of every coefficient."""
+        sums = np.bincount(self.rows, weights=np.abs(data), minlength=self.shape[0])
+        return sums.reshape(len(self.patterns), -1).max(axis=1, initial=0.0)
+
+    def entries(self, data: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The coefficients on their band slots (:meth:`Band.entries`), or None without a band or outside it."""
+        if self.slots is None:
+            return None
+        compact = np.zeros((len(self.patterns), len(self.slots)), dtype=complex)
+        compact.reshape(-1)[self.where] = data
+        return self.slots, compact
+
+
+class _At:
+    """A polynomial family at one parameter value: its coefficients stacked for block products, their infinity
+    norms (``norms``) and, for a sparse family, their entries in ``layout`` (shared between values)."""
+
+    def __init__(self, family: PolynomialFamily, values: Mapping[str, float], layout: _Layout | None) -> None:
         self.mats = family.matrices(values)
         self.n, self.d = family.n, family.degree
-        # complex, for products with complex vectors without casting each time
-        self.stack = (
-            _stack([sp.csr_matrix(A) for A in self.mats])
-            if family.sparse
-            else np.vstack([A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
-        )
-        self.band = band
+        self.layout, self.band = layout, layout.band if layout is not None else None
+        if layout is not None:
+            self.mats, self._data = layout.gather(self.mats)
+            self.stack = layout.stack(self._data)
+            self.norms = layout.norms(self._data)
+        else:
+            self.stack = np.vstack([A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
+            self.norms = np.abs(self.stack).sum(axis=1).reshape(self.d + 1, self.n).max(axis=1)
 
     @cached_property
     def entries(self) -> tuple[np.ndarray, np.ndarray] | None:
         """The coefficients' entries in the band, gathered on the first factorisation (a prediction good
-        enough needs none); None where they reach outside it: a general sparse LU then."""
-        return self.band.entries(self.mats) if self.band is not None else None
-
-    def inf_norms(self) -> np.ndarray:
-        """``||A_j||_inf`` of every coefficient, from the stack's rows in one pass (no sparse temporaries)."""
-        S = self.stack
-        if isinstance(S, sp.csr_matrix):  # (reduceat gives an empty row its successor's first entry: masked)
-            rows = np.add.reduceat(np.r_[np.abs(S.data), 0.0], S.indptr[:-1]) * (np.diff(S.indptr) > 0)
-        else:
-            rows = np.abs(S).sum(axis=1)
-        return rows.reshape(self.d + 1, self.n).max(axis=1, initial=0.0)
-
-    def products(self, v: np.ndarray) -> np.ndarray:
-        """``A_j v`` for every coefficient, shape ``(d + 1, n)``."""
-        return np.asarray(self.stack @ v).reshape(self.d + 1, self.n)
+        enough needs none); None without a band or where they reach outside it: a general sparse LU then."""
+        return self.layout.entries(self._data) if self.layout is not None else None
 
     def shift(self, sigma: complex):
         """A solver of ``L(sigma) x = b``; a shift exactly on an eigenvalue (an exact prediction) is moved
@@ -127,15 +170,6 @@ class _At:
         except (RuntimeError, ValueError, sla.LinAlgWarning) as exc:
             raise PathfollowError(f"L(sigma) is singular at sigma = {sigma}: {exc}") from exc
         return lambda b: sla.lu_solve(lu, b)
-
-
-def _stack(mats: list[sp.csr_matrix]) -> sp.csr_matrix:
-    """``vstack(mats)`` as a complex CSR matrix, straight from the CSR arrays (cheaper than scipy's)."""
-    offsets = np.cumsum([0] + [A.nnz for A in mats])
-    indptr = np.concatenate([[0]] + [A.indptr[1:] + k for A, k in zip(mats, offsets)])
-    data = np.concatenate([A.data for A in mats]).astype(complex)
-    n = mats[0].shape[1]
-    return sp.csr_matrix((data, np.concatenate([A.indices for A in mats]), indptr), shape=(len(mats) * n, n))
 
 
 def _projected_eig(G: np.ndarray):
@@ -405,6 +439,7 @@ class _Tracker:
         self.values = {k: v for k, v in values.items() if k != param}
         self.max_angle, self.max_halvings, self.labels, self.changes = max_angle, max_halvings, labels, dict(changes)
         self.band = self._band() if family.sparse else None
+        self.layout = _Layout(self.band) if family.sparse else None
         self.renew_after = renew_after if renew_after is not None else self._renew_after()
         self.at_cache: dict[float, _At] = {}
         lam0 = np.array([complex(lam) for lam, _ in starts])
@@ -448,7 +483,7 @@ class _Tracker:
         if p not in self.at_cache:
             if len(self.at_cache) > 64:
                 self.at_cache.pop(next(iter(self.at_cache)))
-            self.at_cache[p] = _At(self.family, {**self.values, self.param: p}, self.band)
+            self.at_cache[p] = _At(self.family, {**self.values, self.param: p}, self.layout)
         return self.at_cache[p]
 
     def label(self, i: int) -> str:
@@ -686,29 +721,30 @@ class EigenpairCorrector:
             if patterns:
                 band = Band(patterns)
                 self.band = band if band.narrow else None
+        self.layout = _Layout(self.band) if family.sparse else None
         self.cos_max = float(np.cos(max_angle))
         self.mac_min = self.cos_max**2 - 1e-3
-        self._at: dict[float, tuple[_At, np.ndarray]] = {}
+        self._at: dict[float, _At] = {}
+        self.workspace = _Workspace()
 
-    def at(self, p: float) -> tuple[_At, np.ndarray]:
-        """The coefficients at ``p`` (cached) and their infinity norms."""
+    def at(self, p: float) -> _At:
+        """The coefficients at ``p`` (cached)."""
         p = float(p)
         if p not in self._at:
             if len(self._at) >= self.cache:
                 self._at.pop(next(iter(self._at)))
-            at = _At(self.family, {**self.values, self.param: p}, self.band)
-            self._at[p] = (at, at.inf_norms())
+            self._at[p] = _At(self.family, {**self.values, self.param: p}, self.layout)
         return self._at[p]
 
     def __call__(self, p: float, lam_pred: complex, u_pred: np.ndarray) -> tuple[complex, np.ndarray] | None:
         """``(lam, u)`` at ``p`` with ``|L(lam) u| <= tol``, ``|u| = 1``, the eigenvector within ``max_angle`` of
         ``u_pred`` and in its phase (``u_pred^H u > 0``); None when the corrector fails or lands farther
         (then use a more careful method). One BLAS thread, as in :func:`track_branches`."""
-        at, norms = self.at(p)
+        at = self.at(p)
         lam_pred = complex(lam_pred)
         u_pred = np.asarray(u_pred, dtype=complex)
         u_pred = u_pred / np.linalg.norm(u_pred)
-        scale = float(norms @ (abs(lam_pred) ** np.arange(len(norms))))  # rounding_scale, from cached norms
+        scale = float(at.norms @ (abs(lam_pred) ** np.arange(len(at.norms))))  # rounding_scale, from cached norms
         tol = max(1e-10, 1e3 * np.finfo(float).eps * scale)
         factored: list = []
 
@@ -719,7 +755,7 @@ class EigenpairCorrector:
 
         try:
             with _one_blas_thread():
-                got = _refine(at, lam_pred, u_pred, solve, tol, self.mac_min)
+                got = _refine(at, lam_pred, u_pred, solve, tol, self.mac_min, workspace=self.workspace)
         except PathfollowError:
             return None
         if got is None:
