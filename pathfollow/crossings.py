@@ -19,6 +19,7 @@ from .branchep import BranchEP
 from .eigenbranch import EigenBranch
 from .errors import PathfollowError, PathfollowWarning
 from .interpolation import interval, nearest_points
+from .tracking import one_blas_thread
 
 __all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "DiagramAnalysis", "bracketed_root"]
 
@@ -142,6 +143,7 @@ class DiagramAnalysis:
             grid, br.p[order], br.eigenvalue.imag[order]
         )
 
+    @one_blas_thread()
     def _find_crossings(self) -> list[Crossing]:
         """Sign changes of ``Im`` and ``Re`` of each pair's interpolated difference on their common grid,
         each located by :meth:`_crossing_at`; pairs meeting at their shared EP are listed from its record."""
@@ -259,7 +261,8 @@ class DiagramAnalysis:
         (at the EP itself where it leaves or reaches the imaginary axis there), once per conjugate pair."""
         if self._events is None:
             band = 1e-9 * self._scale()
-            events = [e for i in range(len(self.branches)) for e in self._branch_events(i, band)]
+            with one_blas_thread():
+                events = [e for i in range(len(self.branches)) for e in self._branch_events(i, band)]
             self._events = _merge_conjugates(events, self._real_family(), band, abs(self.span[1] - self.span[0]))
         return self._events
 
@@ -343,6 +346,7 @@ class DiagramAnalysis:
         exact = [z for q, z in zip(ps, lams) if q == p]
         return complex(exact[0]) if exact else self.eigenpair(i, p)[0]
 
+    @one_blas_thread()
     def critical_speeds(self, harmonics: Sequence[float] = (1,)) -> list[CriticalSpeed]:
         """Where branch frequencies meet the excitation lines ``Im lam = h * p``."""
         out = []
@@ -410,17 +414,18 @@ def _sign_changes(values: np.ndarray, grid: np.ndarray, deadband: float) -> list
 def _model_root(models, part, x: float, lo: float, hi: float) -> float | None:
     """A root in ``(lo, hi)`` of ``part`` of the difference of two branches' interpolating polynomials through
     ``models`` (their points, from :func:`~pathfollow.interpolation.nearest_points`): Newton's from ``x``; None
-    where it leaves."""
+    where it leaves. (Scalar arithmetic throughout: for four points far cheaper than numpy's calls.)"""
     if any(points is None or len(points) < 2 for points in models):
         return None
     width = hi - lo
-    diff = np.zeros(4, dtype=complex)  # in powers of (q - x) / width, the highest first
+    diff = [0j] * 4  # in powers of (q - x) / width, the lowest first: the branches' values cancel in it exactly
     for sign, points in zip((1, -1), models):
-        nodes = (np.array([q for q, _, _ in points]) - x) / width
-        diff[4 - len(nodes) :] += sign * np.linalg.solve(np.vander(nodes), np.array([lam for _, lam, _ in points]))
-    c3, c2, c1, c0 = (float(c) for c in part(diff))
+        poly = _interpolant([(q - x) / width for q, _, _ in points], [complex(lam) for _, lam, _ in points])
+        for k, c in enumerate(poly):
+            diff[k] += sign * c
+    c0, c1, c2, c3 = (c.imag for c in diff) if part is np.imag else (c.real for c in diff)
     t = 0.0
-    for _ in range(30):  # (from the nearest point; a few scalar steps, far cheaper than the companion's eigenvalues)
+    for _ in range(30):  # (from the nearest point; a few scalar steps)
         slope = (3 * c3 * t + 2 * c2) * t + c1
         if slope == 0 or not abs(t) < 2:
             return None
@@ -432,6 +437,19 @@ def _model_root(models, part, x: float, lo: float, hi: float) -> float | None:
         return None
     root = x + width * t
     return root if min(lo, hi) < root < max(lo, hi) else None
+
+
+def _interpolant(nodes: list[float], values: list[complex]) -> list[complex]:
+    """The coefficients (the lowest power first) of the polynomial through ``(nodes, values)``: Newton's divided
+    differences, expanded."""
+    coefs = list(values)
+    for k in range(1, len(nodes)):
+        for m in range(len(nodes) - 1, k - 1, -1):
+            coefs[m] = (coefs[m] - coefs[m - 1]) / (nodes[m] - nodes[m - k])
+    poly = [coefs[-1]]
+    for node, c in zip(nodes[-2::-1], coefs[-2::-1]):  # poly (t - node) + c
+        poly = [c - node * poly[0]] + [a - node * b for a, b in zip(poly, poly[1:])] + [poly[-1]]
+    return poly
 
 
 def _cubic_root(grid: np.ndarray, values: np.ndarray, a: float, b: float) -> float:

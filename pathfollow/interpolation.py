@@ -5,6 +5,7 @@ ones evaluated since (a root search's iterates). It predicts the corrector's sta
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -59,7 +60,7 @@ def prediction(br: EigenBranch, p: float, known: Sequence[Point] = ()) -> tuple[
         return None
     nodes = [c[0] for c in chosen]
     weights = [
-        float(np.prod([(p - nodes[m]) / (nodes[k] - nodes[m]) for m in range(len(nodes)) if m != k]))
+        math.prod((p - nodes[m]) / (nodes[k] - nodes[m]) for m in range(len(nodes)) if m != k)
         for k in range(len(nodes))
     ]
     # sums of scaled vectors, not a matrix product: a BLAS call this small costs more in waking its threads

@@ -34,6 +34,7 @@ import cmath
 import logging
 import warnings
 from collections.abc import Mapping, Sequence
+from contextlib import contextmanager
 from functools import cached_property
 from typing import Any
 
@@ -61,7 +62,7 @@ from .errors import InvalidInputError, PathfollowError
 from .families import Family, PolynomialFamily, horner
 from .linalg import companion_matrix, companion_pencil
 
-__all__ = ["track_branches", "EigenpairCorrector"]
+__all__ = ["track_branches", "EigenpairCorrector", "one_blas_thread"]
 
 log = logging.getLogger(__name__)
 
@@ -655,14 +656,25 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
 
 
 _CONTROLLER: list = []
+_LIMITED = [0]  # how deep in one_blas_thread contexts we are
 
 
-def _one_blas_thread():
-    """A context of one BLAS thread (a controller made once: ``threadpool_limits`` inspects the loaded
+@contextmanager
+def one_blas_thread():
+    """A context (or decorator) of one BLAS thread, for many small products and solves; nested ones cost nothing,
+    so a loop of corrections sets it once (a controller made once: ``threadpool_limits`` inspects the loaded
     libraries at every call, which would cost more than a small evaluation)."""
+    if _LIMITED[0]:
+        yield
+        return
     if not _CONTROLLER:
         _CONTROLLER.append(ThreadpoolController())
-    return _CONTROLLER[0].limit(limits=1, user_api="blas")
+    with _CONTROLLER[0].limit(limits=1, user_api="blas"):
+        _LIMITED[0] += 1
+        try:
+            yield
+        finally:
+            _LIMITED[0] -= 1
 
 
 class EigenpairCorrector:
@@ -754,7 +766,7 @@ class EigenpairCorrector:
             return factored[0](b)
 
         try:
-            with _one_blas_thread():
+            with one_blas_thread():
                 got = _refine(at, lam_pred, u_pred, solve, tol, self.mac_min, workspace=self.workspace)
         except PathfollowError:
             return None

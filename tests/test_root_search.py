@@ -1,6 +1,7 @@
 """The crossing search's root finder (:func:`pathfollow.crossings.bracketed_root`) against roots known exactly."""
 
 import numpy as np
+import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
@@ -107,3 +108,44 @@ def test_an_exact_model_needs_two_evaluations():
     counted = lambda x: calls.append(x) or f(x)
     x = bracketed_root(counted, 0.0, f(0.0), 1.0, f(1.0), 0.6, extrapolate=True, propose=lambda x, lo, hi: root)
     assert x == root and len(calls) == 2
+
+
+def _polynomial_branches(root, a, b, sizes):
+    """Two branches that are polynomials of (q - root), of degree one below their numbers of points (their models
+    are then exact), with equal values at ``root``; and those models, on points spread over [0.01, 1.01]."""
+
+    def branch(coefs, degree):
+        return lambda q: 2.0 + 1.0j + sum(c * (q - root) ** (k + 1) for k, c in enumerate(coefs[:degree]))
+
+    one, two = branch(a, sizes[0] - 1), branch(b, sizes[1] - 1)
+    models = [[(q, f(q), None) for q in np.linspace(0.0, 1.0, n) + 0.01] for f, n in zip((one, two), sizes)]
+    return one, two, models
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    st.floats(0.1, 0.9),
+    st.lists(st.complex_numbers(max_magnitude=3.0), min_size=3, max_size=3),
+    st.lists(st.complex_numbers(max_magnitude=3.0), min_size=3, max_size=3),
+    st.sampled_from([np.real, np.imag]),
+    st.sampled_from([(4, 4), (4, 3), (2, 4)]),
+)
+def test_model_root_is_a_root_of_the_difference(root, a, b, part, sizes):
+    # Newton on the difference of the models may leave the bracket (None), but what it returns is a root
+    from pathfollow.crossings import _model_root
+
+    one, two, models = _polynomial_branches(root, a, b, sizes)
+    found = _model_root(models, part, float(np.clip(root + 0.05, 0.0, 1.0)), 0.0, 1.0)
+    if found is not None:
+        assert 0.0 < found < 1.0
+        assert abs(part(one(found) - two(found))) <= 1e-13  # (a multiple root is located only as well as that)
+
+
+@pytest.mark.parametrize("part", [np.real, np.imag])
+@pytest.mark.parametrize("sizes", [(4, 4), (4, 3), (3, 2), (2, 2)])
+def test_model_root_of_a_simple_root_nearby(part, sizes):
+    from pathfollow.crossings import _model_root
+
+    root = 0.4142135623730951
+    one, two, models = _polynomial_branches(root, [1 + 2j, 0.5 - 1j, 0.3 + 0.2j], [-0.2 - 0.5j, 0.1j, -0.4], sizes)
+    assert abs(_model_root(models, part, root + 0.05, 0.0, 1.0) - root) <= 1e-14
