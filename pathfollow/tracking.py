@@ -132,10 +132,15 @@ class _At:
         if layout is not None:
             self.mats, self._data = layout.gather(self.mats)
             self.stack = layout.stack(self._data)
-            self.norms = layout.norms(self._data)
         else:
             self.stack = np.vstack([A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
-            self.norms = np.abs(self.stack).sum(axis=1).reshape(self.d + 1, self.n).max(axis=1)
+
+    @cached_property
+    def norms(self) -> np.ndarray:
+        """``||A_j||_inf`` of every coefficient (for the corrector's tolerance; the tracker's is fixed)."""
+        if self.layout is not None:
+            return self.layout.norms(self._data)
+        return np.abs(self.stack).sum(axis=1).reshape(self.d + 1, self.n).max(axis=1)
 
     @cached_property
     def entries(self) -> tuple[np.ndarray, np.ndarray] | None:
