@@ -341,7 +341,7 @@ def _sx(out) -> ca.SX | None:
 
 def _as_matrix(A, label: str):
     if sp.issparse(A):
-        A = sp.csr_matrix(A)
+        A = A if isinstance(A, sp.csr_matrix) else sp.csr_matrix(A)
     else:
         try:
             A = np.asarray(A)

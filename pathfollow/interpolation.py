@@ -20,9 +20,10 @@ Point = tuple[float, complex, np.ndarray]
 def interval(br: EigenBranch, p: float) -> tuple[int, float]:
     """``(j, w)``: ``p`` lies between the branch's points ``j - 1`` and ``j``, at the fraction ``w`` (either order
     of ``br.p``)."""
-    step = 1.0 if br.p[-1] >= br.p[0] else -1.0
-    j = min(max(int(np.searchsorted(step * br.p, step * p)), 1), len(br.p) - 1)
-    return j, float((p - br.p[j - 1]) / (br.p[j] - br.p[j - 1]))
+    ps, n = br.p, len(br.p)
+    j = int(np.searchsorted(ps, p)) if ps[-1] >= ps[0] else n - int(np.searchsorted(ps[::-1], p, side="right"))
+    j = min(max(j, 1), n - 1)
+    return j, float((p - ps[j - 1]) / (ps[j] - ps[j - 1]))
 
 
 def nearest_points(br: EigenBranch, p: float, known: Sequence[Point] = ()) -> list[Point] | None:

@@ -79,7 +79,7 @@ class _Layout:
 
     def gather(self, mats) -> tuple[list[sp.csr_matrix], np.ndarray]:
         """The coefficients as canonical CSR matrices, and their entries concatenated in this layout's order."""
-        mats = [sp.csr_matrix(A) for A in mats]
+        mats = [A if getattr(A, "format", None) == "csr" else sp.csr_matrix(A) for A in mats]
         if len(mats) != len(self.patterns) or not all(
             (A.indptr is p or np.array_equal(A.indptr, p)) and (A.indices is q or np.array_equal(A.indices, q))
             for A, (p, q) in zip(mats, self.patterns)
