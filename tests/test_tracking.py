@@ -220,3 +220,74 @@ def test_a_wide_band_keeps_its_shifts_and_its_eigenvalues(monkeypatch):
     for br in kept.branches:
         (lam,) = spla.eigs(A, k=1, M=B, sigma=br.eigenvalue[-1], return_eigenvectors=False, v0=np.ones(2 * n))
         assert abs(lam - br.eigenvalue[-1]) <= 1e-7 * abs(lam)
+
+
+def test_the_coefficient_layout_kept_between_values_is_scipys_assembly():
+    # the tracker's stack, row norms and band entries of a new value are gathers on the pattern kept from the last
+    # one: against scipy's vstack, dense row sums and Band.entries, for a pattern kept, one that changes (an entry
+    # switched off), non-canonical input (duplicates that cancel, unsorted indices), other formats and complex data
+    from pathfollow.tracking import _Layout
+
+    rng = np.random.default_rng(3)
+    n = 40
+    base = sp.diags([rng.standard_normal(n - 1), 3 + rng.standard_normal(n), rng.standard_normal(n - 1)], [-1, 0, 1])
+    base = sp.csr_matrix(base)
+    messy = sp.csr_matrix(
+        (np.r_[base.data, 5.0, -5.0], np.r_[base.indices, n - 2, n - 2], np.r_[base.indptr[:-1], base.nnz + 2]),
+        shape=(n, n),
+    )  # (two extra entries in the last row, duplicates of its first that cancel)
+    messy.indices[messy.indptr[3] : messy.indptr[4]] = messy.indices[messy.indptr[3] : messy.indptr[4]][::-1].copy()
+    messy.data[messy.indptr[3] : messy.indptr[4]] = messy.data[messy.indptr[3] : messy.indptr[4]][::-1].copy()
+    assert not messy.has_canonical_format
+    switched_off = base.copy()
+    switched_off.data[0] = 0.0
+    switched_off.eliminate_zeros()
+    cases = [
+        [base, 2.0 * base, sp.identity(n, format="csr")],
+        [1.5 * base, -base, sp.identity(n, format="csr")],  # the pattern kept
+        [switched_off, base, sp.identity(n, format="csr")],  # it changes
+        [messy, (1 + 2j) * base, sp.identity(n, format="csr")],  # non-canonical, complex
+        [messy.tocoo(), base.toarray(), np.eye(n)],  # other formats
+        [base + sp.csr_matrix(([1.0], ([0], [n - 1])), shape=(n, n)), base, np.eye(n)],  # outside the band
+    ]
+    band = Band([cases[0]])
+    layout = _Layout(band)
+    for mats in cases:
+        dense = [A.toarray() if sp.issparse(A) else A for A in mats]
+        canonical, data = layout.gather(mats)
+        assert all(A.has_canonical_format for A in canonical)
+        assert np.array_equal(layout.stack(data).toarray(), np.vstack(dense).astype(complex))
+        assert np.allclose(layout.norms(data), [np.abs(D).sum(axis=1).max() for D in dense], rtol=1e-15, atol=0)
+        entries, reference = layout.entries(data), band.entries([sp.csr_matrix(D) for D in dense])
+        if reference is None:
+            assert entries is None
+            continue
+        (slots, compact), (expected_slots, expected) = entries, reference
+        got = np.zeros((3, n * band.rows), dtype=complex)
+        want = np.zeros_like(got)
+        got[:, slots], want[:, expected_slots] = compact, expected
+        assert np.array_equal(got, want)
+    assert messy.nnz == base.nnz + 2  # the caller's matrix is left as it was
+
+
+def test_one_blas_thread_nests_and_restores():
+    from threadpoolctl import threadpool_info
+
+    from pathfollow.tracking import one_blas_thread
+
+    blas = lambda: [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
+    before = blas()
+    if not before:
+        pytest.skip("threadpoolctl sees no BLAS library here")
+    with one_blas_thread():
+        assert set(blas()) <= {1}
+        with one_blas_thread():
+            assert set(blas()) <= {1}
+        assert set(blas()) <= {1}  # (the inner context did not restore the outer's limit early)
+
+    @one_blas_thread()
+    def inside():
+        return blas()
+
+    assert set(inside()) <= {1}
+    assert blas() == before
