@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import warnings
@@ -25,7 +26,7 @@ from .interpolation import interval, prediction
 from .progress import progress_bar
 from .settings import ContinuationSettings
 from .starts import has_rigid_body_modes, initial_eigenpairs, lowest_modes, smooth_start, without_rigid_body_modes
-from .tracking import EigenpairCorrector, track_branches
+from .tracking import EigenpairCorrector, one_blas_thread, track_branches
 
 __all__ = ["CampbellDiagram", "campbell"]
 
@@ -225,6 +226,12 @@ class CampbellDiagram(DiagramAnalysis):
                 fast = EigenpairCorrector(self.family, self.param, values, samples=(a, (a + b) / 2, b), max_angle=0.5)
             self._fast = fast
         return self._fast
+
+    def _evaluations(self):
+        """The context of many branch evaluations: one BLAS thread when they are the sparse corrector's (small
+        products and solves, which more threads slow down), none for Newton on a dense family (whose LU they
+        may speed up)."""
+        return one_blas_thread() if self._corrector() is not None else contextlib.nullcontext()
 
     def _locate(self, f, a: float, b: float) -> float:
         return so.brentq(f, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps, maxiter=100)

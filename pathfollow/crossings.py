@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -19,7 +20,6 @@ from .branchep import BranchEP
 from .eigenbranch import EigenBranch
 from .errors import PathfollowError, PathfollowWarning
 from .interpolation import interval, nearest_points
-from .tracking import one_blas_thread
 
 __all__ = ["Crossing", "StabilityEvent", "CriticalSpeed", "DiagramAnalysis", "bracketed_root"]
 
@@ -116,6 +116,7 @@ class DiagramAnalysis:
             self, i: int, p: float, known: Sequence[tuple[float, complex, np.ndarray]]
         ) -> tuple[complex, np.ndarray]: ...
         def _locate(self, f: Callable[[float], float], a: float, b: float) -> float: ...
+        def _evaluations(self) -> AbstractContextManager: ...
 
     @property
     def crossings(self) -> list[Crossing]:
@@ -126,7 +127,8 @@ class DiagramAnalysis:
         off typically and 6e-8 at worst (two decay rates crossing at a slope of 1e-3), against roots of the
         pairs evaluated to a residual 50 times smaller."""
         if self._crossings is None:
-            self._crossings = self._find_crossings()
+            with self._evaluations():
+                self._crossings = self._find_crossings()
         return self._crossings
 
     def _common_grid(self, i: int, j: int):
@@ -143,7 +145,6 @@ class DiagramAnalysis:
             grid, br.p[order], br.eigenvalue.imag[order]
         )
 
-    @one_blas_thread()
     def _find_crossings(self) -> list[Crossing]:
         """Sign changes of ``Im`` and ``Re`` of each pair's interpolated difference on their common grid,
         each located by :meth:`_crossing_at`; pairs meeting at their shared EP are listed from its record."""
@@ -261,7 +262,7 @@ class DiagramAnalysis:
         (at the EP itself where it leaves or reaches the imaginary axis there), once per conjugate pair."""
         if self._events is None:
             band = 1e-9 * self._scale()
-            with one_blas_thread():
+            with self._evaluations():
                 events = [e for i in range(len(self.branches)) for e in self._branch_events(i, band)]
             self._events = _merge_conjugates(events, self._real_family(), band, abs(self.span[1] - self.span[0]))
         return self._events
@@ -346,22 +347,22 @@ class DiagramAnalysis:
         exact = [z for q, z in zip(ps, lams) if q == p]
         return complex(exact[0]) if exact else self.eigenpair(i, p)[0]
 
-    @one_blas_thread()
     def critical_speeds(self, harmonics: Sequence[float] = (1,)) -> list[CriticalSpeed]:
         """Where branch frequencies meet the excitation lines ``Im lam = h * p``."""
         out = []
-        for h in harmonics:
-            for i, br in enumerate(self.branches):
-                g = br.eigenvalue.imag - h * br.p
+        with self._evaluations():
+            for h in harmonics:
+                for i, br in enumerate(self.branches):
+                    g = br.eigenvalue.imag - h * br.p
 
-                def excess(q: float, i: int = i, h: float = h) -> float:  # the frequency above the line
-                    return self.eigenpair(i, q)[0].imag - h * q
+                    def excess(q: float, i: int = i, h: float = h) -> float:  # the frequency above the line
+                        return self.eigenpair(i, q)[0].imag - h * q
 
-                for k in np.flatnonzero(g[:-1] * g[1:] < 0):
-                    p = self._locate(excess, br.p[k], br.p[k + 1])
-                    out.append(CriticalSpeed(float(p), self.eigenpair(i, p)[0], i, float(h)))
-                for k in np.flatnonzero(g == 0):
-                    out.append(CriticalSpeed(float(br.p[k]), complex(br.eigenvalue[k]), i, float(h)))
+                    for k in np.flatnonzero(g[:-1] * g[1:] < 0):
+                        p = self._locate(excess, br.p[k], br.p[k + 1])
+                        out.append(CriticalSpeed(float(p), self.eigenpair(i, p)[0], i, float(h)))
+                    for k in np.flatnonzero(g == 0):
+                        out.append(CriticalSpeed(float(br.p[k]), complex(br.eigenvalue[k]), i, float(h)))
         return sorted(out, key=lambda c: (c.harmonic, c.p, c.branch))
 
 
@@ -418,7 +419,7 @@ def _model_root(models, part, x: float, lo: float, hi: float) -> float | None:
     if any(points is None or len(points) < 2 for points in models):
         return None
     width = hi - lo
-    diff = [0j] * 4  # in powers of (q - x) / width, the lowest first: the branches' values cancel in it exactly
+    diff = [0j] * 4  # in powers of (q - x) / width, the lowest first
     for sign, points in zip((1, -1), models):
         poly = _interpolant([(q - x) / width for q, _, _ in points], [complex(lam) for _, lam, _ in points])
         for k, c in enumerate(poly):

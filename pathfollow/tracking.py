@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import cmath
 import logging
+import threading
 import warnings
 from collections.abc import Mapping, Sequence
 from contextlib import contextmanager
@@ -44,7 +45,7 @@ import scipy.linalg.lapack as lapack
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import linear_sum_assignment
-from threadpoolctl import ThreadpoolController, threadpool_limits
+from threadpoolctl import ThreadpoolController
 from tqdm.auto import tqdm
 
 from .band import Band
@@ -67,41 +68,29 @@ __all__ = ["track_branches", "EigenpairCorrector", "one_blas_thread"]
 log = logging.getLogger(__name__)
 
 
-class _Layout:
-    """A sparse family's coefficient pattern, kept from one parameter value to the next, and where its entries go:
-    in the stack of the coefficients (for block products), in their rows (for norms) and in the band of the LU.
-    A value on the pattern seen last (the usual case) gathers its data in a few array operations, where building
-    the three afresh costs some 0.3 ms at 2,000 DOF, as much as a round of the corrector."""
+class _Pattern:
+    """The sparsity pattern of a sparse family's coefficients (canonical CSR) and where their entries go: in the
+    stack of the coefficients (for block products), in their rows (for norms) and in the band of the LU. Values
+    on one pattern share it: theirs are gathers of their concatenated data. Not changed once made."""
 
-    def __init__(self, band: Band | None) -> None:
-        self.band = band
-        self.patterns: list[tuple[np.ndarray, np.ndarray]] = []
-
-    def gather(self, mats) -> tuple[list[sp.csr_matrix], np.ndarray]:
-        """The coefficients as canonical CSR matrices, and their entries concatenated in this layout's order."""
-        mats = [A if getattr(A, "format", None) == "csr" else sp.csr_matrix(A) for A in mats]
-        if len(mats) != len(self.patterns) or not all(
-            (A.indptr is p or np.array_equal(A.indptr, p)) and (A.indices is q or np.array_equal(A.indices, q))
-            for A, (p, q) in zip(mats, self.patterns)
-        ):
-            mats = [A.copy() for A in mats]
-            for A in mats:
-                A.sum_duplicates()
-            self._learn(mats)
-        return mats, np.concatenate([A.data for A in mats])
-
-    def _learn(self, mats: list[sp.csr_matrix]) -> None:
+    def __init__(self, mats: list[sp.csr_matrix], band: Band | None) -> None:
+        self.count, self.index = len(mats), [(A.indptr, A.indices) for A in mats]
         offsets = np.cumsum([0] + [A.nnz for A in mats])
         self.indptr = np.concatenate([[0]] + [A.indptr[1:] + k for A, k in zip(mats, offsets)])
         self.indices = np.concatenate([A.indices for A in mats])
         self.rows = np.repeat(np.arange(len(self.indptr) - 1), np.diff(self.indptr))
         self.shape = (len(mats) * mats[0].shape[0], mats[0].shape[1])
-        layout = self.band.layout(mats) if self.band is not None else None
+        layout = band.layout(mats) if band is not None else None
         self.slots = None if layout is None else layout[0]
         self.where = (
             None if layout is None else np.concatenate([k * len(layout[0]) + w for k, w in enumerate(layout[1])])
         )
-        self.patterns = [(A.indptr, A.indices) for A in mats]
+
+    def holds(self, mats) -> bool:
+        """Whether the CSR ``mats`` are on this pattern (the same index arrays)."""
+        return len(mats) == self.count and all(
+            np.array_equal(A.indptr, p) and np.array_equal(A.indices, q) for A, (p, q) in zip(mats, self.index)
+        )
 
     def stack(self, data: np.ndarray) -> sp.csr_matrix:
         """``vstack`` of the coefficients, complex (for products with complex vectors without casting each time)."""
@@ -110,43 +99,66 @@ class _Layout:
     def norms(self, data: np.ndarray) -> np.ndarray:
         """``||A_j||_inf`` of every coefficient."""
         sums = np.bincount(self.rows, weights=np.abs(data), minlength=self.shape[0])
-        return sums.reshape(len(self.patterns), -1).max(axis=1, initial=0.0)
+        return sums.reshape(self.count, -1).max(axis=1, initial=0.0)
 
     def entries(self, data: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """The coefficients on their band slots (:meth:`Band.entries`), or None without a band or outside it."""
         if self.slots is None:
             return None
-        compact = np.zeros((len(self.patterns), len(self.slots)), dtype=complex)
+        compact = np.zeros((self.count, len(self.slots)), dtype=complex)
         compact.reshape(-1)[self.where] = data
         return self.slots, compact
 
 
+class _Layout:
+    """A sparse family's coefficient pattern kept from one parameter value to the next (:class:`_Pattern`): a value
+    on the pattern seen last (the usual case) gathers its stack, norms and band entries in a few array operations,
+    where building them afresh costs some 0.3 ms at 2,000 DOF, as much as a round of the corrector."""
+
+    def __init__(self, band: Band | None) -> None:
+        self.band = band
+        self.last: _Pattern | None = None
+
+    def gather(self, mats) -> tuple[list, _Pattern, np.ndarray]:
+        """The coefficients as canonical CSR matrices, their pattern, and their entries concatenated in its order."""
+        mats = [A if getattr(A, "format", None) == "csr" else sp.csr_matrix(A) for A in mats]
+        pattern = self.last
+        if pattern is None or not pattern.holds(mats):
+            mats = [A.copy() for A in mats]  # (the caller's matrices are left as they are)
+            for A in mats:
+                A.sum_duplicates()
+            pattern = self.last = _Pattern(mats, self.band)
+        return mats, pattern, np.concatenate([A.data for A in mats])
+
+
 class _At:
     """A polynomial family at one parameter value: its coefficients stacked for block products, their infinity
-    norms (``norms``) and, for a sparse family, their entries in ``layout`` (shared between values)."""
+    norms (``norms``) and, for a sparse family, their entries on their pattern (from ``layout``, shared between
+    values)."""
 
     def __init__(self, family: PolynomialFamily, values: Mapping[str, float], layout: _Layout | None) -> None:
         self.mats = family.matrices(values)
         self.n, self.d = family.n, family.degree
-        self.layout, self.band = layout, layout.band if layout is not None else None
+        self.band = layout.band if layout is not None else None
+        self._pattern: _Pattern | None = None
         if layout is not None:
-            self.mats, self._data = layout.gather(self.mats)
-            self.stack = layout.stack(self._data)
+            self.mats, self._pattern, self._data = layout.gather(self.mats)
+            self.stack = self._pattern.stack(self._data)
         else:
             self.stack = np.vstack([A.toarray() if sp.issparse(A) else A for A in self.mats]).astype(complex)
 
     @cached_property
     def norms(self) -> np.ndarray:
         """``||A_j||_inf`` of every coefficient (for the corrector's tolerance; the tracker's is fixed)."""
-        if self.layout is not None:
-            return self.layout.norms(self._data)
+        if self._pattern is not None:
+            return self._pattern.norms(self._data)
         return np.abs(self.stack).sum(axis=1).reshape(self.d + 1, self.n).max(axis=1)
 
     @cached_property
     def entries(self) -> tuple[np.ndarray, np.ndarray] | None:
         """The coefficients' entries in the band, gathered on the first factorisation (a prediction good
         enough needs none); None without a band or where they reach outside it: a general sparse LU then."""
-        return self.layout.entries(self._data) if self.layout is not None else None
+        return self._pattern.entries(self._data) if self._pattern is not None else None
 
     def shift(self, sigma: complex):
         """A solver of ``L(sigma) x = b``; a shift exactly on an eigenvalue (an exact prediction) is moved
@@ -381,7 +393,34 @@ class _Branch:
 
 
 # one BLAS thread: the products here are small, and more threads only spin (and fight any other process)
-@threadpool_limits.wrap(limits=1, user_api="blas")
+_CONTROLLER: list = []
+_BLAS: dict[str, Any] = {"inside": 0, "limiter": None}  # how many contexts are open (in any thread), and their limit
+_BLAS_LOCK = threading.Lock()
+
+
+@contextmanager
+def one_blas_thread():
+    """A context (or decorator) of one BLAS thread, for many small products and solves. The limit is the process's:
+    set when the first context opens (in any thread), restored when the last one closes, so a nested one costs
+    nothing and a loop of corrections sets it once (a controller made once: ``threadpool_limits`` inspects the
+    loaded libraries at every call, which would cost more than a small evaluation)."""
+    with _BLAS_LOCK:
+        if not _BLAS["inside"]:
+            if not _CONTROLLER:
+                _CONTROLLER.append(ThreadpoolController())
+            _BLAS["limiter"] = _CONTROLLER[0].limit(limits=1, user_api="blas")
+        _BLAS["inside"] += 1
+    try:
+        yield
+    finally:
+        with _BLAS_LOCK:
+            _BLAS["inside"] -= 1
+            if not _BLAS["inside"]:
+                _BLAS["limiter"].restore_original_limits()
+                _BLAS["limiter"] = None
+
+
+@one_blas_thread()
 def track_branches(
     family: Family,
     param: str,
@@ -660,28 +699,6 @@ def _duplicates(branches: list[_Branch], cos_max: float) -> list[tuple[int, int]
     return out
 
 
-_CONTROLLER: list = []
-_LIMITED = [0]  # how deep in one_blas_thread contexts we are
-
-
-@contextmanager
-def one_blas_thread():
-    """A context (or decorator) of one BLAS thread, for many small products and solves; nested ones cost nothing,
-    so a loop of corrections sets it once (a controller made once: ``threadpool_limits`` inspects the loaded
-    libraries at every call, which would cost more than a small evaluation)."""
-    if _LIMITED[0]:
-        yield
-        return
-    if not _CONTROLLER:
-        _CONTROLLER.append(ThreadpoolController())
-    with _CONTROLLER[0].limit(limits=1, user_api="blas"):
-        _LIMITED[0] += 1
-        try:
-            yield
-        finally:
-            _LIMITED[0] -= 1
-
-
 class EigenpairCorrector:
     """The eigenpair of a polynomial family nearest a prediction, at any value of one parameter.
 
@@ -696,7 +713,8 @@ class EigenpairCorrector:
     ``L(lam) u``, at least 1e-10): the eigenvalue is then as accurate as the arclength method's.
 
     The coefficients at the last ``cache`` parameter values are kept: two branches evaluated
-    at one value (a crossing search) evaluate them once.
+    at one value (a crossing search) evaluate them once. Threads may share a corrector (each
+    gets its own workspace).
 
     Parameters
     ----------
@@ -742,7 +760,7 @@ class EigenpairCorrector:
         self.cos_max = float(np.cos(max_angle))
         self.mac_min = self.cos_max**2 - 1e-3
         self._at: dict[float, _At] = {}
-        self.workspace = _Workspace()
+        self._workspaces: dict[int, _Workspace] = {}  # one per thread calling
 
     def at(self, p: float) -> _At:
         """The coefficients at ``p`` (cached)."""
@@ -772,7 +790,8 @@ class EigenpairCorrector:
 
         try:
             with one_blas_thread():
-                got = _refine(at, lam_pred, u_pred, solve, tol, self.mac_min, workspace=self.workspace)
+                workspace = self._workspaces.setdefault(threading.get_ident(), _Workspace())
+                got = _refine(at, lam_pred, u_pred, solve, tol, self.mac_min, workspace=workspace)
         except PathfollowError:
             return None
         if got is None:

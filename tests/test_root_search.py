@@ -110,15 +110,21 @@ def test_an_exact_model_needs_two_evaluations():
     assert x == root and len(calls) == 2
 
 
-def _polynomial_branches(root, a, b, sizes):
-    """Two branches that are polynomials of (q - root), of degree one below their numbers of points (their models
-    are then exact), with equal values at ``root``; and those models, on points spread over [0.01, 1.01]."""
+LO, HI = 2.0, 2.5  # the bracket of the model tests (not [0, 1]: the models' scaling to it counts)
 
-    def branch(coefs, degree):
-        return lambda q: 2.0 + 1.0j + sum(c * (q - root) ** (k + 1) for k, c in enumerate(coefs[:degree]))
 
-    one, two = branch(a, sizes[0] - 1), branch(b, sizes[1] - 1)
-    models = [[(q, f(q), None) for q in np.linspace(0.0, 1.0, n) + 0.01] for f, n in zip((one, two), sizes)]
+def _polynomial_branches(root, a, b, sizes, part):
+    """Two branches that are polynomials of ``(q - root) / (HI - LO)``, of degree one below their numbers of points
+    (their models are then exact), whose ``part`` is equal at ``root`` (the other part is not); and those models, on
+    points spread over the bracket (shifted by a fiftieth of it)."""
+
+    def branch(coefs, degree, at_root):
+        return lambda q: at_root + sum(c * ((q - root) / (HI - LO)) ** (k + 1) for k, c in enumerate(coefs[:degree]))
+
+    other = 0.7 if part is np.imag else 0.7j
+    one, two = branch(a, sizes[0] - 1, 2.0 + 1.0j), branch(b, sizes[1] - 1, 2.0 + 1.0j + other)
+    nodes = lambda n: LO + (HI - LO) * (np.linspace(0.0, 1.0, n) + 0.02)
+    models = [[(q, f(q), None) for q in nodes(n)] for f, n in zip((one, two), sizes)]
     return one, two, models
 
 
@@ -130,14 +136,15 @@ def _polynomial_branches(root, a, b, sizes):
     st.sampled_from([np.real, np.imag]),
     st.sampled_from([(4, 4), (4, 3), (2, 4)]),
 )
-def test_model_root_is_a_root_of_the_difference(root, a, b, part, sizes):
+def test_model_root_is_a_root_of_the_difference(fraction, a, b, part, sizes):
     # Newton on the difference of the models may leave the bracket (None), but what it returns is a root
     from pathfollow.crossings import _model_root
 
-    one, two, models = _polynomial_branches(root, a, b, sizes)
-    found = _model_root(models, part, float(np.clip(root + 0.05, 0.0, 1.0)), 0.0, 1.0)
+    root = LO + fraction * (HI - LO)
+    one, two, models = _polynomial_branches(root, a, b, sizes, part)
+    found = _model_root(models, part, float(np.clip(root + 0.05 * (HI - LO), LO, HI)), LO, HI)
     if found is not None:
-        assert 0.0 < found < 1.0
+        assert LO < found < HI
         assert abs(part(one(found) - two(found))) <= 1e-13  # (a multiple root is located only as well as that)
 
 
@@ -146,6 +153,8 @@ def test_model_root_is_a_root_of_the_difference(root, a, b, part, sizes):
 def test_model_root_of_a_simple_root_nearby(part, sizes):
     from pathfollow.crossings import _model_root
 
-    root = 0.4142135623730951
-    one, two, models = _polynomial_branches(root, [1 + 2j, 0.5 - 1j, 0.3 + 0.2j], [-0.2 - 0.5j, 0.1j, -0.4], sizes)
-    assert abs(_model_root(models, part, root + 0.05, 0.0, 1.0) - root) <= 1e-14
+    root = LO + 0.4142135623730951 * (HI - LO)
+    one, two, models = _polynomial_branches(
+        root, [1 + 2j, 0.5 - 1j, 0.3 + 0.2j], [-0.2 - 0.5j, 0.1j, -0.4], sizes, part
+    )
+    assert abs(_model_root(models, part, root + 0.05 * (HI - LO), LO, HI) - root) <= 1e-14

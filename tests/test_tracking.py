@@ -222,10 +222,28 @@ def test_a_wide_band_keeps_its_shifts_and_its_eigenvalues(monkeypatch):
         assert abs(lam - br.eigenvalue[-1]) <= 1e-7 * abs(lam)
 
 
+def _assembled_as_scipy(pattern, data, mats, band):
+    """The stack, row norms and band entries gathered on ``pattern`` are scipy's vstack, the dense row sums and
+    ``Band.entries`` of ``mats``."""
+    dense = [A.toarray() if sp.issparse(A) else np.asarray(A) for A in mats]
+    assert np.array_equal(pattern.stack(data).toarray(), np.vstack(dense).astype(complex))
+    assert np.allclose(pattern.norms(data), [np.abs(D).sum(axis=1).max() for D in dense], rtol=1e-15, atol=0)
+    entries, reference = pattern.entries(data), band.entries([sp.csr_matrix(D) for D in dense])
+    if reference is None:
+        assert entries is None
+        return
+    (slots, compact), (expected_slots, expected) = entries, reference
+    got = np.zeros((len(mats), dense[0].shape[0] * band.rows), dtype=complex)
+    want = np.zeros_like(got)
+    got[:, slots], want[:, expected_slots] = compact, expected
+    assert np.array_equal(got, want)
+
+
 def test_the_coefficient_layout_kept_between_values_is_scipys_assembly():
     # the tracker's stack, row norms and band entries of a new value are gathers on the pattern kept from the last
     # one: against scipy's vstack, dense row sums and Band.entries, for a pattern kept, one that changes (an entry
-    # switched off), non-canonical input (duplicates that cancel, unsorted indices), other formats and complex data
+    # switched off; one moved within its row), non-canonical input (duplicates that cancel, unsorted indices),
+    # empty rows, other formats and complex data
     from pathfollow.tracking import _Layout
 
     rng = np.random.default_rng(3)
@@ -242,36 +260,61 @@ def test_the_coefficient_layout_kept_between_values_is_scipys_assembly():
     switched_off = base.copy()
     switched_off.data[0] = 0.0
     switched_off.eliminate_zeros()
+    moved = base.copy()  # the same indptr, one index moved: row 5's entry at column 4 goes to column 7
+    moved.indices[moved.indptr[5]] = 7
+    moved.sort_indices()
+    tail_empty = sp.csr_matrix(sp.diags(np.r_[np.ones(n - 1), 0.0]))
+    tail_empty.eliminate_zeros()  # (the last row empty: its norm is a row of the stack with no entries)
+    identity = sp.identity(n, format="csr")
     cases = [
-        [base, 2.0 * base, sp.identity(n, format="csr")],
-        [1.5 * base, -base, sp.identity(n, format="csr")],  # the pattern kept
-        [switched_off, base, sp.identity(n, format="csr")],  # it changes
-        [messy, (1 + 2j) * base, sp.identity(n, format="csr")],  # non-canonical, complex
+        [base, 2.0 * base, identity],
+        [1.5 * base, -base, identity],  # the pattern kept
+        [moved, base, identity],  # it changes: an index moved (the same indptr)
+        [switched_off, base, identity],  # an entry switched off
+        [base, moved, tail_empty],
+        [messy, (1 + 2j) * base, identity],  # non-canonical, complex
         [messy.tocoo(), base.toarray(), np.eye(n)],  # other formats
         [base + sp.csr_matrix(([1.0], ([0], [n - 1])), shape=(n, n)), base, np.eye(n)],  # outside the band
     ]
-    band = Band([cases[0]])
+    band = Band([cases[0], [moved, base, identity]])
     layout = _Layout(band)
     for mats in cases:
-        dense = [A.toarray() if sp.issparse(A) else A for A in mats]
-        canonical, data = layout.gather(mats)
+        canonical, pattern, data = layout.gather(mats)
         assert all(A.has_canonical_format for A in canonical)
-        assert np.array_equal(layout.stack(data).toarray(), np.vstack(dense).astype(complex))
-        assert np.allclose(layout.norms(data), [np.abs(D).sum(axis=1).max() for D in dense], rtol=1e-15, atol=0)
-        entries, reference = layout.entries(data), band.entries([sp.csr_matrix(D) for D in dense])
-        if reference is None:
-            assert entries is None
-            continue
-        (slots, compact), (expected_slots, expected) = entries, reference
-        got = np.zeros((3, n * band.rows), dtype=complex)
-        want = np.zeros_like(got)
-        got[:, slots], want[:, expected_slots] = compact, expected
-        assert np.array_equal(got, want)
+        _assembled_as_scipy(pattern, data, mats, band)
     assert messy.nnz == base.nnz + 2  # the caller's matrix is left as it was
 
 
-def test_one_blas_thread_nests_and_restores():
-    from threadpoolctl import threadpool_info
+def test_a_value_keeps_its_own_pattern_when_the_next_has_another():
+    # a value's norms and band entries are gathered on first use: after a value on another pattern (Omega = 0, where
+    # the gyroscopic entries of a Linear coefficient vanish) they are still its own
+    from pathfollow.tracking import _At, _Layout
+
+    n = 30
+    K = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr")
+    G = sp.diags([np.ones(n - 1), -np.ones(n - 1)], [-1, 1], format="csr")
+    fam = pf.QuadraticFamily(sp.identity(n, format="csr"), pf.Linear(0.01 * sp.identity(n), {"Omega": G}), K)
+    band = Band([fam.matrices({"Omega": 0.5})])
+    layout = _Layout(band)
+    first = _At(fam, {"Omega": 0.5}, layout)
+    second = _At(fam, {"Omega": 0.0}, layout)
+    assert second._pattern is not first._pattern  # (the damping alone at Omega = 0: a narrower pattern)
+    for at, p in ((first, 0.5), (second, 0.0)):
+        _assembled_as_scipy(at._pattern, at._data, fam.matrices({"Omega": p}), band)
+        dense = [A.toarray() for A in fam.matrices({"Omega": p})]
+        assert np.allclose(at.norms, [np.abs(D).sum(axis=1).max() for D in dense], rtol=1e-15, atol=0)
+        solve, sigma = at.shift(0.3 + 1.1j), 0.3 + 1.1j
+        b = np.cos(np.arange(n)) + 0j
+        x = solve(b)
+        assert np.linalg.norm(sum(sigma**j * D for j, D in enumerate(dense)) @ x - b) <= 1e-12 * np.linalg.norm(b)
+
+
+def test_one_blas_thread_nests_and_restores(monkeypatch):
+    # one BLAS thread while a context is open; the limit is set once however deep the nesting (a limit per context
+    # would cost more than the small evaluations inside), and restored when the last one closes
+    import threading
+
+    from threadpoolctl import ThreadpoolController, threadpool_info
 
     from pathfollow.tracking import one_blas_thread
 
@@ -279,15 +322,36 @@ def test_one_blas_thread_nests_and_restores():
     before = blas()
     if not before:
         pytest.skip("threadpoolctl sees no BLAS library here")
-    with one_blas_thread():
-        assert set(blas()) <= {1}
-        with one_blas_thread():
-            assert set(blas()) <= {1}
-        assert set(blas()) <= {1}  # (the inner context did not restore the outer's limit early)
+    limits = []
+    limit = ThreadpoolController.limit
+    monkeypatch.setattr(ThreadpoolController, "limit", lambda self, **kw: limits.append(kw) or limit(self, **kw))
 
     @one_blas_thread()
-    def inside():
-        return blas()
+    def inside(depth):
+        assert set(blas()) == {1}
+        return inside(depth - 1) if depth else blas()
 
-    assert set(inside()) <= {1}
-    assert blas() == before
+    with one_blas_thread():
+        assert inside(3) == [1] * len(before)
+        with pytest.raises(RuntimeError), one_blas_thread():
+            raise RuntimeError("a failure inside")
+        assert set(blas()) == {1}
+    assert blas() == before and len(limits) == 1
+
+    # threads opening and closing theirs in any order: the last to close restores the limit (some BLAS builds apply
+    # a limit set in a thread to that thread only, so only the process's limit afterwards is checked)
+    def worker(start, k):
+        start.wait()
+        for m in range(20):
+            with one_blas_thread():
+                if (m + k) % 3 == 0:
+                    threading.Event().wait(1e-4)
+
+    for _ in range(10):
+        start = threading.Barrier(2)
+        threads = [threading.Thread(target=worker, args=(start, k)) for k in range(2)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert blas() == before
