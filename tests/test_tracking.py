@@ -322,9 +322,18 @@ def test_one_blas_thread_nests_and_restores(monkeypatch):
     before = blas()
     if not before:
         pytest.skip("threadpoolctl sees no BLAS library here")
-    limits = []
-    limit = ThreadpoolController.limit
-    monkeypatch.setattr(ThreadpoolController, "limit", lambda self, **kw: limits.append(kw) or limit(self, **kw))
+    made, restored, in_force = [], [], []  # the limits set and restored, and how many were in force as each was set
+
+    def limit(self, **kw):
+        in_force.append(len(made) - len(restored))
+        made.append(kw)  # (before it is set: another thread's limit while this one is being set overlaps it)
+        limiter = original(self, **kw)
+        restore = limiter.restore_original_limits
+        limiter.restore_original_limits = lambda: restored.append(1) or restore()
+        return limiter
+
+    original = ThreadpoolController.limit
+    monkeypatch.setattr(ThreadpoolController, "limit", limit)
 
     @one_blas_thread()
     def inside(depth):
@@ -336,16 +345,17 @@ def test_one_blas_thread_nests_and_restores(monkeypatch):
         with pytest.raises(RuntimeError), one_blas_thread():
             raise RuntimeError("a failure inside")
         assert set(blas()) == {1}
-    assert blas() == before and len(limits) == 1
+    assert blas() == before and len(made) == len(restored) == 1
 
-    # threads opening and closing theirs in any order: the last to close restores the limit (some BLAS builds apply
-    # a limit set in a thread to that thread only, so only the process's limit afterwards is checked)
+    # threads opening and closing theirs in any order: never two limits in force at once (the second would save the
+    # first's one thread as the original, and restore that), each one restored. (What a BLAS reports in between is
+    # its own: some builds keep a limit set in a thread to that thread.)
     def worker(start, k):
         start.wait()
-        for m in range(20):
+        for m in range(50):
             with one_blas_thread():
-                if (m + k) % 3 == 0:
-                    threading.Event().wait(1e-4)
+                if (m + k) % 5 == 0:
+                    threading.Event().wait(1e-5)
 
     for _ in range(10):
         start = threading.Barrier(2)
@@ -354,4 +364,4 @@ def test_one_blas_thread_nests_and_restores(monkeypatch):
             t.start()
         for t in threads:
             t.join()
-        assert blas() == before
+    assert len(made) == len(restored) > 1 and set(in_force) == {0}
