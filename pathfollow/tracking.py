@@ -745,7 +745,7 @@ class EigenpairCorrector:
             raise InvalidInputError("EigenpairCorrector needs a polynomial family")
         self.family, self.param, self.cache = family, param, int(cache)
         self.values = {k: v for k, v in values.items() if k != param}
-        self.band = None
+        band = None
         if family.sparse:
             patterns = []
             for p in samples:
@@ -755,8 +755,8 @@ class EigenpairCorrector:
                     pass
             if patterns:
                 band = Band(patterns)
-                self.band = band if band.narrow else None
-        self.layout = _Layout(self.band) if family.sparse else None
+                band = band if band.narrow else None
+        self.layout = _Layout(band) if family.sparse else None
         self.cos_max = float(np.cos(max_angle))
         self.mac_min = self.cos_max**2 - 1e-3
         self._at: dict[float, _At] = {}
